@@ -1,0 +1,23 @@
+# windvec: the README's two commands are `make demo` and `make test`.
+SHELL := /bin/bash
+PYTHON ?= python3
+# Run a command inside the built workspace (venv + overlay + LOCALHOST discovery).
+IN_WS := source ./setup.sh &&
+DEMO_OUT ?= out/demo
+
+.PHONY: build test demo lint clean
+
+build:  ## bootstrap: .venv, pinned requirements, wheel repairs, colcon build (no-op if unchanged)
+	$(PYTHON) tools/bootstrap.py
+
+test: build  ## lint, then every test (unit, property-based, node graph)
+	$(IN_WS) ruff check . && python -m pytest
+
+demo: build  ## the main job
+	$(IN_WS) windvec_ping --count 100
+
+lint: build
+	$(IN_WS) ruff check .
+
+clean:  ## remove build products (keeps .venv)
+	rm -rf build install log

@@ -1,0 +1,1 @@
+"""Simulator of the two-rotor test stand: plant, sensors, wind scenarios, node."""

@@ -1,0 +1,48 @@
+# Per-rotor estimate of the aerodynamic load and the axial inflow velocity,
+# published by observer_node on rotor<i>/airflow, one per MotorState sample.
+# All numbers are finite; when status is not STATUS_OK read the status first.
+
+# Status codes, one per sample. When several apply, the first in this order is
+# reported: INVALID_INPUT, STALLED, CONVERGING, REVERSE_FLOW, OUT_OF_RANGE, SATURATED.
+uint8 STATUS_OK = 0             # estimate valid
+uint8 STATUS_SATURATED = 1      # |dC_Q/dJ| below the threshold: C_Q flat, V_p poorly observable
+                                #   (the paper's 4800 rpm failure); value given, variance large
+uint8 STATUS_OUT_OF_RANGE = 2   # C_Q outside the table's invertible range: J clamped to the edge
+uint8 STATUS_STALLED = 3        # rotor speed below the minimum: V_p unobservable, reported as 0
+uint8 STATUS_INVALID_INPUT = 4  # non-finite or out-of-limit sample: observer not updated,
+                                #   the numbers are its prediction from earlier samples
+uint8 STATUS_REVERSE_FLOW = 5   # C_Q above the table's value at J = 0: airflow from behind
+                                #   the propeller (V_p < 0), not handled; V_p clamped to 0
+uint8 STATUS_CONVERGING = 6     # the observer has not yet run five time constants of its
+                                #   slowest pole since start or reset
+
+# stamp and frame_id copied from the MotorState sample this estimate comes from.
+std_msgs/Header header
+
+# sequence copied from the MotorState sample [-].
+uint64 sequence
+
+uint8 status
+
+# Estimated aerodynamic counter-torque Q_hat [N m] (observer state, method eqs. 13-15).
+float64 counter_torque
+
+# Observer estimate of the angular velocity omega_hat [rad/s].
+float64 angular_velocity
+
+# Estimated axial inflow velocity V_p_hat [m/s] (eqs. 16-17), positive for air
+# entering the propeller from the front (as in forward flight).
+float64 inflow_velocity
+
+# Variance of inflow_velocity [m^2/s^2], from the observer's noise level and the
+# local slope of C_Q: large where C_Q is flat.
+float64 inflow_velocity_variance
+
+# Advance ratio J = V_p / (n D) at the estimate [-].
+float64 advance_ratio
+
+# Torque coefficient C_Q = Q_hat / (rho n^2 D^5) [-] (eq. 3).
+float64 torque_coefficient
+
+# Local sensitivity dC_Q/dJ of the characteristic at advance_ratio [-].
+float64 torque_coefficient_slope

@@ -1,0 +1,32 @@
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "wind_vector_estimator"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(exclude=["test"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/data", glob("data/*")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="windvec maintainers",
+    maintainer_email="windvec-maintainers@windvec.org",
+    description="Sensorless wind vector estimation from motor current and encoder speed.",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "observer_node = wind_vector_estimator.observer_node:main",
+            "fusion_node = wind_vector_estimator.fusion_node:main",
+            "wind_stack = wind_vector_estimator.stack:main",
+            "wind_replay = wind_vector_estimator.replay:main",
+            "wind_player = wind_vector_estimator.player_node:main",
+            "windvec_ping = wind_vector_estimator.ping:main",
+        ],
+    },
+)

@@ -1,0 +1,1 @@
+"""Sensorless wind vector estimation for multi-directional-propeller drones."""

@@ -1,0 +1,14 @@
+"""Node-graph testing without launch: processes, a probe node and pytest fixtures.
+
+Use from a ``conftest.py``::
+
+    pytest_plugins = ["wind_vector_estimator.testing.fixtures"]
+
+then request the ``graph`` and ``probe`` fixtures in a test. See
+:mod:`wind_vector_estimator.testing.fixtures`.
+"""
+
+from wind_vector_estimator.testing.probe import Probe
+from wind_vector_estimator.testing.processes import NodeProcess, ProcessGraph, isolated_ros_env
+
+__all__ = ["NodeProcess", "ProcessGraph", "Probe", "isolated_ros_env"]
