@@ -312,6 +312,13 @@ class CoefficientMap:
         i, j, _ = self._bracket_scalar(rpm)
         return float(self._limits[i, 0]), float(self._limits[i, 3])
 
+    def domain_arrays(self, rpm) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised :meth:`domain`: arrays (J_min, J_max) per element of ``rpm``."""
+        rpm = np.ascontiguousarray(rpm, dtype=float)
+        groups, _ = self._bracket(rpm)
+        return (self._per_element(groups, rpm.shape, self._limits[:, 0]),
+                self._per_element(groups, rpm.shape, self._limits[:, 3]))
+
     def branch(self, rpm: float = 0.0) -> tuple[float, float]:
         """J range of the invertible branch at ``rpm``."""
         i, j, _ = self._bracket_scalar(rpm)

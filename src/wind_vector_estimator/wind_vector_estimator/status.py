@@ -1,0 +1,44 @@
+"""Status codes of the estimates (mirrored by the constants of wind_msgs).
+
+The pure core cannot import the messages, so the codes live here as IntEnums and a
+test asserts they equal ``wind_msgs.msg.RotorAirflow.STATUS_*`` and
+``wind_msgs.msg.WindEstimate.STATUS_*``.
+"""
+
+from enum import IntEnum
+
+
+class RotorStatus(IntEnum):
+    """Per-rotor, per-sample status of the counter-torque and inflow estimate."""
+
+    OK = 0
+    SATURATED = 1       # |dC_Q/dJ| below the threshold: V_p poorly observable
+    OUT_OF_RANGE = 2    # C_Q beyond the table's invertible range: J clamped
+    STALLED = 3         # rotor speed below the minimum: V_p unobservable, reported 0
+    INVALID_INPUT = 4   # non-finite/out-of-limit/out-of-order sample: observer not corrected
+    REVERSE_FLOW = 5    # C_Q above the static value: airflow from behind, V_p clamped to 0
+    CONVERGING = 6      # observer younger than five time constants of its slowest pole
+
+
+#: When several conditions hold, the first of these is reported.
+ROTOR_STATUS_PRIORITY = (RotorStatus.INVALID_INPUT, RotorStatus.STALLED,
+                         RotorStatus.CONVERGING, RotorStatus.REVERSE_FLOW,
+                         RotorStatus.OUT_OF_RANGE, RotorStatus.SATURATED)
+
+#: Rotor statuses whose V_p carries no information (fusion must not use it).
+ROTOR_UNUSABLE = frozenset({RotorStatus.STALLED, RotorStatus.INVALID_INPUT})
+
+
+class WindStatus(IntEnum):
+    """Status of a fused wind estimate."""
+
+    OK = 0
+    NO_AIRFLOW = 1   # |eta| <= delta: RLS dead zone, angle held
+    DEGRADED = 2     # a rotor estimate is flagged; numbers given
+    STALE = 3        # rotor samples missing: numbers held from the last estimate
+    INVALID = 4      # no estimate possible
+
+
+#: Variance reported for a quantity the estimator cannot observe (finite by design,
+#: so that no non-finite number is ever published) [unit of the quantity squared].
+UNOBSERVED_VARIANCE = 1.0e6
