@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.hermite import MonotoneCubic
+from wind_vector_estimator.hermite import MonotoneCubic, SegmentTracker
 
 #: Newton iterations stop when the step in J is below this [-].
 INVERSE_TOLERANCE = 1e-13
@@ -247,7 +247,10 @@ class CoefficientMap:
         t = np.clip((rpm - r[i]) / (r[i + 1] - r[i]), 0.0, 1.0)
         if rpm.ndim == 0:
             return [(int(i), None)], t
-        return [(k, np.flatnonzero(i == k)) for k in range(len(r) - 1) if (i == k).any()], t
+        first, last = int(i.min()), int(i.max())
+        if first == last:  # one curve pair for every element: no indexing needed
+            return [(first, None)], t
+        return [(k, np.flatnonzero(i == k)) for k in range(first, last + 1) if (i == k).any()], t
 
     def _bracket_scalar(self, rpm: float) -> tuple[int, int, float]:
         if len(self.curves) == 1:
@@ -276,15 +279,70 @@ class CoefficientMap:
         flat_t = np.broadcast_to(t, x.shape).reshape(-1)
         for k, idx in groups:
             xs, ts = (x, t) if idx is None else (flat_x[idx], flat_t[idx])
-            lo, hi = fn(self.curves[k], xs), fn(self.curves[k + 1], xs)
+            lo = fn(self.curves[k], xs)
+            # u + 0 (v - u) == u exactly: a group at t = 0 needs one curve only.
+            hi = None if not np.any(ts) else fn(self.curves[k + 1], xs)
             if out is None:
                 out = tuple(np.empty(x.shape) for _ in lo)
-            for o, u, v in zip(out, lo, hi, strict=True):
+            for m, (o, u) in enumerate(zip(out, lo, strict=True)):
+                value = u if hi is None else u + ts * (hi[m] - u)
                 if idx is None:
-                    o[...] = u + ts * (v - u)
+                    o[...] = value
                 else:
-                    o.reshape(-1)[idx] = u + ts * (v - u)
+                    o.reshape(-1)[idx] = value
         return out
+
+    def _blend_constants(self, groups, t, shape, column: int) -> np.ndarray:
+        """Blended value at the per-pair limit ``_limits[:, column]`` for every element."""
+        out = np.empty(shape)
+        for k, idx in groups:
+            J = self._limits_list[k if len(self.curves) > 1 else 0][column]
+            u = self.curves[k].cubic.evaluate_scalar(J)[0]
+            if len(self.curves) == 1:
+                value = u
+            else:
+                ts = t if idx is None else np.broadcast_to(t, shape).reshape(-1)[idx]
+                v1 = self.curves[k + 1].cubic.evaluate_scalar(J)[0]
+                value = np.where(ts == 0.0, u, u + ts * (v1 - u))
+            if idx is None:
+                out[...] = value
+            else:
+                out.reshape(-1)[idx] = value
+        return out
+
+    def _tracked_evaluator(self, groups, t, J0: np.ndarray):
+        """A function J -> (value, slope) of the blend, with segment tracking per curve."""
+        parts = []
+        flat_t = None if t is None else np.broadcast_to(t, J0.shape).reshape(-1)
+        for k, idx in groups:
+            xs = J0 if idx is None else J0.reshape(-1)[idx]
+            ts = None if t is None else (t if idx is None else flat_t[idx])
+            lo = SegmentTracker(self.curves[k].cubic, xs)
+            hi = None if ts is None or not np.any(ts) else \
+                SegmentTracker(self.curves[k + 1].cubic, xs)
+            parts.append((idx, ts, lo, hi))
+
+        def evaluate(J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+            if len(parts) == 1 and parts[0][0] is None:
+                _, ts, lo, hi = parts[0]
+                v, s = lo.evaluate(J)
+                if hi is None:
+                    return v, s
+                v1, s1 = hi.evaluate(J)
+                return v + ts * (v1 - v), s + ts * (s1 - s)
+            value, slope = np.empty(J.shape), np.empty(J.shape)
+            flat_J = J.reshape(-1)
+            for idx, ts, lo, hi in parts:
+                x = J if idx is None else flat_J[idx]
+                v, s = lo.evaluate(x)
+                if hi is not None:
+                    v1, s1 = hi.evaluate(x)
+                    v, s = v + ts * (v1 - v), s + ts * (s1 - s)
+                value.reshape(-1)[idx if idx is not None else slice(None)] = v
+                slope.reshape(-1)[idx if idx is not None else slice(None)] = s
+            return value, slope
+
+        return evaluate
 
     # ------------------------------------------------------------------ evaluation
     def evaluate(self, advance_ratio, rpm=0.0) -> tuple[np.ndarray, np.ndarray]:
@@ -301,7 +359,7 @@ class CoefficientMap:
         """Coefficient and slope at one point (plain floats, same arithmetic)."""
         i, j, t = self._bracket_scalar(rpm)
         v0, s0 = self.curves[i].cubic.evaluate_scalar(advance_ratio)
-        if i != j:
+        if i != j and t != 0.0:
             v1, s1 = self.curves[j].cubic.evaluate_scalar(advance_ratio)
             v0 = v0 + t * (v1 - v0)
             s0 = s0 + t * (s1 - s0)
@@ -347,9 +405,9 @@ class CoefficientMap:
         groups, t = self._bracket(rpm)
         jmin, lo, hi, jmax = (self._per_element(groups, c.shape, self._limits[:, m])
                               for m in range(4))
-        c_lo = self._blend(groups, t, lo, _values_and_slopes)[0]
-        c_hi = self._blend(groups, t, hi, _values_and_slopes)[0]
-        c_top = np.maximum(self._blend(groups, t, jmin, _values_and_slopes)[0], c_lo)
+        c_lo = self._blend_constants(groups, t, c.shape, 1)
+        c_hi = self._blend_constants(groups, t, c.shape, 2)
+        c_top = np.maximum(self._blend_constants(groups, t, c.shape, 0), c_lo)
         tol = EDGE_TOLERANCE * np.maximum(np.abs(c_lo), np.abs(c_hi))
         outcome = np.full(c.shape, int(Inversion.SOLVED))
         outcome[c > c_lo + tol] = Inversion.FLAT
@@ -359,22 +417,23 @@ class CoefficientMap:
         J = np.minimum(np.maximum(guess, lo), hi)
         b_lo, b_hi = lo.copy(), hi.copy()
         active = outcome == Inversion.SOLVED
+        evaluate = self._tracked_evaluator(groups, t, J)
         for _ in range(INVERSE_MAX_ITERATIONS):
             if not active.any():
                 break
-            f, fp = self._blend(groups, t, J, _values_and_slopes)
-            f = f - c
+            f, fp = evaluate(J)
+            f -= c
             # The blend is decreasing on the branch: f > 0 means the root is above J.
-            b_lo = np.where(active & (f > 0.0), J, b_lo)
-            b_hi = np.where(active & (f < 0.0), J, b_hi)
+            np.copyto(b_lo, J, where=active & (f > 0.0))
+            np.copyto(b_hi, J, where=active & (f < 0.0))
             with np.errstate(divide="ignore", invalid="ignore"):
                 newton = J - f / fp
             inside = (fp < 0.0) & (newton > b_lo) & (newton < b_hi)
             J_new = np.where(inside, newton, 0.5 * (b_lo + b_hi))
-            J_new = np.where(f == 0.0, J, J_new)
+            np.copyto(J_new, J, where=f == 0.0)
             done = np.abs(J_new - J) <= INVERSE_TOLERANCE
-            J = np.where(active, J_new, J)
-            active = active & ~done
+            np.copyto(J, J_new, where=active)
+            active &= ~done
         J = np.where(outcome == Inversion.FLAT, lo, J)
         J = np.where(outcome == Inversion.ABOVE, jmin, J)
         J = np.where(outcome == Inversion.BELOW, jmax, J)
@@ -396,7 +455,7 @@ class CoefficientMap:
                 return jmin, Inversion.ABOVE
             return lo, Inversion.FLAT
         g = ci.guess_scalar(value)
-        if i != j:
+        if i != j and t != 0.0:
             g = g + t * (cj.guess_scalar(value) - g)
         J = min(max(g, lo), hi)
         b_lo, b_hi = lo, hi

@@ -157,7 +157,15 @@ class TwoRotorFusion:
         self._cos_b, self._sin_b = math.cos(beta), math.sin(beta)
         self._lam = config.forgetting_factor
         self._b, self._p, self._nu = g.frame()
-        self._unobserved = UNOBSERVED_VARIANCE * np.outer(self._nu, self._nu)
+        # Covariance = c_bb b b^T + c_bp (b p^T + p b^T) + c_pp p p^T + unobserved nu nu^T,
+        # with (c_bb, c_bp, c_pp) the in-plane covariance in the (b, p) basis.
+        b, p, nu = self._b, self._p, self._nu
+        self._basis = np.array([np.outer(b, b).ravel(), (np.outer(b, p) + np.outer(p, b)).ravel(),
+                                np.outer(p, p).ravel()])
+        self._unobserved = (UNOBSERVED_VARIANCE * np.outer(nu, nu)).ravel()
+        self._basis_rows = [tuple(col) for col in self._basis.T.tolist()]
+        self._unobserved_list = self._unobserved.tolist()
+        self._b_list, self._p_list = b.tolist(), p.tolist()
         self.reset()
 
     def reset(self) -> None:
@@ -233,12 +241,14 @@ class TwoRotorFusion:
         var_a = min(var_theta / (dth * dth), UNOBSERVED_VARIANCE)
         var_v = min(d1 * d1 * var1 + d2 * d2 * var2 + da * da * var_a, UNOBSERVED_VARIANCE)
         ca, sa = math.cos(alpha), math.sin(alpha)
-        u = ca * self._b + sa * self._p
-        du = -sa * self._b + ca * self._p
-        vel = -speed * u
-        jac = np.column_stack((-u, -speed * du))
-        cov = jac @ np.diag((var_v, var_a)) @ jac.T + self._unobserved
-        return speed, alpha, var_v, var_a, tuple(vel.tolist()), tuple(cov.ravel().tolist()), True
+        vel = tuple(-speed * (ca * bi + sa * pi) for bi, pi in
+                    zip(self._b_list, self._p_list, strict=True))
+        k = var_a * speed * speed  # angle variance mapped across the flow
+        c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
+            var_v * sa * sa + k * ca * ca
+        cov = tuple(c_bb * x + c_bp * y + c_pp * z + w for (x, y, z), w in
+                    zip(self._basis_rows, self._unobserved_list, strict=True))
+        return speed, alpha, var_v, var_a, vel, cov, True
 
     # ----------------------------------------------------------------------- batch
     def update_batch(self, inflow_1, inflow_2, variance_1, variance_2, status_1, status_2
@@ -338,14 +348,12 @@ class TwoRotorFusion:
         var_a = np.where(ok, var_a, UNOBSERVED_VARIANCE)
         var_v = np.where(ok, var_v, UNOBSERVED_VARIANCE)
         ca, sa = np.cos(alpha), np.sin(alpha)
-        u = np.outer(ca, self._b) + np.outer(sa, self._p)
-        du = np.outer(-sa, self._b) + np.outer(ca, self._p)
-        vel = -speed[:, None] * u
-        # cov = var_v u u^T + var_a speed^2 du du^T + unobserved nu nu^T
-        cov = (var_v[:, None, None] * u[:, :, None] * u[:, None, :]
-               + (var_a * speed * speed)[:, None, None] * du[:, :, None] * du[:, None, :]
-               + self._unobserved)
-        cov = np.where(ok[:, None, None], cov, UNOBSERVED_VARIANCE * np.eye(3))
+        vel = np.outer(-speed * ca, self._b) + np.outer(-speed * sa, self._p)
+        k = var_a * speed * speed
+        c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
+            var_v * sa * sa + k * ca * ca
+        cov = np.column_stack((c_bb, c_bp, c_pp)) @ self._basis + self._unobserved
+        cov[~ok] = (UNOBSERVED_VARIANCE * np.eye(3)).ravel()
         return {"speed": speed, "angle": alpha, "velocity": vel,
-                "velocity_covariance": cov.reshape(len(speed), 9),
+                "velocity_covariance": cov,
                 "speed_variance": var_v, "angle_variance": var_a, "ok": ok}

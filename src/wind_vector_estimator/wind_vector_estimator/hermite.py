@@ -103,3 +103,44 @@ class MonotoneCubic:
         s = xq - self._xs[k]
         a, b, c, d = self._coef[k]
         return a + s * (b + s * (c + s * d)), b + s * (2.0 * c + s * (3.0 * d))
+
+
+class SegmentTracker:
+    """Evaluates a :class:`MonotoneCubic` at points that move a little between calls.
+
+    Keeps each point's segment and coefficients and re-locates only the points that
+    left their segment, with the same segment rule as ``evaluate`` (so the results
+    are identical). Used by iterative inversions.
+    """
+
+    def __init__(self, cubic: MonotoneCubic, xq: np.ndarray):
+        self.cubic = cubic
+        last = len(cubic.x) - 2
+        self._lo_edge = np.concatenate(([-np.inf], cubic.x[1:-1]))   # per segment
+        self._hi_edge = np.concatenate((cubic.x[1:-1], [np.inf]))
+        self._last = last
+        k = cubic._segment(xq)
+        self.k = k
+        self._gather(slice(None), k)
+
+    def _gather(self, where, k) -> None:
+        c = self.cubic
+        fields = (("x0", c.x), ("lo", self._lo_edge), ("hi", self._hi_edge), ("a", c._a),
+                  ("b", c._b), ("c", c._c), ("d", c._d))
+        if isinstance(where, slice):
+            for name, table in fields:
+                setattr(self, name, table[k])
+        else:
+            for name, table in fields:
+                getattr(self, name)[where] = table[k]
+            self.k[where] = k
+
+    def evaluate(self, xq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        moved = (xq < self.lo) | (xq >= self.hi)
+        if moved.any():
+            idx = np.flatnonzero(moved)
+            self._gather(idx, self.cubic._segment(xq[idx]))
+        s = xq - self.x0
+        value = self.a + s * (self.b + s * (self.c + s * self.d))
+        slope = self.b + s * (2.0 * self.c + s * (3.0 * self.d))
+        return value, slope

@@ -333,33 +333,42 @@ class CounterTorqueObserver:
         return omega_hat, q_hat
 
     def _run_segment(self, current, angular_velocity, angle):
-        """All-valid segment by modal decomposition of the prior recursion (lfilter)."""
+        """All-valid segment by modal decomposition of the prior recursion (lfilter).
+
+        With F = V diag(lambda) V^-1, each mode z_i = (V^-1 r)_i is a first-order filter
+        driven by (V^-1 Bd)_i u + (V^-1 G)_i y, G = L (speed) or L - e_1 on dy (angle).
+        """
         model = self.model
         lam, V = np.linalg.eig(model.error_dynamics)
         lam, V = lam.real, V.real  # distinct real poles: real eigen-decomposition
         Vinv = np.linalg.inv(V)
         u = self._K * current - self._Tc * np.sign(angular_velocity)
         if self._angle:
-            dy = np.diff(angle, prepend=self.last_angle)
+            y = np.diff(angle, prepend=self.last_angle)
             gain = model.L.copy()
             gain[0] -= 1.0
-            drive = np.outer(model.Bd, u) + np.outer(gain, dy)
         else:
-            drive = np.outer(model.Bd, u) + np.outer(model.L, angular_velocity)
-        w = Vinv @ drive
+            y, gain = angular_velocity, model.L
+        g_u, g_y = Vinv @ model.Bd, Vinv @ gain
         z0 = Vinv @ np.array(self.prior)
-        z = np.empty((len(lam), len(u) + 1))
-        z[:, 0] = z0
+        n_modes, n = len(lam), len(u)
+        z = np.empty((n_modes, n + 1))
         for i, li in enumerate(lam):
-            z[i, 1:] = lfilter([1.0], [1.0, -li], w[i], zi=[li * z0[i]])[0]
-        priors = V @ z  # (n, N+1): prior at samples 0..N
-        r = priors[:, :-1]
+            z[i, 0] = z0[i]
+            z[i, 1:] = lfilter([1.0], [1.0, -li], g_u[i] * u + g_y[i] * y,
+                               zi=[li * z0[i]])[0]
+        def prior_row(j, sl):  # noqa: E306 - row j of V z over the samples sl
+            row = V[j, 0] * z[0, sl]
+            for i in range(1, n_modes):
+                row = row + V[j, i] * z[i, sl]
+            return row
+        body = slice(0, n)
+        innovation = y - prior_row(0, body)
+        M = model.M
+        omega = prior_row(n_modes - 2, body) + M[-2] * innovation
+        q = prior_row(n_modes - 1, body) + M[-1] * innovation
         if self._angle:
-            post = r + np.outer(model.M, dy - r[0])
-            post[0] -= dy
             self.last_angle = float(angle[-1])
-        else:
-            post = r + np.outer(model.M, angular_velocity - r[0])
-        self.prior = priors[:, -1].tolist()
+        self.prior = [float(prior_row(j, slice(n, n + 1))[0]) for j in range(n_modes)]
         self.last_input = float(u[-1])
-        return post[-2], post[-1]
+        return omega, q
