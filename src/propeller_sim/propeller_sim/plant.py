@@ -1,0 +1,107 @@
+"""Plant of one rotor: motor (eq. 1) with viscous and Coulomb friction, propeller loads.
+
+    J_w d(omega)/dt = K I - Q(omega, V_p) - B_w omega - T_c sign(omega)     (eq. 1)
+    Q = C_Q(J, rpm) rho n|n| D^5,   F = C_F(J, rpm) rho n|n| D^4,   J = V_p / (n D)
+
+integrated by classical Runge-Kutta with a fixed step finer than the sample period,
+the current held constant over a sample (zero-order hold, as a motor driver does).
+
+Outside the table's advance-ratio range the coefficients are clamped to the edge
+(airflow from behind, V_p < 0, or a windmilling rotor); with n -> 0 the loads go to
+0, so a stopped rotor is no special case. A stopped rotor whose drive torque does
+not overcome the Coulomb friction stays stopped (stiction), without chattering.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+from wind_vector_estimator.characteristic import CoefficientMap
+from wind_vector_estimator.observer import MotorParameters
+
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PropellerModel:
+    """Propeller of the plant: diameter D [m], air density rho [kg/m^3], C_Q and C_F maps."""
+
+    diameter: float
+    air_density: float
+    torque_coefficient: CoefficientMap
+    thrust_coefficient: CoefficientMap | None = None
+
+    def torque(self, omega: float, inflow_velocity: float) -> float:
+        """Aerodynamic counter-torque Q [N m] (eq. 3), coefficient clamped to the table."""
+        n = omega / TWO_PI
+        if n == 0.0:
+            return 0.0
+        rpm = 60.0 * abs(n)
+        lo, hi = self.torque_coefficient.domain(rpm)
+        J = min(max(inflow_velocity / (abs(n) * self.diameter), lo), hi)
+        return self.torque_coefficient.evaluate_scalar(J, rpm)[0] * self.air_density * n \
+            * abs(n) * self.diameter ** 5
+
+    def loads(self, omega: float, inflow_velocity: float) -> tuple[float, float, float]:
+        """(Q [N m], F [N], J [-]) at rotor speed omega [rad/s] and inflow V_p [m/s]."""
+        n = omega / TWO_PI
+        D = self.diameter
+        if n == 0.0:
+            return 0.0, 0.0, 0.0
+        rpm = 60.0 * abs(n)
+        lo, hi = self.torque_coefficient.domain(rpm)
+        J = min(max(inflow_velocity / (abs(n) * D), lo), hi)
+        q_coef = self.torque_coefficient.evaluate_scalar(J, rpm)[0]
+        dyn = self.air_density * n * abs(n)
+        thrust = 0.0
+        if self.thrust_coefficient is not None:
+            flo, fhi = self.thrust_coefficient.domain(rpm)
+            thrust = self.thrust_coefficient.evaluate_scalar(min(max(J, flo), fhi), rpm)[0] \
+                * dyn * D ** 4
+        return q_coef * dyn * D ** 5, thrust, J
+
+
+class RotorPlant:
+    """State (angle theta [rad], speed omega [rad/s]) of one rotor, advanced by :meth:`step`."""
+
+    def __init__(self, motor: MotorParameters, propeller: PropellerModel, omega0: float = 0.0,
+                 substeps: int = 4):
+        if substeps < 1:
+            raise ValueError("substeps must be >= 1")
+        self.motor = motor
+        self.propeller = propeller
+        self.omega = omega0
+        self.angle = 0.0
+        self.substeps = substeps
+
+    def acceleration(self, omega: float, current: float, inflow_velocity: float) -> float:
+        """d(omega)/dt of eq. 1 [rad/s^2] (with stiction at omega = 0)."""
+        m = self.motor
+        q = self.propeller.torque(omega, inflow_velocity)
+        drive = m.torque_constant * current - q - m.viscous_friction * omega
+        if omega == 0.0:
+            if abs(drive) <= m.coulomb_friction:
+                return 0.0
+            return (drive - math.copysign(m.coulomb_friction, drive)) / m.inertia
+        return (drive - math.copysign(m.coulomb_friction, omega)) / m.inertia
+
+    def step(self, current: float, inflow, period: float) -> None:
+        """Advance one sample period with the current held; ``inflow(s)`` gives V_p [m/s]
+        at ``s`` seconds into the period."""
+        h = period / self.substeps
+        w, th = self.omega, self.angle
+        f = self.acceleration
+        for k in range(self.substeps):
+            s = k * h
+            v0, vm, v1 = inflow(s), inflow(s + 0.5 * h), inflow(s + h)
+            k1 = f(w, current, v0)
+            k2 = f(w + 0.5 * h * k1, current, vm)
+            k3 = f(w + 0.5 * h * k2, current, vm)
+            k4 = f(w + h * k3, current, v1)
+            w_new = w + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+            th += h * (w + h * (k1 + k2 + k3) / 6.0)
+            if w != 0.0 and w_new * w < 0.0:  # stopping: Coulomb friction holds it at rest
+                w_new = 0.0
+            w = w_new
+        self.omega, self.angle = w, th

@@ -1,0 +1,156 @@
+"""propeller_sim_node: the test stand as a ROS 2 node.
+
+Publishes, at the sample period (paced by ``rate_factor``; samples are never
+dropped or reordered, a late timer publishes the backlog):
+
+* ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle;
+* ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
+* ``wind_truth`` (wind_msgs/WindEstimate): true airflow speed, azimuth (``angle``),
+  velocity in the body frame; zero covariance;
+* ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time.
+
+Stamps are the simulated sample times (k T from 0). With ``wait_for_subscribers``
+> 0 it waits (up to ``wait_timeout`` s) until every motor_state topic has that many
+subscribers before the first sample. After the last sample of the scenario it waits
+until subscribers acknowledged everything (reliable QoS), then exits with code 0.
+"""
+
+from __future__ import annotations
+
+import math
+import sys
+import time
+
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rosgraph_msgs.msg import Clock
+
+from propeller_sim.params import SIMULATOR, sim_config
+from propeller_sim.simulator import Sample, Simulator
+from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from wind_vector_estimator.node_runner import run
+from wind_vector_estimator.params import RIG, ROTOR, ParamSpec, spec_table
+from wind_vector_estimator.ros_params import declare
+
+NODE = spec_table(
+    ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
+              "the first sample", "-", 0, 1000),
+    ParamSpec("wait_timeout", 30.0, "give up waiting for subscribers after this (then start)",
+              "s", 0.0, 3600.0),
+    ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
+              "samples", 1, 100000),
+)
+
+
+def stamp_from_ns(header, ns: int) -> None:
+    header.stamp.sec, header.stamp.nanosec = divmod(ns, 1_000_000_000)
+
+
+class PropellerSimNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("propeller_sim", **kwargs)
+        values = declare(self, RIG)
+        for name in values["rotor_names"]:
+            values.update(declare(self, ROTOR, prefix=f"{name}."))
+        values.update(declare(self, SIMULATOR))
+        values.update(declare(self, NODE))
+        self.config, self.settings = sim_config(values)
+        self.node_settings = values
+        self.sim = Simulator(self.config)
+        self.names = [r.name for r in self.config.rotors]
+        self.total = self.config.samples
+        self.period_ns = int(round(self.config.period * 1e9))
+        self.clock_every = max(1, int(round(self.settings["clock_period"] / self.config.period)))
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
+                           for n in self.names]
+        self.truth = self.settings["publish_truth"]
+        if self.truth:
+            self.truth_pubs = [self.create_publisher(RotorAirflow, f"{n}/airflow_truth", qos)
+                               for n in self.names]
+            self.wind_pub = self.create_publisher(WindEstimate, "wind_truth", qos)
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        self.published = 0
+        self.start_wall: float | None = None
+        self.wait_started = time.monotonic()
+        self.finished = False
+        rate = self.settings["rate_factor"]
+        self.timer = self.create_timer(min(self.config.period / rate, 0.001), self.tick)
+        self.get_logger().info(
+            f"{len(self.names)} rotors, {self.total} samples of {self.config.period * 1e3:g} ms "
+            f"({self.settings['duration']:g} s) at {rate:g}x real time")
+
+    def _ready(self) -> bool:
+        need = self.node_settings["wait_for_subscribers"]
+        if need == 0 or all(p.get_subscription_count() >= need for p in self.motor_pubs):
+            return True
+        if time.monotonic() - self.wait_started > self.node_settings["wait_timeout"]:
+            self.get_logger().warning("starting without all subscribers")
+            return True
+        return False
+
+    def tick(self) -> None:
+        if self.start_wall is None:
+            if not self._ready():
+                return
+            self.start_wall = time.monotonic()
+        elapsed = (time.monotonic() - self.start_wall) * self.settings["rate_factor"]
+        due = min(self.total, int(math.floor(elapsed / self.config.period)) + 1)
+        for _ in range(min(due - self.published, self.node_settings["max_burst"])):
+            self.publish(self.sim.step())
+            self.published += 1
+        if self.published >= self.total:
+            self.timer.cancel()
+            self.finished = True
+
+    def publish(self, sample: Sample) -> None:
+        ns = sample.index * self.period_ns
+        for name, pub, r in zip(self.names, self.motor_pubs, sample.rotors, strict=True):
+            msg = MotorState(sequence=sample.index, current=r.current,
+                             angular_velocity=r.angular_velocity, angle=r.angle)
+            stamp_from_ns(msg.header, ns)
+            msg.header.frame_id = name
+            pub.publish(msg)
+        if self.truth:
+            for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
+                n = r.true_angular_velocity / (2 * math.pi)
+                p = self.config.rotors[self.names.index(name)].propeller
+                coef = r.true_torque / (p.air_density * n * n * p.diameter ** 5) if n else 0.0
+                msg = RotorAirflow(sequence=sample.index, status=RotorAirflow.STATUS_OK,
+                                   counter_torque=r.true_torque,
+                                   angular_velocity=r.true_angular_velocity,
+                                   inflow_velocity=r.true_inflow,
+                                   advance_ratio=r.true_advance_ratio,
+                                   torque_coefficient=coef)
+                stamp_from_ns(msg.header, ns)
+                msg.header.frame_id = name
+                pub.publish(msg)
+            wind = WindEstimate(status=WindEstimate.STATUS_OK, speed=sample.wind_speed,
+                                angle=sample.wind_azimuth)
+            wind.velocity.x, wind.velocity.y, wind.velocity.z = sample.wind_velocity
+            stamp_from_ns(wind.header, ns)
+            wind.header.frame_id = self.node_settings["body_frame"]
+            self.wind_pub.publish(wind)
+        if sample.index % self.clock_every == 0:
+            clock = Clock()
+            clock.clock.sec, clock.clock.nanosec = divmod(ns, 1_000_000_000)
+            self.clock_pub.publish(clock)
+
+    def on_finished(self) -> None:
+        """After the last sample: wait until the subscribers have everything."""
+        pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
+                                        if self.truth else [])
+        for pub in pubs:
+            if not pub.wait_for_all_acked(Duration(seconds=10.0)):
+                self.get_logger().warning(f"{pub.topic_name}: not acknowledged within 10 s")
+        self.get_logger().info(f"scenario done: {self.published} samples published")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(PropellerSimNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,61 @@
+import math
+
+import pytest
+
+from propeller_sim.plant import PropellerModel, RotorPlant
+from wind_vector_estimator.observer import MotorParameters
+from wind_vector_estimator.params import load_torque_coefficient
+
+MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
+
+
+@pytest.fixture(scope="module")
+def propeller():
+    cq = load_torque_coefficient("package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv",
+                                 "table")
+    return PropellerModel(0.2, 1.2, cq)
+
+
+def test_steady_state_satisfies_the_motor_equation(propeller):
+    omega0, vp = 2500 * 2 * math.pi / 60, 4.5
+    q = propeller.torque(omega0, vp)
+    current = (q + MOTOR.viscous_friction * omega0 + MOTOR.coulomb_friction) / 30.2e-3
+    plant = RotorPlant(MOTOR, propeller, omega0, substeps=4)
+    for _ in range(2000):
+        plant.step(current, lambda s: vp, 1e-3)
+    residual = (MOTOR.torque_constant * current - propeller.torque(plant.omega, vp)
+                - MOTOR.viscous_friction * plant.omega - MOTOR.coulomb_friction)
+    assert abs(residual) < 1e-9 * MOTOR.torque_constant * current
+    assert plant.omega == pytest.approx(omega0, rel=1e-9)
+    assert plant.angle == pytest.approx(omega0 * 2.0, rel=1e-9)
+
+
+def test_acceleration_follows_eq_1(propeller):
+    plant = RotorPlant(MOTOR, propeller)
+    omega, current, vp = 200.0, 0.5, 3.0
+    expected = (MOTOR.torque_constant * current - propeller.torque(omega, vp)
+                - MOTOR.viscous_friction * omega - MOTOR.coulomb_friction) / MOTOR.inertia
+    assert plant.acceleration(omega, current, vp) == pytest.approx(expected, rel=1e-12)
+
+
+def test_airflow_from_behind_and_a_stopped_rotor_do_not_break_the_plant(propeller):
+    plant = RotorPlant(MOTOR, propeller, 261.8)
+    for _ in range(500):
+        plant.step(0.3, lambda s: -6.0, 1e-3)  # reverse flow
+    assert math.isfinite(plant.omega) and plant.omega > 0
+    for _ in range(20000):
+        plant.step(0.0, lambda s: 5.0, 1e-3)   # power off: spins down and stops
+    assert plant.omega == 0.0
+    for _ in range(100):
+        plant.step(0.04, lambda s: 5.0, 1e-3)  # 1.2 mN m < T_c: stiction holds it
+    assert plant.omega == 0.0
+    q, f, J = propeller.loads(0.0, 5.0)
+    assert (q, f, J) == (0.0, 0.0, 0.0)
+
+
+def test_coefficients_are_clamped_outside_the_table(propeller):
+    lo, hi = propeller.torque_coefficient.domain(2500.0)
+    omega = 2500 * 2 * math.pi / 60
+    nD = omega / (2 * math.pi) * 0.2
+    assert propeller.torque(omega, -10.0) == pytest.approx(propeller.torque(omega, lo * nD))
+    assert propeller.torque(omega, 100.0) == pytest.approx(propeller.torque(omega, hi * nD))

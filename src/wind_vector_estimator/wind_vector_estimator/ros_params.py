@@ -1,0 +1,63 @@
+"""Declare the stack's parameters on an rclpy node from the specs of :mod:`params`."""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
+from rclpy.exceptions import (
+    InvalidParameterTypeException,
+    InvalidParameterValueException,
+    ParameterUninitializedException,
+)
+from rclpy.node import Node
+from rclpy.parameter import Parameter
+
+from wind_vector_estimator.params import ParamSpec, check_value
+from wind_vector_estimator.validation import ConfigError
+
+_TYPES = {
+    "bool": Parameter.Type.BOOL, "int": Parameter.Type.INTEGER,
+    "double": Parameter.Type.DOUBLE, "string": Parameter.Type.STRING,
+    "double[]": Parameter.Type.DOUBLE_ARRAY, "string[]": Parameter.Type.STRING_ARRAY,
+    "int[]": Parameter.Type.INTEGER_ARRAY,
+}
+
+
+def descriptor(spec: ParamSpec, name: str) -> ParameterDescriptor:
+    d = ParameterDescriptor(name=name, type=_TYPES[spec.kind].value, description=spec.doc(),
+                            read_only=True)
+    if spec.kind == "double" and spec.low is not None and spec.high is not None:
+        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
+                                                     to_value=float(spec.high))]
+    elif spec.kind == "int" and spec.low is not None and spec.high is not None:
+        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high))]
+    if spec.choices:
+        d.additional_constraints = f"one of: {', '.join(spec.choices)}"
+    return d
+
+
+def declare(node: Node, specs: Mapping[str, ParamSpec], prefix: str = "") -> dict[str, Any]:
+    """Declare ``specs`` (names prefixed) and return their values, keyed by full name.
+
+    Raises ConfigError naming the parameter and what is allowed, instead of rclpy's
+    exceptions, when a params file gives a wrong type or an out-of-range value.
+    """
+    values = {}
+    for name, spec in specs.items():
+        full = prefix + name
+        default = _TYPES[spec.kind] if spec.default == [] else spec.default
+        try:
+            node.declare_parameter(full, default, descriptor(spec, full))
+            value = node.get_parameter(full).value
+        except ParameterUninitializedException:
+            value = spec.default
+        except InvalidParameterTypeException:
+            raise ConfigError(f"parameter '{full}' has the wrong type: expected {spec.kind} "
+                              f"({spec.doc()}); note that 1 is an integer, write 1.0") from None
+        except InvalidParameterValueException:
+            raise ConfigError(f"parameter '{full}': out of range, {spec.doc()}") from None
+        values[full] = check_value(spec, full, list(value) if isinstance(value, (list, tuple))
+                                   or hasattr(value, "tolist") else value)
+    return values

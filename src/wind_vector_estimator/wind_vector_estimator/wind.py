@@ -1,0 +1,82 @@
+"""The fused wind estimate of two rotors: RLS fusion plus the optional speed notch.
+
+This is what the fusion node runs per sample and ``wind_replay`` runs in batch; both
+give the same numbers.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from wind_vector_estimator.fusion import TwoRotorFusion, WindSample
+from wind_vector_estimator.notch import TrackingNotch
+from wind_vector_estimator.params import FusionSetup
+from wind_vector_estimator.rotor import RotorEstimate
+from wind_vector_estimator.status import WindStatus
+
+TWO_PI = 2.0 * math.pi
+
+
+class WindEstimator:
+    """Fuses two rotors' :class:`RotorEstimate` streams (paired by stamp) into wind."""
+
+    def __init__(self, setup: FusionSetup):
+        self.setup = setup
+        self.fusion = TwoRotorFusion(setup.config)
+        self.notch = TrackingNotch(setup.notch, sources=2) if setup.notch else None
+        b, p, _ = self.fusion._b, self.fusion._p, self.fusion._nu
+        self._b, self._p = b, p
+
+    def reset(self) -> None:
+        self.fusion.reset()
+        if self.notch:
+            self.notch.reset()
+
+    def update(self, first: RotorEstimate, second: RotorEstimate) -> WindSample:
+        out = self.fusion.update((first.inflow_velocity, second.inflow_velocity),
+                                 (first.inflow_velocity_variance,
+                                  second.inflow_velocity_variance),
+                                 (first.status, second.status))
+        if self.notch is None or out.status == WindStatus.INVALID:
+            return out
+        speed = self.notch.step(out.speed, (first.angular_velocity / TWO_PI,
+                                            second.angular_velocity / TWO_PI))
+        ca, sa = math.cos(out.angle), math.sin(out.angle)
+        vel = tuple(float(x) for x in -speed * (ca * self._b + sa * self._p))
+        out = out._replace(speed=speed, velocity=vel)
+        self.fusion.last = out
+        return out
+
+    def held(self, status: WindStatus) -> WindSample:
+        """The last estimate, flagged (e.g. STALE when a rotor's samples are missing)."""
+        out = self.fusion.held(status)
+        self.fusion.last = out
+        return out
+
+    def update_batch(self, first: dict[str, np.ndarray], second: dict[str, np.ndarray]
+                     ) -> dict[str, np.ndarray]:
+        out = self.fusion.update_batch(
+            first["inflow_velocity"], second["inflow_velocity"],
+            first["inflow_velocity_variance"], second["inflow_velocity_variance"],
+            first["status"], second["status"])
+        if self.notch is not None:
+            fresh = out["status"] != WindStatus.INVALID
+            freqs = np.column_stack((first["angular_velocity"], second["angular_velocity"]))
+            speed = out["speed"].copy()
+            speed[fresh] = self.notch.run(speed[fresh], freqs[fresh] / TWO_PI)
+            # INVALID samples hold the last (filtered) numbers, as the per-sample path does.
+            idx = np.maximum.accumulate(np.where(fresh, np.arange(len(speed)), -1))
+            held = idx >= 0
+            speed[~fresh & held] = speed[idx[~fresh & held]]
+            alpha = out["angle"]
+            vel = np.outer(-speed * np.cos(alpha), self._b) + np.outer(-speed * np.sin(alpha),
+                                                                         self._p)
+            out["velocity"] = np.where(fresh[:, None] | held[:, None], vel, out["velocity"])
+            out["speed"] = np.where(fresh | held, speed, out["speed"])
+            if len(speed):
+                last = self.fusion.last
+                self.fusion.last = last._replace(speed=float(out["speed"][-1]),
+                                                 velocity=tuple(out["velocity"][-1].tolist()))
+        return out
