@@ -35,7 +35,8 @@ SIMULATOR = spec_table(
     ParamSpec("rate_factor", 1.0, "simulated seconds per wall-clock second (1 = real time)",
               "-", 0.01, 1000.0),
     ParamSpec("seed", 0, "random seed of the sensor noise", "-", 0, 2**31 - 1),
-    ParamSpec("substeps", 4, "integration steps per sample period", "-", 1, 1000),
+    ParamSpec("substeps", 2, "Runge-Kutta steps per sample period (the rotor's time "
+              "constant is about 1 s, so 0.5 ms steps are far finer than needed)", "-", 1, 1000),
     ParamSpec("wind.speed.times", [0.0, 2.0], "breakpoints of the airflow speed", "s"),
     ParamSpec("wind.speed.values", [0.0, 5.0], "airflow speed at the breakpoints", "m/s"),
     ParamSpec("wind.speed.interpolation", "step", "between breakpoints: hold or ramp",
@@ -72,6 +73,10 @@ SIMULATOR = spec_table(
     ParamSpec("clock_period", 0.01, "period of /clock messages in simulated time", "s",
               0.0001, 10.0),
     ParamSpec("publish_truth", True, "publish the ground truth topics"),
+    ParamSpec("truth_period", 0.01, "period of the ground truth topics in simulated time "
+              "(a multiple of sample_period)", "s", 0.0, 10.0),
+    ParamSpec("log_file", "", "write every published sample and its truth to this CSV at "
+              "the end (wind_replay's input format plus true_* columns); empty: no log"),
     ParamSpec("qos_depth", 2000, "history depth of the reliable sample topics", "messages",
               10, 1_000_000),
 )

@@ -7,7 +7,13 @@ dropped or reordered, a late timer publishes the backlog):
 * ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
 * ``wind_truth`` (wind_msgs/WindEstimate): true airflow speed, azimuth (``angle``),
   velocity in the body frame; zero covariance;
+  (both every ``truth_period`` of simulated time, 10 ms by default: each message
+  costs CPU in every process, and the full-rate truth is in ``log_file``)
 * ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time.
+
+With ``log_file`` set it writes, at the end, every published sample with its truth
+(``time, current_i, omega_i, angle_i, true_counter_torque_i, true_inflow_velocity_i,
+true_wind_speed, true_airflow_angle``), the input format of wind_replay.
 
 Stamps are the simulated sample times (k T from 0). With ``wait_for_subscribers``
 > 0 it waits (up to ``wait_timeout`` s) until every motor_state topic has that many
@@ -29,9 +35,11 @@ from rosgraph_msgs.msg import Clock
 from propeller_sim.params import SIMULATOR, sim_config
 from propeller_sim.simulator import Sample, Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from wind_vector_estimator.conversions import set_stamp
 from wind_vector_estimator.node_runner import run
 from wind_vector_estimator.params import RIG, ROTOR, ParamSpec, spec_table
 from wind_vector_estimator.ros_params import declare
+from wind_vector_estimator.timebase import seconds_from_ns
 
 NODE = spec_table(
     ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
@@ -41,10 +49,6 @@ NODE = spec_table(
     ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
               "samples", 1, 100000),
 )
-
-
-def stamp_from_ns(header, ns: int) -> None:
-    header.stamp.sec, header.stamp.nanosec = divmod(ns, 1_000_000_000)
 
 
 class PropellerSimNode(Node):
@@ -62,6 +66,8 @@ class PropellerSimNode(Node):
         self.total = self.config.samples
         self.period_ns = int(round(self.config.period * 1e9))
         self.clock_every = max(1, int(round(self.settings["clock_period"] / self.config.period)))
+        self.truth_every = max(1, int(round(self.settings["truth_period"] / self.config.period)))
+        self.log = [] if self.settings["log_file"] else None
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
@@ -110,10 +116,12 @@ class PropellerSimNode(Node):
         for name, pub, r in zip(self.names, self.motor_pubs, sample.rotors, strict=True):
             msg = MotorState(sequence=sample.index, current=r.current,
                              angular_velocity=r.angular_velocity, angle=r.angle)
-            stamp_from_ns(msg.header, ns)
+            set_stamp(msg.header, ns)
             msg.header.frame_id = name
             pub.publish(msg)
-        if self.truth:
+        if self.log is not None:
+            self.log.append(sample)
+        if self.truth and sample.index % self.truth_every == 0:
             for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
                 n = r.true_angular_velocity / (2 * math.pi)
                 p = self.config.rotors[self.names.index(name)].propeller
@@ -124,13 +132,13 @@ class PropellerSimNode(Node):
                                    inflow_velocity=r.true_inflow,
                                    advance_ratio=r.true_advance_ratio,
                                    torque_coefficient=coef)
-                stamp_from_ns(msg.header, ns)
+                set_stamp(msg.header, ns)
                 msg.header.frame_id = name
                 pub.publish(msg)
             wind = WindEstimate(status=WindEstimate.STATUS_OK, speed=sample.wind_speed,
                                 angle=sample.wind_azimuth)
             wind.velocity.x, wind.velocity.y, wind.velocity.z = sample.wind_velocity
-            stamp_from_ns(wind.header, ns)
+            set_stamp(wind.header, ns)
             wind.header.frame_id = self.node_settings["body_frame"]
             self.wind_pub.publish(wind)
         if sample.index % self.clock_every == 0:
@@ -142,10 +150,38 @@ class PropellerSimNode(Node):
         """After the last sample: wait until the subscribers have everything."""
         pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
                                         if self.truth else [])
+        if self.log is not None:
+            write_log(self.settings["log_file"], self.log, self.period_ns)
         for pub in pubs:
             if not pub.wait_for_all_acked(Duration(seconds=10.0)):
                 self.get_logger().warning(f"{pub.topic_name}: not acknowledged within 10 s")
         self.get_logger().info(f"scenario done: {self.published} samples published")
+
+
+def write_log(path: str, samples: list[Sample], period_ns: int) -> None:
+    """The published samples and their truth as CSV (wind_replay's input columns first)."""
+    import csv
+    from pathlib import Path
+
+    n = len(samples[0].rotors) if samples else 0
+    header = ["time"] + [f"{c}_{i}" for i in range(1, n + 1) for c in ("current", "omega",
+                                                                          "angle")]
+    header += [f"{c}_{i}" for i in range(1, n + 1) for c in ("true_counter_torque",
+                                                             "true_inflow_velocity")]
+    header += ["true_wind_speed", "true_airflow_angle"]
+    target = Path(path)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    partial = target.with_name(target.name + ".partial")
+    with open(partial, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(header)
+        for s in samples:
+            row = [repr(seconds_from_ns(s.index * period_ns))]
+            row += [repr(x) for r in s.rotors for x in (r.current, r.angular_velocity, r.angle)]
+            row += [repr(x) for r in s.rotors for x in (r.true_torque, r.true_inflow)]
+            row += [repr(s.wind_speed), repr(s.wind_azimuth)]
+            w.writerow(row)
+    partial.replace(target)  # complete or absent, never half written
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -63,7 +63,7 @@ class SimConfig:
     period: float = 1e-3
     sensitivity_gain: float = 1.0   # the plant's true w of eq. 18
     sensitivity_phase: float = 0.0  # the plant's true psi [rad]
-    substeps: int = 4
+    substeps: int = 2
     seed: int = 0
 
     def __post_init__(self):

@@ -13,9 +13,10 @@ import sys
 from collections.abc import Callable
 
 import rclpy
-from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
+from wind_vector_estimator.executor import BatchExecutor
 from wind_vector_estimator.validation import ConfigError
 
 #: Exit code of a node refused at start-up for an invalid configuration.
@@ -29,7 +30,7 @@ def run(factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     code = 0
     try:
         node = factory()
-        executor = SingleThreadedExecutor()
+        executor = BatchExecutor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):
             executor.spin_once(timeout_sec=0.1)

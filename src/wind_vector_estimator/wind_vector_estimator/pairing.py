@@ -4,14 +4,18 @@ The fusion node feeds every rotor estimate to :meth:`SamplePairer.add` and gets
 back, in stamp order, what to publish:
 
 * ``Paired(stamp, items)``: every rotor has a sample with this stamp;
-* ``Missing(stamp, rotors)``: the newest stamp is ``stale_timeout`` ahead of these
-  rotors' newest samples (a rotor stopped publishing or its samples were lost): the
-  node publishes a STALE estimate at ``stamp`` instead of staying silent.
+* ``Missing(stamp, rotors)``: these rotors are stale: their newest sample lags the
+  newest stamp by more than ``stale_timeout`` *and* nothing arrived from them for
+  ``stale_timeout`` of arrival time (a rotor that stopped publishing, not one that is
+  merely late because its process is busy); the node publishes a STALE estimate at
+  ``stamp`` instead of staying silent. A rotor that never published counts from the
+  first sample of any rotor.
 
 Samples that can no longer be paired (their partner never came and a later stamp
 was paired or went stale) are dropped and counted per rotor in ``unpaired``;
 samples at or before the last emitted stamp are dropped and counted in ``late``.
-Stamps are integer nanoseconds so that equal stamps match exactly.
+Stamps are integer nanoseconds so that equal stamps match exactly; arrival times are
+float seconds of any monotonic clock (the node passes its steady clock).
 """
 
 from __future__ import annotations
@@ -42,6 +46,7 @@ class SamplePairer:
     max_pending: int = 1000
     pending: dict[str, OrderedDict] = field(init=False)
     newest: dict[str, int | None] = field(init=False)
+    arrived: dict[str, float | None] = field(init=False)
     unpaired: dict[str, int] = field(init=False)
     late: dict[str, int] = field(init=False)
     paired: int = field(default=0, init=False)
@@ -50,6 +55,9 @@ class SamplePairer:
     def __post_init__(self):
         self.pending = {r: OrderedDict() for r in self.rotors}
         self.newest = {r: None for r in self.rotors}
+        self.arrived = {r: None for r in self.rotors}
+        self.first_stamp: int | None = None
+        self.first_arrival: float | None = None
         self.unpaired = {r: 0 for r in self.rotors}
         self.late = {r: 0 for r in self.rotors}
 
@@ -58,17 +66,29 @@ class SamplePairer:
         for r in self.rotors:
             self.pending[r].clear()
             self.newest[r] = None
+            self.arrived[r] = None
+        self.first_stamp = self.first_arrival = None
         self.last_emitted = None
 
-    def stale_rotors(self) -> tuple[str, ...]:
-        known = [s for s in self.newest.values() if s is not None]
-        if not known:
+    def stale_rotors(self, now: float) -> tuple[str, ...]:
+        """Rotors behind by more than the timeout in stamps and silent for it (at ``now``)."""
+        if self.first_stamp is None:
             return ()
-        top = max(known)
-        return tuple(r for r in self.rotors if self.newest[r] is None
-                     or top - self.newest[r] > self.stale_timeout_ns)
+        top = max(s for s in self.newest.values() if s is not None)
+        timeout_s = self.stale_timeout_ns * 1e-9
+        stale = []
+        for r in self.rotors:
+            newest = self.newest[r] if self.newest[r] is not None else self.first_stamp
+            arrived = self.arrived[r] if self.arrived[r] is not None else self.first_arrival
+            if top - newest > self.stale_timeout_ns and now - arrived > timeout_s:
+                stale.append(r)
+        return tuple(stale)
 
-    def add(self, rotor: str, stamp: int, item: Any) -> list[Paired | Missing]:
+    def add(self, rotor: str, stamp: int, item: Any, now: float) -> list[Paired | Missing]:
+        """Buffer one sample stamped ``stamp`` [ns] that arrived at ``now`` [s]."""
+        self.arrived[rotor] = now
+        if self.first_stamp is None:
+            self.first_stamp, self.first_arrival = stamp, now
         if self.last_emitted is not None and stamp <= self.last_emitted:
             self.late[rotor] += 1
             return []
@@ -85,20 +105,17 @@ class SamplePairer:
         while len(queue) > self.max_pending:
             queue.popitem(last=False)
             self.unpaired[rotor] += 1
-        return self._emit(rotor, stamp)
+        return self._emit(rotor, stamp, now)
 
-    def _emit(self, rotor: str, stamp: int) -> list[Paired | Missing]:
+    def _emit(self, rotor: str, stamp: int, now: float) -> list[Paired | Missing]:
         events: list[Paired | Missing] = []
-        # Stamps present for every rotor, oldest first.
-        common = set(self.pending[self.rotors[0]])
-        for r in self.rotors[1:]:
-            common &= self.pending[r].keys()
-        for s in sorted(common):
-            self._drop_before(s)
-            events.append(Paired(s, tuple(self.pending[r].pop(s) for r in self.rotors)))
+        # Only the new sample's stamp can have become complete.
+        if all(stamp in self.pending[r] for r in self.rotors):
+            self._drop_before(stamp)
+            events.append(Paired(stamp, tuple(self.pending[r].pop(stamp) for r in self.rotors)))
             self.paired += 1
-            self.last_emitted = s
-        stale = self.stale_rotors()
+            self.last_emitted = stamp
+        stale = self.stale_rotors(now)
         if stale and stamp == self.newest[rotor] and rotor not in stale:
             # The live rotors' samples older than the timeout will never be paired.
             self._drop_before(stamp - self.stale_timeout_ns)

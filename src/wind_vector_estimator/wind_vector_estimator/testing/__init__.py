@@ -8,7 +8,7 @@ then request the ``graph`` and ``probe`` fixtures in a test. See
 :mod:`wind_vector_estimator.testing.fixtures`.
 """
 
+from wind_vector_estimator.processes import NodeProcess, ProcessGraph, isolated_ros_env
 from wind_vector_estimator.testing.probe import Probe
-from wind_vector_estimator.testing.processes import NodeProcess, ProcessGraph, isolated_ros_env
 
 __all__ = ["NodeProcess", "ProcessGraph", "Probe", "isolated_ros_env"]

@@ -1,4 +1,4 @@
-"""Start ROS 2 node processes for tests and always stop them (SIGINT, then SIGKILL).
+"""Node processes: start them, always stop them (SIGINT, then SIGKILL), read their logs.
 
 Pure standard library: no rclpy import, so it also serves scripts and benchmarks.
 """

@@ -1,0 +1,62 @@
+"""Messages <-> the core's numbers (the thin layer of the nodes)."""
+
+from __future__ import annotations
+
+from geometry_msgs.msg import TwistWithCovarianceStamped
+
+from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_vector_estimator.fusion import WindSample
+from wind_vector_estimator.rotor import RotorEstimate
+from wind_vector_estimator.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.timebase import NS_PER_S
+
+
+def stamp_ns(header) -> int:
+    return header.stamp.sec * NS_PER_S + header.stamp.nanosec
+
+
+def set_stamp(header, ns: int) -> None:
+    header.stamp.sec, header.stamp.nanosec = divmod(ns, NS_PER_S)
+
+
+def airflow_msg(est: RotorEstimate, header, sequence: int) -> RotorAirflow:
+    return RotorAirflow(header=header, sequence=sequence, status=est.status,
+                        counter_torque=est.counter_torque, angular_velocity=est.angular_velocity,
+                        inflow_velocity=est.inflow_velocity,
+                        inflow_velocity_variance=est.inflow_velocity_variance,
+                        advance_ratio=est.advance_ratio,
+                        torque_coefficient=est.torque_coefficient,
+                        torque_coefficient_slope=est.torque_coefficient_slope)
+
+
+def rotor_estimate(msg: RotorAirflow) -> RotorEstimate:
+    return RotorEstimate(msg.status, msg.counter_torque, msg.angular_velocity,
+                         msg.inflow_velocity, msg.inflow_velocity_variance, msg.advance_ratio,
+                         msg.torque_coefficient, msg.torque_coefficient_slope)
+
+
+def wind_msg(sample: WindSample, ns: int, frame_id: str) -> WindEstimate:
+    msg = WindEstimate(status=sample.status, speed=sample.speed, angle=sample.angle,
+                       velocity_covariance=list(sample.velocity_covariance),
+                       speed_variance=sample.speed_variance,
+                       angle_variance=sample.angle_variance)
+    msg.velocity.x, msg.velocity.y, msg.velocity.z = sample.velocity
+    set_stamp(msg.header, ns)
+    msg.header.frame_id = frame_id
+    return msg
+
+
+def twist_msg(sample: WindSample, ns: int, frame_id: str) -> TwistWithCovarianceStamped:
+    """The airflow velocity as a TwistWithCovarianceStamped (linear part; angular unknown)."""
+    msg = TwistWithCovarianceStamped()
+    set_stamp(msg.header, ns)
+    msg.header.frame_id = frame_id
+    lin = msg.twist.twist.linear
+    lin.x, lin.y, lin.z = sample.velocity
+    cov = [0.0] * 36
+    for i in range(3):
+        for j in range(3):
+            cov[6 * i + j] = sample.velocity_covariance[3 * i + j]
+        cov[6 * (i + 3) + i + 3] = UNOBSERVED_VARIANCE
+    msg.twist.covariance = cov
+    return msg

@@ -1,0 +1,102 @@
+"""A single-threaded executor for 1 kHz topics in Python: drains subscriptions in batches.
+
+rclpy's SingleThreadedExecutor (7.1) rebuilds its wait set in Python on every
+``spin_once`` and then runs a single callback, which costs on the order of 100-300 us
+per message on a small machine: at 1 kHz that alone is 10-30 % of a core per topic.
+:class:`BatchExecutor` keeps the node's subscriptions and timers, waits on one reused
+wait set, and on every wake-up takes *every* message waiting on *every*
+subscription (an empty take costs about 1 us, a wait about 100 us, so messages that
+arrived on other topics during the wake share it) and runs every ready timer, in
+that order, in this thread. Everything
+else (services such as the parameter services, QoS event handlers, guard conditions
+of other waitables) is served by the standard executor at least every
+``housekeeping_period`` seconds and whenever one of its guard conditions fires.
+
+Callbacks run in the order: subscriptions (each drained, in its arrival order), then
+ready timers. Message order within a topic is preserved.
+"""
+
+from __future__ import annotations
+
+import time
+
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
+from rclpy.subscription import Subscription
+
+
+class BatchExecutor(SingleThreadedExecutor):
+    """Drop-in SingleThreadedExecutor with a fast path for subscriptions and timers."""
+
+    def __init__(self, *, context=None, housekeeping_period: float = 0.1):
+        super().__init__(context=context)
+        self.housekeeping_period = housekeeping_period
+        self._next_housekeeping = 0.0
+        self._signature = None
+        self._wait_set = None
+
+    def _entities(self):
+        subs, timers = [], []
+        for node in self.get_nodes():
+            subs.extend(node.subscriptions)
+            timers.extend(node.timers)
+        return subs, timers
+
+    def _refresh(self) -> None:
+        subs, timers = self._entities()
+        signature = (tuple(id(s) for s in subs), tuple(id(t) for t in timers))
+        if signature == self._signature:
+            return
+        self._signature = signature
+        self._subs = subs
+        self._timers = timers
+        self._timer_by_ptr = {t.handle.pointer: t for t in timers}
+        self._message_only = {s.handle.pointer: s._callback_type is
+                              Subscription.CallbackType.MessageOnly for s in subs}
+        self._guards = [self._guard, self._sigint_gc]
+        self._wait_set = _rclpy.WaitSet(len(subs), len(self._guards), len(timers), 0, 0, 0,
+                                        self._context.handle)
+
+    def shutdown(self, timeout_sec: float | None = None) -> bool:
+        self._wait_set = None
+        self._signature = None
+        return super().shutdown(timeout_sec)
+
+    def spin_once(self, timeout_sec: float | None = None) -> None:
+        now = time.monotonic()
+        if now >= self._next_housekeeping:
+            self._next_housekeeping = now + self.housekeeping_period
+            super().spin_once(timeout_sec=0)  # services, events, other waitables
+        self._refresh()
+        ws = self._wait_set
+        ws.clear_entities()
+        for s in self._subs:
+            ws.add_subscription(s.handle)
+        for t in self._timers:
+            ws.add_timer(t.handle)
+        for g in self._guards:
+            ws.add_guard_condition(g.handle)
+        if timeout_sec is None or timeout_sec < 0:
+            timeout_ns = -1
+        else:
+            timeout_ns = int(min(timeout_sec, self.housekeeping_period) * 1e9)
+        ws.wait(timeout_ns)
+        if ws.get_ready_entities("guard_condition"):
+            self._next_housekeeping = 0.0  # let the standard executor see the guard
+        for sub in self._subs:
+            take, msg_type, raw = sub.handle.take_message, sub.msg_type, sub.raw
+            callback, only = sub.callback, self._message_only[sub.handle.pointer]
+            while True:
+                got = take(msg_type, raw)
+                if got is None:
+                    break
+                if only:
+                    callback(got[0])
+                else:
+                    callback(*got)
+        for ptr in ws.get_ready_entities("timer"):
+            timer = self._timer_by_ptr.get(ptr)
+            if timer is None:
+                continue
+            timer.handle.call_timer()
+            timer.callback()

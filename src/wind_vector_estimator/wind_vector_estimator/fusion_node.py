@@ -1,0 +1,151 @@
+"""fusion_node: pairs the rotors' airflow estimates by stamp and publishes the wind.
+
+Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the two rotors named by
+``rotors``; publishes, in stamp order:
+
+* ``wind`` (wind_msgs/WindEstimate), one per pair of samples with equal stamps;
+* ``wind/twist`` (geometry_msgs/TwistWithCovarianceStamped): the same airflow
+  velocity for consumers that only know standard messages (as mavros publishes wind),
+  published while it has subscribers;
+* ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, 1 Hz wall time): status, input
+  rates, paired / unpaired / late samples, and the last error.
+
+A rotor whose samples stop (``stale_timeout`` behind the other's newest sample and
+silent for ``stale_timeout`` of wall time) gives a STALE estimate at each of the other
+rotor's stamps, with the last numbers and unobserved variances, never the last
+numbers as if fresh. A jump back of the stamps
+by more than ``max_gap`` (a simulator restart) restarts the fusion.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+
+from geometry_msgs.msg import TwistWithCovarianceStamped
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_vector_estimator.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
+from wind_vector_estimator.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.node_runner import run
+from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
+from wind_vector_estimator.params import (
+    FUSION,
+    OBSERVER,
+    RIG,
+    ROTOR,
+    ParamSpec,
+    fusion_setup,
+    spec_table,
+)
+from wind_vector_estimator.ros_params import declare
+from wind_vector_estimator.status import WindStatus
+from wind_vector_estimator.wind import WindEstimator
+
+NODE = spec_table(
+    ParamSpec("publish_twist", True, "also publish wind/twist "
+              "(geometry_msgs/TwistWithCovarianceStamped)"),
+    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
+              1_000_000),
+)
+
+
+class FusionNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("fusion", **kwargs)
+        node = declare(self, NODE)
+        values = declare(self, RIG)
+        values.update(declare(self, FUSION))
+        values.update(declare(self, {"max_gap": OBSERVER["max_gap"]}))
+        for name in values["rotors"]:
+            if name in values["rotor_names"]:
+                values.update(declare(self, {"axis": ROTOR["axis"]}, prefix=f"{name}."))
+        self.setup = fusion_setup(values)
+        self.frame = values["body_frame"]
+        self.max_gap_ns = int(values["max_gap"] * 1e9)
+        self.wind = WindEstimator(self.setup)
+        self.pairer = SamplePairer(self.setup.rotors, int(self.setup.stale_timeout * 1e9),
+                                   self.setup.max_pending)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.pub = self.create_publisher(WindEstimate, "wind", qos)
+        self.twist_pub = self.create_publisher(TwistWithCovarianceStamped, "wind/twist", qos) \
+            if node["publish_twist"] else None
+        self.subs = [self.create_subscription(
+            RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
+            for name in self.setup.rotors]
+        self.received = {name: 0 for name in self.setup.rotors}
+        self.published = 0
+        self.counts = {s: 0 for s in WindStatus}
+        self.last_error = "none"
+        self._rate_window = (time.monotonic(), dict(self.received))
+        self.diagnostics = DiagnosticsPublisher(self, self.get_fully_qualified_name(),
+                                                self.report)
+        self.get_logger().info(f"fusing {self.setup.rotors[0]} and {self.setup.rotors[1]}: "
+                               f"sigma {self.wind.fusion.sigma * 57.29578:.2f} deg")
+
+    def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
+        self.received[rotor] += 1
+        ns = stamp_ns(msg.header)
+        last = self.pairer.last_emitted
+        if last is not None and last - ns > self.max_gap_ns:
+            self.get_logger().warning("stamps jumped back: restarting the fusion")
+            self.last_error = f"stamps jumped back by {(last - ns) * 1e-9:.3f} s (restart)"
+            self.pairer.reset()
+            self.wind.reset()
+        for event in self.pairer.add(rotor, ns, rotor_estimate(msg), time.monotonic()):
+            if isinstance(event, Paired):
+                self.publish(self.wind.update(*event.items), event.stamp)
+            elif isinstance(event, Missing):
+                self.last_error = f"no samples from {', '.join(event.rotors)} for more " \
+                                  f"than {self.setup.stale_timeout:g} s"
+                self.publish(self.wind.held(WindStatus.STALE), event.stamp)
+
+    def publish(self, sample, ns: int) -> None:
+        self.pub.publish(wind_msg(sample, ns, self.frame))
+        if self.twist_pub is not None and self.twist_pub.get_subscription_count():
+            self.twist_pub.publish(twist_msg(sample, ns, self.frame))
+        self.published += 1
+        self.counts[WindStatus(sample.status)] += 1
+
+    def destroy_node(self):
+        self.get_logger().info(
+            f"received {self.received}, paired {self.pairer.paired}, unpaired "
+            f"{self.pairer.unpaired}, late {self.pairer.late}, published {self.published} "
+            f"({', '.join(f'{s.name} {n}' for s, n in self.counts.items() if n)})")
+        return super().destroy_node()
+
+    def report(self):
+        now = time.monotonic()
+        then, before = self._rate_window
+        rates = {r: (self.received[r] - before[r]) / max(now - then, 1e-9)
+                 for r in self.received}
+        self._rate_window = (now, dict(self.received))
+        last = WindStatus(self.wind.fusion.last.status) if self.published else None
+        stale = self.pairer.stale_rotors(now) if self.published else ()
+        values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
+        values.update({f"received {r}": str(n) for r, n in self.received.items()})
+        values["published"] = str(self.published)
+        values["paired"] = str(self.pairer.paired)
+        values.update({f"unpaired {r}": str(n) for r, n in self.pairer.unpaired.items()})
+        values.update({f"late {r}": str(n) for r, n in self.pairer.late.items()})
+        values.update({f"estimates {s.name}": str(n) for s, n in self.counts.items()})
+        values["last error"] = self.last_error
+        if last is None:
+            return 1, "waiting for rotor estimates", values
+        if all(rate == 0.0 for rate in rates.values()):
+            return 2, f"no input for {now - then:.1f} s (last estimate {last.name})", values
+        level = {WindStatus.OK: 0, WindStatus.NO_AIRFLOW: 0, WindStatus.DEGRADED: 1,
+                 WindStatus.STALE: 2, WindStatus.INVALID: 2}[last]
+        message = last.name if not stale else f"{last.name}: missing {', '.join(stale)}"
+        return level, message, values
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(FusionNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,80 @@
+"""observer_node: one rotor's counter-torque observer and inflow inversion.
+
+Runs in the rotor's namespace (e.g. ``/rotor1``); subscribes ``motor_state``
+(wind_msgs/MotorState), publishes ``airflow`` (wind_msgs/RotorAirflow), one per
+sample, with the sample's stamp, frame and sequence. The rotor is the last token
+of the namespace unless parameter ``rotor`` names it. Parameters: the rig and the
+rotor's (``<rotor>.*``), and the observer's (see README / ``params.py``).
+"""
+
+from __future__ import annotations
+
+import sys
+
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from wind_msgs.msg import MotorState, RotorAirflow
+from wind_vector_estimator.conversions import airflow_msg
+from wind_vector_estimator.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.node_runner import run
+from wind_vector_estimator.params import OBSERVER, RIG, ROTOR, ParamSpec, rotor_setup, spec_table
+from wind_vector_estimator.ros_params import declare
+from wind_vector_estimator.rotor import RotorEstimator
+from wind_vector_estimator.status import RotorStatus
+from wind_vector_estimator.timebase import seconds
+
+NODE = spec_table(
+    ParamSpec("rotor", "", "rotor this observer estimates (empty: the namespace's last "
+              "token)"),
+    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
+              1_000_000),
+)
+
+
+class ObserverNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("observer", **kwargs)
+        node = declare(self, NODE)
+        rotor = node["rotor"] or self.get_namespace().rstrip("/").split("/")[-1]
+        values = declare(self, RIG)
+        values.update(declare(self, OBSERVER))
+        values.update(declare(self, ROTOR, prefix=f"{rotor}."))
+        setup = rotor_setup(values, rotor)
+        self.rotor = rotor
+        self.estimator = RotorEstimator(setup.observer, setup.inflow, setup.limits)
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.pub = self.create_publisher(RotorAirflow, "airflow", qos)
+        self.sub = self.create_subscription(MotorState, "motor_state", self.on_sample, qos)
+        self.counts = [0] * (max(RotorStatus) + 1)
+        self.diagnostics = DiagnosticsPublisher(self, f"{self.get_fully_qualified_name()}",
+                                                self.report)
+        self.get_logger().info(
+            f"rotor {rotor}: measurement {setup.observer.measurement}, poles "
+            f"{list(setup.observer.poles)} rad/s, T = {setup.observer.sample_period * 1e3:g} ms")
+
+    def on_sample(self, msg: MotorState) -> None:
+        stamp = msg.header.stamp
+        est = self.estimator.process(seconds(stamp.sec, stamp.nanosec), msg.current,
+                                     msg.angular_velocity, msg.angle)
+        self.counts[est.status] += 1
+        self.pub.publish(airflow_msg(est, msg.header, msg.sequence))
+
+    def report(self):
+        """(level, message, key/values) for /diagnostics."""
+        last = RotorStatus(self.estimator.last.status)
+        values = {f"samples {s.name}": str(self.counts[s]) for s in RotorStatus}
+        values["last status"] = last.name
+        level = 0 if last in (RotorStatus.OK, RotorStatus.CONVERGING) else 1
+        if last in (RotorStatus.STALLED, RotorStatus.INVALID_INPUT):
+            level = 2
+        return level, f"rotor {self.rotor}: {last.name}", values
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(ObserverNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,79 @@
+"""A node that records the estimator's outputs and writes them as CSV files.
+
+Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airflow``;
+:meth:`write` produces
+
+* ``airflow.csv``: ``time``, per rotor Q_hat, V_p_hat, its variance, status;
+* ``wind.csv``: the wind estimate (speed, angle, velocity, variances, status) and the
+  wall-clock arrival time of each estimate.
+
+The motor samples and the truth are logged by the simulator itself (its
+``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
+Callbacks only append tuples; everything else happens in :meth:`write`.
+"""
+
+from __future__ import annotations
+
+import csv
+import time
+from pathlib import Path
+
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_vector_estimator.conversions import stamp_ns
+from wind_vector_estimator.timebase import seconds_from_ns
+
+
+class Recorder(Node):
+    def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
+                 **kwargs):
+        super().__init__("recorder", **kwargs)
+        self.rotors = rotors
+        self.record_airflow = airflow
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.airflow = {r: [] for r in rotors}
+        self.wind: list[tuple] = []
+        self.subs = [self.create_subscription(
+            RotorAirflow, f"{r}/airflow",
+            lambda m, _r=r: self.airflow[_r].append(
+                (stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
+                 m.inflow_velocity_variance, m.status)), qos) for r in rotors if airflow]
+        self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+
+    def on_wind(self, m: WindEstimate) -> None:
+        self.wind.append((stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
+                          m.velocity.z, m.speed_variance, m.angle_variance, m.status,
+                          time.time()))
+
+    @property
+    def last_wind_stamp(self) -> int | None:
+        return self.wind[-1][0] if self.wind else None
+
+    def write(self, directory: Path) -> dict[str, Path]:
+        directory.mkdir(parents=True, exist_ok=True)
+        files = {"wind": directory / "wind.csv"}
+        with files["wind"].open("w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(["time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
+                        "velocity_z", "wind_speed_variance", "airflow_angle_variance",
+                        "status", "arrival_wall_time"])
+            for s, *row in self.wind:
+                w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
+        if self.record_airflow:
+            files["airflow"] = directory / "airflow.csv"
+            est = [{s: row for s, *row in self.airflow[r]} for r in self.rotors]
+            stamps = sorted(set().union(*(e.keys() for e in est)))
+            with files["airflow"].open("w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(["time"] + [f"{c}_{i}" for i in range(1, len(self.rotors) + 1)
+                                       for c in ("counter_torque", "inflow_velocity",
+                                                 "inflow_velocity_variance", "status")])
+                for s in stamps:
+                    row = [repr(seconds_from_ns(s))]
+                    for e in est:
+                        row += ["" if x == "" else repr(x) for x in e.get(s, ("", "", "", ""))]
+                    w.writerow(row)
+        return files

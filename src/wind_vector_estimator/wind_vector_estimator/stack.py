@@ -1,0 +1,287 @@
+"""wind_stack: compose simulator + observers + fusion from one params YAML and run it.
+
+    wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
+               [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
+               [--no-sim] [--timeout S]
+
+``--mode multi`` (default) runs one process per node; ``single`` composes every node in
+this process on one single-threaded executor (:class:`BatchExecutor`). ``--namespace``
+puts the whole graph under a namespace so several vehicles can run side by side.
+``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
+Ctrl-C.
+
+With the simulator, the estimator nodes start first; the simulator starts once they
+(and the recorder) are connected, and the stack exits 0 when the wind estimate of
+the scenario's last sample has arrived (non-zero if a node failed or samples were
+lost). ``--output DIR`` writes the simulator's log ``motor_log.csv`` (every sample and
+its truth; wind_replay's input format), the recorded estimates ``airflow.csv`` and
+``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs.
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+from wind_vector_estimator.params import (
+    fusion_setup,
+    load_params_file,
+    rig_values,
+    rotor_setup,
+)
+from wind_vector_estimator.processes import NodeProcess
+from wind_vector_estimator.validation import ConfigError
+
+EXIT_INCOMPLETE = 3
+
+
+def namespaced(ns: str, name: str) -> str:
+    return f"{ns}/{name}" if ns else f"/{name}"
+
+
+def check_configuration(files: list[str], ns: str, with_sim: bool):
+    """Validate everything before any node starts; (rotor names, samples, period)."""
+    fusion_params = load_params_file(files, namespaced(ns, "fusion"))
+    rotors = rig_values(fusion_params)["rotor_names"]
+    for r in rotors:
+        rotor_setup(load_params_file(files, namespaced(ns, f"{r}/observer")), r)
+    fusion_setup(fusion_params)
+    if not with_sim:
+        return rotors, None, None
+    from propeller_sim.params import sim_config
+    config, settings = sim_config(load_params_file(files, namespaced(ns, "propeller_sim")))
+    return rotors, config.samples, config.period
+
+
+class Run:
+    """State shared by both modes: what to wait for and what was seen."""
+
+    def __init__(self, rotors, samples, period, timeout, airflow_readers=1):
+        self.rotors = rotors
+        self.airflow_readers = airflow_readers  # the fusion, and the recorder if it records
+        self.samples = samples
+        self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
+        self.deadline = time.monotonic() + timeout
+
+    def complete(self, recorder) -> bool:
+        return self.last_ns is not None and recorder.last_wind_stamp is not None and \
+            recorder.last_wind_stamp >= self.last_ns
+
+    def estimator_ready(self, recorder) -> bool:
+        node = recorder
+        return (node.count_publishers("wind") > 0
+                and all(node.count_subscribers(f"{r}/motor_state") > 0 for r in self.rotors)
+                and all(node.count_subscribers(f"{r}/airflow") >= self.airflow_readers
+                        for r in self.rotors))
+
+
+def ros_args(files: list[str]) -> list[str]:
+    args = ["--ros-args"]
+    for f in files:
+        args += ["--params-file", str(Path(f).resolve())]
+    return args
+
+
+def spin_until(executor, condition, deadline: float, poll=None) -> bool:
+    while time.monotonic() < deadline:
+        executor.spin_once(timeout_sec=0.05)
+        if condition():
+            return True
+        if poll is not None and poll():
+            return False
+    return False
+
+
+def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
+               airflow: bool):
+    import rclpy
+    from rclpy.parameter import Parameter
+
+    from wind_vector_estimator.executor import BatchExecutor
+    from wind_vector_estimator.fusion_node import FusionNode
+    from wind_vector_estimator.observer_node import ObserverNode
+    from wind_vector_estimator.recorder import Recorder
+
+    rclpy.init(args=ros_args(files))
+    executor = BatchExecutor()
+    nodes = [ObserverNode(namespace=namespaced(ns, r)) for r in run.rotors]
+    nodes.append(FusionNode(namespace=ns or "/"))
+    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    for n in nodes + [recorder]:
+        executor.add_node(n)
+    ok = True
+    try:
+        if not with_sim:
+            executor.spin()
+            return recorder, {}, True
+        if not spin_until(executor, lambda: run.estimator_ready(recorder), run.deadline):
+            print("wind_stack: the estimator nodes did not connect", file=sys.stderr)
+            return recorder, {}, False
+        from propeller_sim.sim_node import PropellerSimNode
+        overrides = [Parameter("wait_for_subscribers", value=1)]
+        if rate_factor is not None:
+            overrides.append(Parameter("rate_factor", value=float(rate_factor)))
+        if record is not None:
+            overrides.append(Parameter("log_file", value=str(record / "motor_log.csv")))
+        sim = PropellerSimNode(namespace=ns or "/", parameter_overrides=overrides)
+        executor.add_node(sim)
+        nodes.append(sim)
+        ok = spin_until(executor, lambda: run.complete(recorder), run.deadline)
+        if sim.finished:  # let the last messages through, then write the log
+            spin_until(executor, lambda: run.complete(recorder), time.monotonic() + 2.0)
+            ok = run.complete(recorder)
+            sim.on_finished()
+    except KeyboardInterrupt:
+        ok = False
+    finally:
+        for n in nodes + [recorder]:
+            executor.remove_node(n)
+            if n is not recorder:
+                n.destroy_node()
+    return recorder, {"single process": 0}, ok
+
+
+def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
+              airflow: bool, log_dir: Path):
+    import rclpy
+
+    from wind_vector_estimator.executor import BatchExecutor
+    from wind_vector_estimator.recorder import Recorder
+
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    params = ros_args(files)[1:]
+    python = sys.executable
+    procs: list[NodeProcess] = []
+
+    def start(name, module, remap_ns, extra=()):
+        cmd = [python, "-m", module, "--ros-args", "-r", f"__ns:={remap_ns}", *params, *extra]
+        proc = NodeProcess(name, cmd, env, log_dir)
+        procs.append(proc.start())
+        return proc
+
+    for r in run.rotors:
+        start(f"observer_{r}", "wind_vector_estimator.observer_node", namespaced(ns, r))
+    start("fusion", "wind_vector_estimator.fusion_node", ns or "/")
+    rclpy.init(args=ros_args(files))
+    executor = BatchExecutor()
+    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    executor.add_node(recorder)
+
+    def failed():
+        return any(p.returncode not in (None, 0) for p in procs)
+
+    ok = False
+    try:
+        if not with_sim:
+            while not failed():
+                executor.spin_once(timeout_sec=0.1)
+            return recorder, _stop(procs), False
+        if not spin_until(executor, lambda: run.estimator_ready(recorder), run.deadline, failed):
+            print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
+            return recorder, _stop(procs), False
+        extra = ["-p", "wait_for_subscribers:=1"]
+        if rate_factor is not None:
+            extra += ["-p", f"rate_factor:={float(rate_factor)}"]
+        if record is not None:
+            extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
+        sim = start("propeller_sim", "propeller_sim.sim_node", ns or "/", extra)
+        ok = spin_until(executor, lambda: run.complete(recorder), run.deadline, failed)
+        # The simulator ends by itself after the last sample (log written, all acked).
+        spin_until(executor, lambda: not sim.is_running(), time.monotonic() + 30.0)
+    except KeyboardInterrupt:
+        ok = False
+    finally:
+        codes = _stop(procs)
+        executor.remove_node(recorder)
+    return recorder, codes, ok
+
+
+def _stop(procs: list[NodeProcess]) -> dict[str, int]:
+    for p in reversed(procs):
+        p.stop()
+    return {p.name: p.returncode for p in procs}
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
+    parser.add_argument("--params-file", action="append", required=True,
+                        help="ROS 2 params YAML (repeatable; later files override)")
+    parser.add_argument("--mode", choices=("multi", "single"), default="multi",
+                        help="one process per node (default) or all nodes in this process")
+    parser.add_argument("--namespace", default="", help="namespace of the whole graph")
+    parser.add_argument("--output", help="record the run here; write fig7.png and results.md")
+    parser.add_argument("--record-airflow", action="store_true",
+                        help="with --output: also record every rotor's airflow estimate "
+                        "(airflow.csv, the V_p panels of fig7.png; costs CPU at 1 kHz)")
+    parser.add_argument("--rate-factor", type=float, help="override the simulator's "
+                        "rate_factor (simulated seconds per wall-clock second)")
+    parser.add_argument("--no-sim", action="store_true",
+                        help="estimator only (real motor drivers), until Ctrl-C")
+    parser.add_argument("--timeout", type=float, help="give up after this many seconds")
+    args = parser.parse_args(argv)
+    os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
+    with_sim = not args.no_sim
+    try:
+        rotors, samples, period = check_configuration(args.params_file, ns, with_sim)
+    except ConfigError as exc:
+        print(f"wind_stack: invalid configuration: {exc}", file=sys.stderr)
+        return 2
+    timeout = args.timeout or (1e9 if not with_sim else
+                               samples * period / (args.rate_factor or _rate(args, ns)) + 60.0)
+    run = Run(rotors, samples, period, timeout, 2 if args.record_airflow else 1)
+    out = Path(args.output) if args.output else None
+    log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
+    start = time.monotonic()
+    import rclpy
+    try:
+        if args.mode == "single":
+            recorder, codes, complete = run_single(args.params_file, ns, run, with_sim,
+                                                   args.rate_factor, out, args.record_airflow)
+        else:
+            recorder, codes, complete = run_multi(args.params_file, ns, run, with_sim,
+                                                  args.rate_factor, out, args.record_airflow,
+                                                  log_dir)
+        winds = len(recorder.wind)
+        if out is not None:
+            recorder.write(out)
+        recorder.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+    elapsed = time.monotonic() - start
+    bad = {name: code for name, code in codes.items() if code != 0}
+    print(f"wind_stack: {args.mode} mode, {elapsed:.1f} s; wind estimates {winds}"
+          + (f" of {samples}" if samples else ""))
+    for name, code in bad.items():
+        proc_log = log_dir / f"{name}.stderr"
+        tail = proc_log.read_text()[-2000:] if proc_log.exists() else ""
+        print(f"wind_stack: {name} exited with {code}\n{tail}", file=sys.stderr)
+    if out is not None and with_sim and winds:
+        from wind_vector_estimator.report import write_report
+        fig, md, _ = write_report(out, title="windvec: " + ", ".join(args.params_file))
+        print(md.read_text())
+        print(f"wind_stack: results in {out.resolve()} (fig7.png, results.md, motor_log.csv, "
+              f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, logs/)")
+    if bad:
+        return next(iter(bad.values())) or 1
+    if with_sim and not complete:
+        print("wind_stack: the scenario did not complete (timeout or lost samples)",
+              file=sys.stderr)
+        return EXIT_INCOMPLETE
+    return 0
+
+
+def _rate(args, ns) -> float:
+    from propeller_sim.params import SIMULATOR
+    values = load_params_file(args.params_file, namespaced(ns, "propeller_sim"))
+    return values.get("rate_factor", SIMULATOR["rate_factor"].default)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
