@@ -14,7 +14,7 @@ test: build  ## lint, then every test (unit, property-based, node graph)
 	$(IN_WS) ruff check . && python -m pytest
 
 demo: build  ## the main job
-	$(IN_WS) windvec_ping --count 100
+	$(IN_WS) wind_stack --params-file config/paper.yaml --mode single --record-airflow --output $(DEMO_OUT)
 
 lint: build
 	$(IN_WS) ruff check .

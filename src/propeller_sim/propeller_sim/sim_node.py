@@ -37,6 +37,7 @@ from propeller_sim.simulator import Sample, Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.conversions import set_stamp
 from wind_vector_estimator.node_runner import run
+from wind_vector_estimator.pacing import Pacer
 from wind_vector_estimator.params import RIG, ROTOR, ParamSpec, spec_table
 from wind_vector_estimator.ros_params import declare
 from wind_vector_estimator.timebase import seconds_from_ns
@@ -83,6 +84,8 @@ class PropellerSimNode(Node):
         self.wait_started = time.monotonic()
         self.finished = False
         rate = self.settings["rate_factor"]
+        self.pacer = Pacer(rate, period=self.config.period,
+                           max_burst=self.node_settings["max_burst"])
         self.timer = self.create_timer(min(self.config.period / rate, 0.001), self.tick)
         self.get_logger().info(
             f"{len(self.names)} rotors, {self.total} samples of {self.config.period * 1e3:g} ms "
@@ -102,9 +105,8 @@ class PropellerSimNode(Node):
             if not self._ready():
                 return
             self.start_wall = time.monotonic()
-        elapsed = (time.monotonic() - self.start_wall) * self.settings["rate_factor"]
-        due = min(self.total, int(math.floor(elapsed / self.config.period)) + 1)
-        for _ in range(min(due - self.published, self.node_settings["max_burst"])):
+        due = self.pacer.due(time.monotonic() - self.start_wall, self.published, self.total)
+        for _ in range(due):
             self.publish(self.sim.step())
             self.published += 1
         if self.published >= self.total:

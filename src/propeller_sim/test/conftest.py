@@ -4,7 +4,8 @@ import os
 import pytest
 
 os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-pytest_plugins = ["wind_vector_estimator.testing.fixtures"]
+# Import, not pytest_plugins: works from the repo root and from colcon test.
+from wind_vector_estimator.testing.fixtures import graph, probe, ros_domain_id  # noqa: E402,F401
 
 SIGMA = math.radians(51.3)
 

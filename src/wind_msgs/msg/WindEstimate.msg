@@ -6,11 +6,12 @@ uint8 STATUS_OK = 0           # estimate valid
 uint8 STATUS_NO_AIRFLOW = 1   # |eta| <= delta (RLS dead zone): too little airflow, the angle is
                               #   not updated; speed from the held angle
 uint8 STATUS_DEGRADED = 2     # at least one rotor's estimate is flagged (saturated, out of range,
-                              #   reverse flow, converging): numbers given, trust them less
+                              #   reverse flow): numbers given, trust them less
 uint8 STATUS_STALE = 3        # a rotor's samples are missing (stopped publishing, or a gap): the
                               #   numbers are the last estimate, held, not fresh
-uint8 STATUS_INVALID = 4      # no estimate possible (rotor stalled, invalid input, or no airflow
-                              #   seen yet); numbers are 0 or held, variances are large
+uint8 STATUS_INVALID = 4      # no estimate possible (a rotor stalled, invalid input, or its
+                              #   observer still converging); numbers are 0 or held, variances
+                              #   are large
 
 # stamp: the sample time of the rotor samples fused here.
 # frame_id: the body frame (REP-103: x forward, y left, z up), e.g. "base_link".

@@ -142,3 +142,19 @@ def test_thrust_maps_need_no_invertible_branch():
     assert cf.evaluate_scalar(0.25)[0] == pytest.approx(0.11)
     with pytest.raises(TypeError):
         cf.invert_scalar(0.11)
+
+
+def test_below_the_lowest_speed_the_lowest_curve_alone_sets_the_branch():
+    """Regression: at blend weight 0 the second curve's later branch start must not
+    clamp J (it made V_p jump to 2.27 m/s at zero wind at 2500 rpm)."""
+    cq = CoefficientMap.from_arrays(
+        "torque_coefficient", [0.0, 0.2, 0.3, 0.6, 0.0, 0.2, 0.3, 0.6],
+        [0.0130, 0.0120, 0.0115, 0.0090, 0.0130, 0.0125, 0.0125, 0.0100],
+        rpm=[3000.0] * 4 + [4000.0] * 4)
+    assert cq.branch(2500.0) == (0.0, 0.6)      # the 3000 rpm curve alone
+    assert cq.branch(3500.0) == (0.3, 0.6)      # blended: both branches
+    J, outcome = cq.invert_scalar(0.0129, 2500.0)
+    assert outcome == Inversion.SOLVED and 0.0 < J < 0.05
+    Jv, outv = cq.invert(np.array([0.0129, 0.0129]), np.array([2500.0, 3500.0]))
+    assert (Jv[0], outv[0]) == (J, outcome)
+    assert outv[1] == Inversion.FLAT and Jv[1] == 0.3

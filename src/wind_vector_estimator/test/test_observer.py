@@ -45,7 +45,9 @@ def test_recovers_a_constant_load_on_a_noiseless_plant(table1_motor, measurement
     omega, angle = simulate_motor(m, np.full(n, I_ss), np.full(n, Q), w0, T, substeps=4)
     obs = CounterTorqueObserver(ObserverConfig(m, T, measurement=measurement))
     obs.update(I_ss, omega[0], angle[0])
-    obs.prior[-1] = 0.0  # start from Q_hat = 0 instead of the torque balance
+    prior = obs.prior
+    prior[-1] = 0.0  # start from Q_hat = 0 instead of the torque balance
+    obs.prior = prior
     q = np.array([obs.update(I_ss, w, a)[1] for w, a in zip(omega[1:], angle[1:], strict=True)])
     err = np.abs(q - Q) / Q
     five_tau = int(5 / 12 / T)
@@ -78,7 +80,7 @@ def test_tracks_a_load_step_through_an_independent_plant(table1_motor, measureme
 
 
 @pytest.mark.parametrize("measurement", ["speed", "angle"])
-def test_batch_and_per_sample_paths_agree(table1_motor, measurement):
+def test_batch_and_per_sample_paths_are_identical(table1_motor, measurement):
     rng = np.random.default_rng(7)
     n = 60000
     cfg = ObserverConfig(table1_motor, T, measurement=measurement)
@@ -93,9 +95,9 @@ def test_batch_and_per_sample_paths_agree(table1_motor, measurement):
     w2, q2 = batch.run_batch(current[20000:], omega[20000:], angle[20000:])  # continues
     q = np.concatenate([q1, q2])
     w = np.concatenate([w1, w2])
-    assert np.max(np.abs(q - ref[:, 1])) / np.max(np.abs(ref[:, 1])) < 1e-12
-    assert np.max(np.abs(w - ref[:, 0])) / 261.8 < 1e-12
-    np.testing.assert_allclose(batch.prior, scalar.prior, rtol=1e-10, atol=1e-12)
+    # Same floating-point operations in the same order: equal bit for bit (1e-12 asked).
+    assert np.array_equal(q, ref[:, 1]) and np.array_equal(w, ref[:, 0])
+    assert batch.z == scalar.z
 
 
 def test_predict_skips_the_correction(table1_motor):
@@ -105,7 +107,7 @@ def test_predict_skips_the_correction(table1_motor):
     est = obs.predict()
     assert est == (prior[0], prior[1])
     expected = obs.model.Ad @ prior + obs.model.Bd * obs.last_input
-    np.testing.assert_allclose(obs.prior, expected, rtol=1e-15)
+    np.testing.assert_allclose(obs.prior, expected, rtol=1e-12)
 
 
 @pytest.mark.parametrize("measurement", ["speed", "angle"])

@@ -184,6 +184,10 @@ class CoefficientMap:
              min(a.branch[1], b.branch[1]), min(a.domain[1], b.domain[1]))
             for a, b in pairs])
         self._limits_list = self._limits.tolist()
+        # At blend weight t = 0 only curve k counts: its own limits apply, not the pair's.
+        self._own = np.array([(c.domain[0], c.branch[0], c.branch[1], c.domain[1])
+                              for c in curves])
+        self._own_list = self._own.tolist()
         for k, (_jmin, lo, hi, _jmax) in enumerate(self._limits_list):
             if invertible and hi <= lo:
                 raise TableError(
@@ -260,14 +264,25 @@ class CoefficientMap:
         t = min(max((rpm - r[i]) / (r[i + 1] - r[i]), 0.0), 1.0)
         return i, i + 1, t
 
-    def _per_element(self, groups, shape, table: np.ndarray) -> np.ndarray:
-        """Gather a per-curve-pair quantity (row k of ``table``) onto the elements."""
+    def _limit_row(self, k: int, t: float) -> list[float]:
+        """(J_min, branch_lo, branch_hi, J_max) of curve pair k at blend weight t."""
+        return self._own_list[k] if t == 0.0 else self._limits_list[k]
+
+    def _per_element(self, groups, t, shape, column: int) -> np.ndarray:
+        """Column of :meth:`_limit_row` for every element."""
         out = np.empty(shape)
+        flat_t = None if t is None else np.broadcast_to(t, shape).reshape(-1)
         for k, idx in groups:
-            if idx is None:
-                out[...] = table[k]
+            own, pair = self._own[k, column], self._limits[k, column]
+            if t is None:
+                value = own
             else:
-                out.flat[idx] = table[k]
+                ts = t if idx is None else flat_t[idx]
+                value = np.where(ts == 0.0, own, pair)
+            if idx is None:
+                out[...] = value
+            else:
+                out.reshape(-1)[idx] = value
         return out
 
     def _blend(self, groups, t, x: np.ndarray, fn) -> tuple[np.ndarray, ...]:
@@ -293,17 +308,20 @@ class CoefficientMap:
         return out
 
     def _blend_constants(self, groups, t, shape, column: int) -> np.ndarray:
-        """Blended value at the per-pair limit ``_limits[:, column]`` for every element."""
+        """The blended coefficient at the limit ``column`` of :meth:`_limit_row`, per element."""
         out = np.empty(shape)
+        flat_t = None if t is None else np.broadcast_to(t, shape).reshape(-1)
         for k, idx in groups:
-            J = self._limits_list[k if len(self.curves) > 1 else 0][column]
-            u = self.curves[k].cubic.evaluate_scalar(J)[0]
-            if len(self.curves) == 1:
-                value = u
+            own_J = self._own_list[k][column]
+            u_own = self.curves[k].cubic.evaluate_scalar(own_J)[0]
+            if t is None:
+                value = u_own
             else:
-                ts = t if idx is None else np.broadcast_to(t, shape).reshape(-1)[idx]
+                ts = t if idx is None else flat_t[idx]
+                J = self._limits_list[k][column]
+                u = self.curves[k].cubic.evaluate_scalar(J)[0]
                 v1 = self.curves[k + 1].cubic.evaluate_scalar(J)[0]
-                value = np.where(ts == 0.0, u, u + ts * (v1 - u))
+                value = np.where(ts == 0.0, u_own, u + ts * (v1 - u))
             if idx is None:
                 out[...] = value
             else:
@@ -367,20 +385,22 @@ class CoefficientMap:
 
     def domain(self, rpm: float = 0.0) -> tuple[float, float]:
         """Valid J range [J_min, J_max] at ``rpm`` (intersection of the blended curves)."""
-        i, j, _ = self._bracket_scalar(rpm)
-        return float(self._limits[i, 0]), float(self._limits[i, 3])
+        i, _, t = self._bracket_scalar(rpm)
+        row = self._limit_row(i, t)
+        return row[0], row[3]
 
     def domain_arrays(self, rpm) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised :meth:`domain`: arrays (J_min, J_max) per element of ``rpm``."""
         rpm = np.ascontiguousarray(rpm, dtype=float)
-        groups, _ = self._bracket(rpm)
-        return (self._per_element(groups, rpm.shape, self._limits[:, 0]),
-                self._per_element(groups, rpm.shape, self._limits[:, 3]))
+        groups, t = self._bracket(rpm)
+        return (self._per_element(groups, t, rpm.shape, 0),
+                self._per_element(groups, t, rpm.shape, 3))
 
     def branch(self, rpm: float = 0.0) -> tuple[float, float]:
         """J range of the invertible branch at ``rpm``."""
-        i, j, _ = self._bracket_scalar(rpm)
-        return float(self._limits[i, 1]), float(self._limits[i, 2])
+        i, _, t = self._bracket_scalar(rpm)
+        row = self._limit_row(i, t)
+        return row[1], row[2]
 
     # --------------------------------------------------------------------- inverse
     def _require_invertible(self) -> None:
@@ -403,8 +423,7 @@ class CoefficientMap:
         c = np.array(c, dtype=float)
         rpm = np.ascontiguousarray(rpm)
         groups, t = self._bracket(rpm)
-        jmin, lo, hi, jmax = (self._per_element(groups, c.shape, self._limits[:, m])
-                              for m in range(4))
+        jmin, lo, hi, jmax = (self._per_element(groups, t, c.shape, m) for m in range(4))
         c_lo = self._blend_constants(groups, t, c.shape, 1)
         c_hi = self._blend_constants(groups, t, c.shape, 2)
         c_top = np.maximum(self._blend_constants(groups, t, c.shape, 0), c_lo)
@@ -444,7 +463,7 @@ class CoefficientMap:
         self._require_invertible()
         i, j, t = self._bracket_scalar(rpm)
         ci, cj = self.curves[i], self.curves[j]
-        jmin, lo, hi, jmax = self._limits_list[i]
+        jmin, lo, hi, jmax = self._limit_row(i, t)
         c_lo = self.evaluate_scalar(lo, rpm)[0]
         c_hi = self.evaluate_scalar(hi, rpm)[0]
         tol = EDGE_TOLERANCE * max(abs(c_lo), abs(c_hi))

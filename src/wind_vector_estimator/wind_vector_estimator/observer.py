@@ -225,30 +225,62 @@ def _ackermann_observer_gain(Ad: np.ndarray, z: np.ndarray) -> np.ndarray:
 
 
 class CounterTorqueObserver:
-    """Per-sample observer (plain floats) with a matching vectorised batch path.
+    """Per-sample observer (plain floats) and a vectorised batch path, identical in numbers.
 
-    The state is the prior x_prior[k] (angle relative to the last measured angle in
-    angle mode); :meth:`update` returns the posterior (omega_hat, Q_hat) at sample k
-    and advances the prior to k + 1.
+    Both run the prior recursion in modal coordinates: with
+    F = Ad - L C = V diag(lambda) V^-1, the modes z = V^-1 r evolve independently,
+    z[k+1] = lambda z[k] + g_u u[k] + g_y y[k] (g_u = V^-1 Bd, g_y = V^-1 L, or
+    V^-1 (L - e_1) on the angle increments in angle mode), and the prior is r = V z.
+    :meth:`update` performs exactly the floating-point operations of a first-order
+    ``lfilter`` step, so the batch path gives the same numbers bit for bit.
     """
 
     def __init__(self, config: ObserverConfig):
         self.config = config
-        self.model = ObserverModel.from_config(config)
-        self._Ad = self.model.Ad.tolist()
-        self._Bd = self.model.Bd.tolist()
-        self._M = self.model.M.tolist()
+        self.model = m = ObserverModel.from_config(config)
+        lam, V = np.linalg.eig(m.error_dynamics)
+        if np.max(np.abs(lam.imag)) > 0 or np.max(np.abs(V.imag)) > 0:
+            raise v.ConfigError(f"poles = {list(config.poles)}: the observer has no real "
+                                "modal form; give distinct real poles [rad/s]")
+        self._lam_arr, self._V = lam.real, V.real
+        self._Vinv = np.linalg.inv(self._V)
+        self._angle = config.measurement == "angle"
+        gain_y = m.L.copy()
+        if self._angle:
+            gain_y[0] -= 1.0
+        self._gu_arr, self._gy_arr = self._Vinv @ m.Bd, self._Vinv @ gain_y
+        self._lam = self._lam_arr.tolist()
+        self._gu, self._gy = self._gu_arr.tolist(), self._gy_arr.tolist()
+        self._Vl = self._V.tolist()
+        self._open_loop = (self._Vinv @ m.Ad @ self._V).tolist()  # modal Ad for predict()
+        self._M = m.M.tolist()
         self._K = config.motor.torque_constant
         self._Tc = config.motor.coulomb_friction
         self._B = config.motor.viscous_friction
-        self._angle = config.measurement == "angle"
-        self.prior: list[float] | None = None
+        self.z: list[float] | None = None
         self.last_angle = 0.0  # angle mode: the angle the prior's theta is relative to
         self.last_input = 0.0
 
     @property
     def initialized(self) -> bool:
-        return self.prior is not None
+        return self.z is not None
+
+    @property
+    def prior(self) -> list[float] | None:
+        """The prior state r = V z (theta relative to ``last_angle`` in angle mode)."""
+        return None if self.z is None else [self._row(j, self.z)
+                                            for j in range(len(self.z))]
+
+    @prior.setter
+    def prior(self, r: list[float]) -> None:
+        self.z = (self._Vinv @ np.asarray(r, dtype=float)).tolist()
+
+    def _row(self, j: int, z: list[float]) -> float:
+        row = self._Vl[j]
+        value = row[0] * z[0]
+        for i in range(1, len(z)):
+            value = value + row[i] * z[i]
+        return value
 
     def input_torque(self, current: float, angular_velocity: float) -> float:
         """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input)."""
@@ -264,111 +296,78 @@ class CounterTorqueObserver:
 
     def reset(self) -> None:
         """Forget the state; the next sample initialises it again."""
-        self.prior = None
-
-    def _advance(self, post: list[float], u: float) -> None:
-        self.prior = [sum(a * p for a, p in zip(row, post, strict=True)) + b * u
-                      for row, b in zip(self._Ad, self._Bd, strict=True)]
+        self.z = None
 
     def update(self, current: float, angular_velocity: float,
                angle: float = 0.0) -> tuple[float, float]:
         """Correct with sample k and predict k + 1; returns (omega_hat, Q_hat) at k."""
-        if self.prior is None:
+        if self.z is None:
             self._initialize(current, angular_velocity, angle)
-        r, M = self.prior, self._M
+        z, n = self.z, len(self.z)
         if self._angle:
-            dy = angle - self.last_angle
-            innovation = dy - r[0]
-            post = [r[0] - dy + M[0] * innovation, r[1] + M[1] * innovation,
-                    r[2] + M[2] * innovation]
+            y = angle - self.last_angle
             self.last_angle = angle
         else:
-            innovation = angular_velocity - r[0]
-            post = [r[0] + M[0] * innovation, r[1] + M[1] * innovation]
+            y = angular_velocity
+        innovation = y - self._row(0, z)
+        omega = self._row(n - 2, z) + self._M[-2] * innovation
+        q = self._row(n - 1, z) + self._M[-1] * innovation
         u = self.input_torque(current, angular_velocity)
         self.last_input = u
-        self._advance(post, u)
-        return post[-2], post[-1]
+        self.z = [gu * u + gy * y + lam * zi for gu, gy, lam, zi in
+                  zip(self._gu, self._gy, self._lam, z, strict=True)]
+        return omega, q
 
     def predict(self) -> tuple[float, float]:
         """Skip a sample (missing or invalid): no correction, the last input held.
 
         Returns the prior at this sample as the estimate and advances to the next."""
-        r = self.prior
-        self._advance(r, self.last_input)
-        return r[-2], r[-1]
+        z, n, u = self.z, len(self.z), self.last_input
+        estimate = self._row(n - 2, z), self._row(n - 1, z)
+        self.z = [sum(a * zi for a, zi in zip(row, z, strict=True)) + b * u
+                  for row, b in zip(self._open_loop, self._gu, strict=True)]
+        return estimate
 
     # ----------------------------------------------------------------------- batch
     def run_batch(self, current: np.ndarray, angular_velocity: np.ndarray,
-                  angle: np.ndarray | None = None, valid: np.ndarray | None = None
-                  ) -> tuple[np.ndarray, np.ndarray]:
-        """Vectorised :meth:`update` over a sequence (continuing from the current state).
+                  angle: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+        """Vectorised :meth:`update` over all-valid samples (continuing from the state).
 
-        Samples with ``valid`` False are skipped as :meth:`predict` does. Returns
-        (omega_hat, Q_hat) arrays and leaves the observer where the per-sample path
-        would be after the same samples.
+        Returns (omega_hat, Q_hat) arrays and leaves the observer exactly where the
+        per-sample path would be after the same samples.
         """
         current = np.asarray(current, dtype=float)
         angular_velocity = np.asarray(angular_velocity, dtype=float)
         n = len(current)
         angle = np.zeros(n) if angle is None else np.asarray(angle, dtype=float)
-        valid = np.ones(n, dtype=bool) if valid is None else np.asarray(valid, dtype=bool)
-        omega_hat = np.zeros(n)
-        q_hat = np.zeros(n)
-        k = 0
-        while k < n:
-            if not valid[k]:
-                if self.prior is not None:  # before the first valid sample: zeros
-                    omega_hat[k], q_hat[k] = self.predict()
-                k += 1
-                continue
-            rest = valid[k:]
-            stop = n if rest.all() else k + int(np.argmin(rest))
-            if self.prior is None:
-                self._initialize(float(current[k]), float(angular_velocity[k]), float(angle[k]))
-            seg = slice(k, stop)
-            omega_hat[seg], q_hat[seg] = self._run_segment(
-                current[seg], angular_velocity[seg], angle[seg])
-            k = stop
-        return omega_hat, q_hat
-
-    def _run_segment(self, current, angular_velocity, angle):
-        """All-valid segment by modal decomposition of the prior recursion (lfilter).
-
-        With F = V diag(lambda) V^-1, each mode z_i = (V^-1 r)_i is a first-order filter
-        driven by (V^-1 Bd)_i u + (V^-1 G)_i y, G = L (speed) or L - e_1 on dy (angle).
-        """
-        model = self.model
-        lam, V = np.linalg.eig(model.error_dynamics)
-        lam, V = lam.real, V.real  # distinct real poles: real eigen-decomposition
-        Vinv = np.linalg.inv(V)
+        if n == 0:
+            return np.zeros(0), np.zeros(0)
+        if self.z is None:
+            self._initialize(float(current[0]), float(angular_velocity[0]), float(angle[0]))
         u = self._K * current - self._Tc * np.sign(angular_velocity)
         if self._angle:
             y = np.diff(angle, prepend=self.last_angle)
-            gain = model.L.copy()
-            gain[0] -= 1.0
-        else:
-            y, gain = angular_velocity, model.L
-        g_u, g_y = Vinv @ model.Bd, Vinv @ gain
-        z0 = Vinv @ np.array(self.prior)
-        n_modes, n = len(lam), len(u)
-        z = np.empty((n_modes, n + 1))
-        for i, li in enumerate(lam):
-            z[i, 0] = z0[i]
-            z[i, 1:] = lfilter([1.0], [1.0, -li], g_u[i] * u + g_y[i] * y,
-                               zi=[li * z0[i]])[0]
-        def prior_row(j, sl):  # noqa: E306 - row j of V z over the samples sl
-            row = V[j, 0] * z[0, sl]
-            for i in range(1, n_modes):
-                row = row + V[j, i] * z[i, sl]
-            return row
-        body = slice(0, n)
-        innovation = y - prior_row(0, body)
-        M = model.M
-        omega = prior_row(n_modes - 2, body) + M[-2] * innovation
-        q = prior_row(n_modes - 1, body) + M[-1] * innovation
-        if self._angle:
             self.last_angle = float(angle[-1])
-        self.prior = [float(prior_row(j, slice(n, n + 1))[0]) for j in range(n_modes)]
+        else:
+            y = angular_velocity
+        modes = len(self._lam)
+        z = np.empty((modes, n + 1))
+        for i in range(modes):
+            z[i, 0] = self.z[i]
+            z[i, 1:] = lfilter([1.0], [1.0, -self._lam[i]],
+                               self._gu_arr[i] * u + self._gy_arr[i] * y,
+                               zi=[self._lam[i] * self.z[i]])[0]
+        body = z[:, :n]
+
+        def row(j):
+            value = self._V[j, 0] * body[0]
+            for i in range(1, modes):
+                value = value + self._V[j, i] * body[i]
+            return value
+
+        innovation = y - row(0)
+        omega = row(modes - 2) + self._M[-2] * innovation
+        q = row(modes - 1) + self._M[-1] * innovation
+        self.z = z[:, n].tolist()
         self.last_input = float(u[-1])
         return omega, q

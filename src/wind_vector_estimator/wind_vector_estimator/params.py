@@ -95,7 +95,8 @@ RIG = spec_table(
     ParamSpec("air_density", 1.2, "air density rho (Table 1)", "kg/m^3", 0.01, 10.0),
     ParamSpec("rotor_names", ["rotor1", "rotor2"], "rotors of the vehicle; each name is the "
               "namespace of its topics and the prefix of its parameters"),
-    ParamSpec("body_frame", "base_link", "frame_id of the wind estimate (REP-103 body frame)"),
+    ParamSpec("body_frame", "base_link", "frame of the wind estimate (its frame_id; REP-103 "
+              "body frame)"),
 )
 
 #: Per-rotor parameters, declared as ``<rotor name>.<name>``; defaults are Table 1's rotor 1.
@@ -117,9 +118,10 @@ ROTOR = spec_table(
               "angle measurement noise the observer assumes)", "counts", 1, 10_000_000),
     ParamSpec("current_noise_std", 0.005, "standard deviation of the current measurement", "A",
               0.0, 100.0),
-    ParamSpec("max_current", 100.0, "|current| above this is invalid input", "A", 0.0, 1e4),
-    ParamSpec("max_speed", 5000.0, "|angular velocity| above this is invalid input", "rad/s",
-              0.0, 1e5),
+    ParamSpec("max_current", 100.0, "a current of larger magnitude is invalid input", "A",
+              0.0, 1e4),
+    ParamSpec("max_speed", 5000.0, "an angular velocity of larger magnitude is invalid input",
+              "rad/s", 0.0, 1e5),
 )
 
 #: Observer node parameters (also read by wind_replay).
@@ -129,7 +131,8 @@ OBSERVER = spec_table(
     ParamSpec("measurement", "speed", "observer output: 'speed' (the paper: driver speed) or "
               "'angle' (accumulated encoder angle)", choices=("speed", "angle")),
     ParamSpec("min_speed", 30.0, "below this the rotor counts as stalled", "rad/s", 0.0, 1e4),
-    ParamSpec("saturation_slope", 0.002, "|dC_Q/dJ| below this flags SATURATED", "-", 0.0, 1.0),
+    ParamSpec("saturation_slope", 0.002, "a slope magnitude dC_Q/dJ below this flags "
+              "SATURATED", "-", 0.0, 1.0),
     ParamSpec("torque_coefficient_std", 1e-4, "standard deviation of the C_Q model "
               "(enters the V_p variance)", "-", 0.0, 1.0),
     ParamSpec("max_gap", 0.5, "a stamp gap (or jump back) longer than this restarts the "
@@ -141,7 +144,8 @@ FUSION = spec_table(
     ParamSpec("rotors", ["rotor1", "rotor2"], "the two rotors fused (names from rotor_names)"),
     ParamSpec("forgetting_factor", 0.995, "RLS forgetting factor lambda (Table 1)", "-",
               0.0, 1.0),
-    ParamSpec("dead_zone", 0.5, "RLS threshold delta on |eta| (Table 1)", "m/s", 0.0, 1e3),
+    ParamSpec("dead_zone", 0.5, "RLS threshold delta: samples with eta of magnitude at most "
+              "this are skipped (Table 1)", "m/s", 0.0, 1e3),
     ParamSpec("sensitivity_gain", 1.0, "w of eq. 18, V_p/V = cos(w a + psi)", "-", 0.0, 10.0),
     ParamSpec("sensitivity_phase", 0.0, "psi of eq. 18", "rad", -math.pi / 2, math.pi / 2),
     ParamSpec("initial_covariance", 100.0, "RLS P[0]", "-", 0.0, 1e12),
@@ -382,3 +386,4 @@ def fusion_setup(overrides: Mapping[str, Any],
                         f["notch_bandwidth"]) if f["notch_enabled"] else None
     return FusionSetup((rotors[0], rotors[1]), config, notch, f["stale_timeout"],
                        f["max_pending"])
+

@@ -25,6 +25,7 @@ import argparse
 import csv
 import math
 import sys
+import warnings
 from pathlib import Path
 
 import numpy as np
@@ -65,6 +66,18 @@ def read_log(path: Path, n_rotors: int, need_angle: bool) -> tuple[dict[str, np.
                               f"(the params give {n_rotors} rotors; found: {', '.join(header)})")
         wanted = [c for c in header if c in required or c.startswith("angle_")]
         index = {c: header.index(c) for c in wanted}
+    try:  # fast path: numpy's C parser, for a clean file
+        with warnings.catch_warnings():
+            warnings.simplefilter("error")  # an empty file body is not a clean file
+            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
+                              usecols=[index[c] for c in wanted])
+        if data.shape[1] == len(wanted):
+            return {c: data[:, k] for k, c in enumerate(wanted)}, 0
+    except (ValueError, UserWarning):
+        pass
+    with path.open(newline="") as f:  # slow path: cell by cell, bad cells become NaN
+        reader = csv.reader(f)
+        next(reader)
         rows: list[list[float]] = []
         bad = 0
         for row in reader:
@@ -113,13 +126,12 @@ def replay(params_files: list[str], input_path: str, output_path: str,
                "status", "velocity_x", "velocity_y", "velocity_z"]
     cols += [wind["speed"], wind["angle"], wind["speed_variance"], wind["angle_variance"],
              wind["status"], *wind["velocity"].T]
-    integer = {k for k, h in enumerate(header) if h.startswith("status")}
-    with Path(output_path).open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(header)
-        for row in zip(*cols, strict=True):
-            writer.writerow([str(int(x)) if k in integer else repr(float(x))
-                             for k, x in enumerate(row)])
+    # %.17g round-trips every double exactly; statuses are integers.
+    fmt = ",".join("%d" if h.startswith("status") else "%.17g" for h in header) + "\n"
+    table = np.column_stack([np.asarray(c, dtype=float) for c in cols])
+    with Path(output_path).open("w") as f:
+        f.write(",".join(header) + "\n")
+        f.writelines(fmt % tuple(row) for row in table.tolist())
     statuses = np.bincount(wind["status"].astype(int), minlength=5)
     return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
                                                  for k, c in enumerate(statuses)}}

@@ -5,7 +5,8 @@
 (the simulator's log with the truth), and writes ``fig7.png`` and ``results.md``.
 
 The run is split at every change of the true airflow (speed or angle). For each
-segment with airflow, from ``settle_after`` seconds after its start to its end:
+segment with airflow and longer than ``settle_after``, from ``settle_after`` seconds
+after its start to its end:
 
 * steady-state error: mean estimate minus truth (V in %, alpha in deg);
 * MAPE: mean absolute percentage error of V and of alpha;
@@ -92,6 +93,8 @@ def evaluate(wind: dict[str, np.ndarray], settle_after: float = 1.0,
             continue
         tt = t[a:b]
         steady = tt >= tt[0] + settle_after
+        if not steady.any():  # shorter than the settling allowance: no steady state
+            continue
         ev = (V[a:b] - TV[a:b]) / TV[a:b]
         ea = A[a:b] - TA[a:b]
         mv, ma = running_mean(V[a:b], n), running_mean(A[a:b], n)
@@ -151,7 +154,7 @@ def figure(airflow: dict[str, np.ndarray], wind: dict[str, np.ndarray], path: Pa
         axes[3].fill_between(tw, *axes[3].get_ylim(), where=no_flow, color="0.9",
                              label="no airflow (alpha undefined)")
     axes[0].legend(loc="lower right")
-    axes[3].legend(loc="lower right")
+    axes[3].legend(loc="upper right")
     axes[-1].set_xlabel("time [s]")
     fig.suptitle("Wind vector estimation from counter-torque (cf. the paper's Fig. 7)")
     fig.tight_layout()

@@ -25,8 +25,11 @@ ROTOR_STATUS_PRIORITY = (RotorStatus.INVALID_INPUT, RotorStatus.STALLED,
                          RotorStatus.CONVERGING, RotorStatus.REVERSE_FLOW,
                          RotorStatus.OUT_OF_RANGE, RotorStatus.SATURATED)
 
-#: Rotor statuses whose V_p carries no information (fusion must not use it).
-ROTOR_UNUSABLE = frozenset({RotorStatus.STALLED, RotorStatus.INVALID_INPUT})
+#: Rotor statuses whose V_p the fusion must not use: no information (stalled, invalid)
+#: or the observer's start-up transient (converging), which would teach the RLS a
+#: wrong angle that the dead zone then holds.
+ROTOR_UNUSABLE = frozenset({RotorStatus.STALLED, RotorStatus.INVALID_INPUT,
+                            RotorStatus.CONVERGING})
 
 
 class WindStatus(IntEnum):

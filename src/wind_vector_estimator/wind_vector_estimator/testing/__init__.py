@@ -2,9 +2,10 @@
 
 Use from a ``conftest.py``::
 
-    pytest_plugins = ["wind_vector_estimator.testing.fixtures"]
+    from wind_vector_estimator.testing.fixtures import graph, probe, ros_domain_id  # noqa
 
-then request the ``graph`` and ``probe`` fixtures in a test. See
+(or ``pytest_plugins = ["wind_vector_estimator.testing.fixtures"]`` in a top-level
+conftest), then request the ``graph`` and ``probe`` fixtures in a test. See
 :mod:`wind_vector_estimator.testing.fixtures`.
 """
 

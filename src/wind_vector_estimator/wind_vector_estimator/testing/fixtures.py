@@ -1,6 +1,7 @@
 """pytest fixtures for node-graph tests (launch_testing style, without launch).
 
-Load with ``pytest_plugins = ["wind_vector_estimator.testing.fixtures"]``.
+Load with ``from wind_vector_estimator.testing.fixtures import graph, probe,
+ros_domain_id`` in a conftest.py, or ``pytest_plugins = [...]`` in a top-level one.
 
 * ``ros_domain_id`` (session): a ROS_DOMAIN_ID reserved for this test session with
   domain_coordinator; it and ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` are set in

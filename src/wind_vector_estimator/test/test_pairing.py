@@ -1,0 +1,70 @@
+from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
+
+MS = 1_000_000
+
+
+def pairer(timeout_ms=50):
+    return SamplePairer(("a", "b"), timeout_ms * MS, max_pending=100)
+
+
+def test_pairs_equal_stamps_in_order_whatever_the_arrival_order():
+    p = pairer()
+    out = []
+    for rotor, k in [("a", 0), ("a", 1), ("b", 0), ("a", 2), ("b", 2), ("b", 1)]:
+        out += p.add(rotor, k * MS, f"{rotor}{k}", now=0.0)
+    assert out == [Paired(0, ("a0", "b0")), Paired(2 * MS, ("a2", "b2"))]
+    assert p.unpaired == {"a": 1, "b": 0} and p.late == {"a": 0, "b": 1}
+
+
+def test_a_missing_sample_does_not_stall_and_is_counted():
+    p = pairer()
+    out = []
+    for k in range(10):
+        out += p.add("a", k * MS, k, now=k * 1e-3)
+        if k != 4:
+            out += p.add("b", k * MS, k, now=k * 1e-3)
+    assert [e.stamp // MS for e in out] == [0, 1, 2, 3, 5, 6, 7, 8, 9]
+    assert p.unpaired["a"] == 1
+
+
+def test_a_silent_rotor_becomes_missing_but_a_late_one_does_not():
+    p = pairer(timeout_ms=50)
+    events = []
+    for k in range(200):  # b stops after 100 samples; a goes on
+        events += p.add("a", k * MS, k, now=k * 1e-3)
+        if k < 100:
+            events += p.add("b", k * MS, k, now=k * 1e-3)
+    missing = [e for e in events if isinstance(e, Missing)]
+    assert missing and missing[0].rotors == ("b",)
+    assert missing[0].stamp == 150 * MS  # first stamp more than 50 ms behind and silent
+    # b falls behind (half rate: 150 ms of stamps) but keeps arriving, then catches up.
+    late = SamplePairer(("a", "b"), 50 * MS, max_pending=1000)
+    sent_b = 0
+    events = []
+    for k in range(300):
+        events += late.add("a", k * MS, k, now=k * 1e-3)
+        if k % 2 == 0:
+            events += late.add("b", sent_b * MS, sent_b, now=k * 1e-3)
+            sent_b += 1
+    while sent_b < 300:
+        events += late.add("b", sent_b * MS, sent_b, now=0.3)
+        sent_b += 1
+    assert not any(isinstance(e, Missing) for e in events)
+    assert late.paired == 300
+
+
+def test_never_published_rotor_counts_from_the_first_sample():
+    p = pairer(timeout_ms=50)
+    assert p.add("a", 0, 0, now=0.0) == []
+    out = []
+    for k in range(1, 60):
+        out += p.add("a", k * MS, k, now=k * 1e-3)
+    assert any(isinstance(e, Missing) and e.rotors == ("b",) for e in out)
+    assert p.stale_rotors(now=0.0) == ()
+
+
+def test_buffers_are_bounded():
+    p = pairer()
+    for k in range(500):
+        p.add("a", k * MS, k, now=0.0)  # b never comes, no time passes
+    assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 400

@@ -1,0 +1,124 @@
+import math
+
+import pytest
+import yaml
+
+from wind_vector_estimator.params import (
+    FUSION,
+    OBSERVER,
+    RIG,
+    ROTOR,
+    check_value,
+    fusion_setup,
+    load_params_file,
+    rotor_setup,
+    with_defaults,
+)
+from wind_vector_estimator.validation import ConfigError
+
+PAPER = """
+/**:
+  ros__parameters:
+    rotor_names: ["rotor1", "rotor2"]
+    rotor1: {axis: [0.9014551171122457, -0.4328725815204139, 0.0]}
+    rotor2: {axis: [0.9014551171122457, 0.4328725815204139, 0.0], inertia: 1.0e-4}
+/**/observer:
+  ros__parameters: {poles: [12.0, 105.0]}
+/rotor2/observer:
+  ros__parameters: {poles: [20.0, 100.0]}
+fusion:
+  ros__parameters: {forgetting_factor: 0.99}
+"""
+
+
+@pytest.fixture
+def paper(tmp_path):
+    path = tmp_path / "p.yaml"
+    path.write_text(PAPER)
+    return path
+
+
+def test_resolution_follows_rcl_wildcards_and_order(paper, tmp_path):
+    r1 = load_params_file(paper, "/rotor1/observer")
+    r2 = load_params_file(paper, "/rotor2/observer")
+    f = load_params_file(paper, "/fusion")
+    assert r1["poles"] == [12.0, 105.0] and r2["poles"] == [20.0, 100.0]
+    assert r1["rotor2.inertia"] == 1.0e-4 and "poles" not in f
+    assert f["forgetting_factor"] == 0.99 and "forgetting_factor" not in r1
+    later = tmp_path / "later.yaml"
+    later.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"rotor2": {"inertia": 2e-4}}}}))
+    assert load_params_file([paper, later], "/fusion")["rotor2.inertia"] == 2e-4
+    assert load_params_file(paper, "/ns/rotor1/observer")["poles"] == [12.0, 105.0]
+
+
+def test_paper_configuration_builds(paper):
+    setup = rotor_setup(load_params_file(paper, "/rotor2/observer"), "rotor2")
+    assert setup.observer.poles == (20.0, 100.0)
+    assert setup.observer.motor.inertia == 1.0e-4
+    assert setup.inflow.torque_coefficient.speed_dependent
+    assert setup.observer.measurement_noise_std == pytest.approx(
+        math.sqrt(2) * 2 * math.pi / 4096 / math.sqrt(12) / 1e-3)
+    fusion = fusion_setup(load_params_file(paper, "/fusion"))
+    assert fusion.config.geometry.sigma == pytest.approx(math.radians(51.3))
+    assert fusion.config.forgetting_factor == 0.99
+
+
+@pytest.mark.parametrize("name,value,match", [
+    ("sample_period", 1, r"'sample_period' = 1 has the wrong type: expected double"),
+    ("air_density", -1.0, r"'air_density' = -1.0: air density rho .* in \[0.01, 10\]"),
+    ("rotor_names", "rotor1", r"'rotor_names' = 'rotor1' has the wrong type"),
+])
+def test_rig_values_are_checked_by_name(name, value, match):
+    with pytest.raises(ConfigError, match=match):
+        with_defaults(RIG, {name: value})
+
+
+def test_rotor_and_observer_errors_name_the_parameter(paper):
+    values = load_params_file(paper, "/rotor1/observer")
+    with pytest.raises(ConfigError, match=r"parameter 'rotor1.inertia' = 0.0"):
+        rotor_setup({**values, "rotor1.inertia": 0.0}, "rotor1")
+    with pytest.raises(ConfigError, match=r"poles = \[12.0, 105.0\]: measurement 'angle' "
+                                          r"needs 3 poles"):
+        rotor_setup({**values, "measurement": "angle"}, "rotor1")
+    with pytest.raises(ConfigError, match=r"'rotor1.torque_coefficient_table' = '/nope.csv': "
+                                          r"file not found"):
+        rotor_setup({**values, "rotor1.torque_coefficient_table": "/nope.csv"}, "rotor1")
+    with pytest.raises(ConfigError, match=r"rotor 'rotor3' is not in parameter 'rotor_names'"):
+        rotor_setup(values, "rotor3")
+
+
+def test_a_bad_table_file_is_refused_with_its_reason(paper, tmp_path):
+    bad = tmp_path / "cq.csv"
+    bad.write_text("advance_ratio,torque_coefficient\n0.0,0.010\n0.5,0.011\n")
+    values = load_params_file(paper, "/rotor1/observer")
+    with pytest.raises(ConfigError, match=r"no invertible branch"):
+        rotor_setup({**values, "rotor1.torque_coefficient_table": str(bad)}, "rotor1")
+
+
+def test_fusion_errors(paper):
+    values = load_params_file(paper, "/fusion")
+    with pytest.raises(ConfigError, match=r"'rotors' = \['rotor1'\]: the two-rotor fusion"):
+        fusion_setup({**values, "rotors": ["rotor1"]})
+    with pytest.raises(ConfigError, match=r"'rotors': 'rotor9' is not in 'rotor_names'"):
+        fusion_setup({**values, "rotors": ["rotor1", "rotor9"]})
+    with pytest.raises(ConfigError, match=r"enclose 0.00 deg"):
+        fusion_setup({**values, "rotor2.axis": values["rotor1.axis"]})
+
+
+def test_params_file_errors(tmp_path):
+    with pytest.raises(ConfigError, match="params file not found"):
+        load_params_file(tmp_path / "none.yaml", "/fusion")
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("fusion: {forgetting_factor: 0.9}\n")
+    with pytest.raises(ConfigError, match="'fusion' has no ros__parameters"):
+        load_params_file(bad, "/fusion")
+    bad.write_text("fusion: [\n")
+    with pytest.raises(ConfigError, match="not valid YAML"):
+        load_params_file(bad, "/fusion")
+
+
+def test_every_parameter_is_documented_with_unit_and_default():
+    for table in (RIG, ROTOR, OBSERVER, FUSION):
+        for spec in table.values():
+            assert spec.description and "[" in spec.doc()
+            check_value(spec, spec.name, spec.default)  # defaults pass their own checks

@@ -1,0 +1,117 @@
+"""wind_player: publish a logged run into the graph as ``<rotor>/motor_state`` topics.
+
+    wind_player --ros-args --params-file P.yaml -p input:=LOG.csv [-p rate_factor:=2.0]
+
+Reads a log in wind_replay's input format (``time``, ``current_i``, ``omega_i``,
+optionally ``angle_i``; rotor i is the i-th of ``rotor_names``) and publishes each row
+as one MotorState per rotor, stamped with the row's time, paced by ``rate_factor``
+(samples are never dropped or reordered). Rows with a bad cell are skipped and
+counted. Exits 0 after the last row once subscribers acknowledged everything.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from pathlib import Path
+
+from rclpy.duration import Duration
+from rclpy.node import Node
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+from wind_msgs.msg import MotorState
+from wind_vector_estimator.conversions import set_stamp
+from wind_vector_estimator.node_runner import run
+from wind_vector_estimator.pacing import Pacer
+from wind_vector_estimator.params import RIG, ParamSpec, rig_values, spec_table
+from wind_vector_estimator.replay import ReplayError, read_log
+from wind_vector_estimator.ros_params import declare
+from wind_vector_estimator.validation import ConfigError
+
+NODE = spec_table(
+    ParamSpec("input", "", "log CSV to play (wind_replay's input format)"),
+    ParamSpec("rate_factor", 1.0, "logged seconds per wall-clock second", "-", 0.01, 1000.0),
+    ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
+              "the first row", "-", 0, 1000),
+    ParamSpec("max_burst", 200, "most rows published per timer callback when behind",
+              "rows", 1, 100000),
+    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
+              1_000_000),
+)
+
+
+class PlayerNode(Node):
+    def __init__(self, **kwargs):
+        super().__init__("wind_player", **kwargs)
+        values = declare(self, RIG)
+        values.update(declare(self, NODE))
+        self.names = rig_values(values)["rotor_names"]
+        if not values["input"]:
+            raise ConfigError("parameter 'input' is empty: give the log CSV to play")
+        try:
+            columns, bad = read_log(Path(values["input"]), len(self.names), need_angle=False)
+        except ReplayError as exc:
+            raise ConfigError(f"parameter 'input': {exc}") from None
+        self.rows = self._rows(columns)
+        self.skipped = len(columns["time"]) - len(self.rows)
+        self.settings = values
+        qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values["qos_depth"],
+                         reliability=ReliabilityPolicy.RELIABLE)
+        self.pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
+                     for n in self.names]
+        self.pacer = Pacer(values["rate_factor"], times=[r[0] for r in self.rows] or [0.0],
+                           max_burst=values["max_burst"])
+        self.published = 0
+        self.start_wall: float | None = None
+        self.finished = not self.rows
+        self.timer = self.create_timer(0.001, self.tick)
+        self.get_logger().info(f"playing {len(self.rows)} rows of {values['input']}"
+                               + (f" ({self.skipped} rows with bad cells skipped)"
+                                  if self.skipped else ""))
+
+    def _rows(self, columns):
+        import math
+        n = len(self.names)
+        rows = []
+        for k, t in enumerate(columns["time"]):
+            values = [columns[f"{c}_{i}"][k] for i in range(1, n + 1)
+                      for c in ("current", "omega")]
+            angles = [columns[f"angle_{i}"][k] if f"angle_{i}" in columns else 0.0
+                      for i in range(1, n + 1)]
+            if all(math.isfinite(x) for x in [t, *values, *angles]):
+                rows.append((t, values, angles))
+        return rows
+
+    def tick(self) -> None:
+        if self.start_wall is None:
+            need = self.settings["wait_for_subscribers"]
+            if need and any(p.get_subscription_count() < need for p in self.pubs):
+                return
+            self.start_wall = time.monotonic()
+        for _ in range(self.pacer.due(time.monotonic() - self.start_wall, self.published,
+                                      len(self.rows))):
+            t, values, angles = self.rows[self.published]
+            ns = int(round(t * 1e9))
+            for i, (name, pub) in enumerate(zip(self.names, self.pubs, strict=True)):
+                msg = MotorState(sequence=self.published, current=values[2 * i],
+                                 angular_velocity=values[2 * i + 1], angle=angles[i])
+                set_stamp(msg.header, ns)
+                msg.header.frame_id = name
+                pub.publish(msg)
+            self.published += 1
+        if self.published >= len(self.rows):
+            self.timer.cancel()
+            self.finished = True
+
+    def on_finished(self) -> None:
+        for pub in self.pubs:
+            pub.wait_for_all_acked(Duration(seconds=10.0))
+        self.get_logger().info(f"played {self.published} rows")
+
+
+def main(argv: list[str] | None = None) -> int:
+    return run(PlayerNode, argv)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

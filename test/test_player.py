@@ -1,0 +1,30 @@
+"""wind_player publishes a log as motor_state topics, stamped with the log's times."""
+
+from pathlib import Path
+
+from wind_msgs.msg import MotorState
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def test_player_publishes_every_good_row_in_order_and_exits(graph, probe, tmp_path):
+    log = tmp_path / "log.csv"
+    rows = ["time,current_1,omega_1,angle_1,current_2,omega_2,angle_2"]
+    for k in range(300):
+        bad = "x" if k == 150 else "0.31"
+        rows.append(f"{100 + k * 0.002},{bad},262.0,{k * 0.5},0.32,261.0,{k * 0.4}")
+    log.write_text("\n".join(rows) + "\n")
+    for r in ("rotor1", "rotor2"):
+        probe.subscribe(f"{r}/motor_state", MotorState)
+    player = graph.start("player", "wind_player", params_file=ROOT / "config" / "paper.yaml",
+                         ros_args=("-p", f"input:={log}", "-p", "rate_factor:=4.0",
+                                   "-p", "wait_for_subscribers:=1"))
+    assert player.wait(timeout=30) == 0, player.stderr()
+    msgs = probe.wait_for("rotor2/motor_state", 299, timeout=10)
+    assert len(msgs) == 299 and len(probe.messages("rotor1/motor_state")) == 299
+    stamps = [m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in msgs]
+    assert stamps == sorted(stamps) and stamps[0] == 100 * 10**9
+    assert stamps[150] == round((100 + 151 * 0.002) * 1e9)   # row 150 was skipped
+    assert msgs[0].angle == 0.0 and msgs[1].angle == 0.4 and msgs[1].current == 0.32
+    assert "1 rows with bad cells skipped" in player.stderr()
+    player.assert_clean_exit()

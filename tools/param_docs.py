@@ -1,0 +1,51 @@
+#!/usr/bin/env python3
+"""Print every parameter of the stack as Markdown tables (the README's "Parameters").
+
+Generated from the specs the nodes declare, so the documentation cannot drift from
+the code (test/test_docs.py checks that README.md contains exactly this output).
+Run inside the workspace: ``source setup.sh && python tools/param_docs.py``.
+"""
+
+from propeller_sim.params import SIMULATOR
+from propeller_sim.sim_node import NODE as SIM_NODE
+from wind_vector_estimator.fusion_node import NODE as FUSION_NODE
+from wind_vector_estimator.observer_node import NODE as OBSERVER_NODE
+from wind_vector_estimator.params import FUSION, OBSERVER, RIG, ROTOR
+
+SECTIONS = [
+    ("Rig (every node reads these; key `/**`)", [RIG], ""),
+    ("Per rotor (key `/**`, nested under the rotor's name)", [ROTOR], "<rotor>."),
+    ("Observer node (key `/**/observer`)", [OBSERVER, OBSERVER_NODE], ""),
+    ("Fusion node (key `/**/fusion`)", [FUSION, FUSION_NODE], ""),
+    ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
+]
+
+
+def cell(value) -> str:
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    if isinstance(value, float):
+        return f"`{value:g}`"
+    return f"`{value}`"
+
+
+def markdown() -> str:
+    out = []
+    for title, tables, prefix in SECTIONS:
+        out += [f"#### {title}", "", "| parameter | type | unit | default | meaning |",
+                "|---|---|---|---|---|"]
+        for table in tables:
+            for spec in table.values():
+                allowed = ""
+                if spec.choices:
+                    allowed = f" One of {', '.join(spec.choices)}."
+                elif spec.low is not None and spec.high is not None:
+                    allowed = f" Range [{spec.low:g}, {spec.high:g}]."
+                out.append(f"| `{prefix}{spec.name}` | {spec.kind} | {spec.unit} | "
+                           f"{cell(spec.default)} | {spec.description}.{allowed} |")
+        out.append("")
+    return "\n".join(out).rstrip() + "\n"
+
+
+if __name__ == "__main__":
+    print(markdown(), end="")
