@@ -3,7 +3,8 @@
 
 Generated from the specs the nodes declare, so the documentation cannot drift from
 the code (test/test_docs.py checks that README.md contains exactly this output).
-Run inside the workspace: ``source setup.sh && python tools/param_docs.py``.
+Run inside the workspace: ``source setup.sh && python tools/param_docs.py --update``
+rewrites the README's section between its parameters markers.
 """
 
 from propeller_sim.params import SIMULATOR
@@ -42,10 +43,28 @@ def markdown() -> str:
                 elif spec.low is not None and spec.high is not None:
                     allowed = f" Range [{spec.low:g}, {spec.high:g}]."
                 out.append(f"| `{prefix}{spec.name}` | {spec.kind} | {spec.unit} | "
-                           f"{cell(spec.default)} | {spec.description}.{allowed} |")
+                           f"{'required' if spec.required else cell(spec.default)} | "
+                           f"{spec.description}.{allowed} |")
         out.append("")
     return "\n".join(out).rstrip() + "\n"
 
 
+BEGIN = "<!-- parameters:begin (generated: python tools/param_docs.py --update) -->\n"
+END = "<!-- parameters:end -->\n"
+
+
+def update_readme(path) -> None:
+    text = path.read_text()
+    head, rest = text.split(BEGIN, 1)
+    _, tail = rest.split(END, 1)
+    path.write_text(head + BEGIN + markdown() + END + tail)
+
+
 if __name__ == "__main__":
-    print(markdown(), end="")
+    import sys
+    from pathlib import Path
+
+    if "--update" in sys.argv:
+        update_readme(Path(__file__).resolve().parents[1] / "README.md")
+    else:
+        print(markdown(), end="")

@@ -1,5 +1,6 @@
 import math
 import os
+from pathlib import Path
 
 import pytest
 
@@ -10,12 +11,19 @@ from wind_vector_estimator.testing.fixtures import graph, probe, ros_domain_id  
 SIGMA = math.radians(51.3)
 
 
+PAPER = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
+
+
+@pytest.fixture(scope="session")
+def paper_yaml():
+    return PAPER
+
+
 @pytest.fixture(scope="session")
 def paper_rig():
-    """Parameter values of the paper's two-rotor stand (Table 1)."""
-    return {
-        "rotor1.axis": [math.cos(SIGMA / 2), -math.sin(SIGMA / 2), 0.0],
-        "rotor2.axis": [math.cos(SIGMA / 2), math.sin(SIGMA / 2), 0.0],
-        "rotor2.inertia": 1.0e-4, "rotor2.viscous_friction": 1.7e-6,
-        "rotor2.coulomb_friction": 3.8e-3,
-    }
+    """The simulator's parameter values from config/paper.yaml (Table 1 stand, Fig. 7)."""
+    from wind_vector_estimator.params import load_params_file
+
+    values = load_params_file(PAPER, "/propeller_sim")
+    assert values["rotor1.axis"][1] == pytest.approx(-math.sin(SIGMA / 2))
+    return values

@@ -1,4 +1,5 @@
 import math
+from pathlib import Path
 
 import pytest
 import yaml
@@ -16,12 +17,8 @@ from wind_vector_estimator.params import (
 )
 from wind_vector_estimator.validation import ConfigError
 
-PAPER = """
-/**:
-  ros__parameters:
-    rotor_names: ["rotor1", "rotor2"]
-    rotor1: {axis: [0.9014551171122457, -0.4328725815204139, 0.0]}
-    rotor2: {axis: [0.9014551171122457, 0.4328725815204139, 0.0], inertia: 1.0e-4}
+PAPER_FILE = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
+PAPER = PAPER_FILE.read_text() + """
 /**/observer:
   ros__parameters: {poles: [12.0, 105.0]}
 /rotor2/observer:
@@ -61,6 +58,19 @@ def test_paper_configuration_builds(paper):
     fusion = fusion_setup(load_params_file(paper, "/fusion"))
     assert fusion.config.geometry.sigma == pytest.approx(math.radians(51.3))
     assert fusion.config.forgetting_factor == 0.99
+
+
+def test_a_rotor_without_its_physical_description_is_refused(tmp_path):
+    only_axis = tmp_path / "p.yaml"
+    only_axis.write_text(yaml.safe_dump({"/**": {"ros__parameters": {
+        "rotor_names": ["front"], "front": {"axis": [1.0, 0.0, 0.0]}}}}))
+    with pytest.raises(ConfigError, match=r"parameter 'front.inertia' is missing \(required, "
+                                          r"no default\): J_w, propeller \+ rotor inertia"):
+        rotor_setup(load_params_file(only_axis, "/front/observer"), "front")
+    with pytest.raises(ConfigError, match=r"'rotor3.axis' is missing"):
+        fusion_setup({**load_params_file(PAPER_FILE, "/fusion"),
+                      "rotor_names": ["rotor1", "rotor2", "rotor3"],
+                      "rotors": ["rotor1", "rotor3"]})
 
 
 @pytest.mark.parametrize("name,value,match", [
@@ -122,3 +132,5 @@ def test_every_parameter_is_documented_with_unit_and_default():
         for spec in table.values():
             assert spec.description and "[" in spec.doc()
             check_value(spec, spec.name, spec.default)  # defaults pass their own checks
+    assert [s.name for s in ROTOR.values() if s.required] == [
+        "axis", "inertia", "viscous_friction", "coulomb_friction", "torque_constant", "diameter"]

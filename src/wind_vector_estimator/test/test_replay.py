@@ -1,5 +1,6 @@
 import csv
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -10,14 +11,8 @@ from wind_vector_estimator.rotor import RotorEstimator
 from wind_vector_estimator.status import RotorStatus
 from wind_vector_estimator.wind import WindEstimator
 
-S = math.radians(51.3)
-PARAMS = f"""
-/**:
-  ros__parameters:
-    rotor_names: ["rotor1", "rotor2"]
-    rotor1: {{axis: [{math.cos(S / 2)}, {-math.sin(S / 2)}, 0.0]}}
-    rotor2: {{axis: [{math.cos(S / 2)}, {math.sin(S / 2)}, 0.0]}}
-"""
+PAPER = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
+PARAMS = PAPER.read_text()
 
 
 @pytest.fixture

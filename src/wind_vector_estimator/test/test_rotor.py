@@ -96,8 +96,12 @@ def irregular_log(n=4000, seed=5):
     w[1501] = 1e5                         # absurd speed
     t = np.delete(t, [2000, 2001, 2002])  # a gap of three samples
     i, w, a = (np.delete(x, [2000, 2001, 2002]) for x in (i, w, a))
+    w[1800] += 300.0                      # encoder glitch: speed jump
+    a = a.copy()
+    a[1900:] += 0.5                       # angle glitch (angle mode sees a jump)
     t[2500] = t[2499]                     # duplicate stamp
     t[2700] = t[2600]                     # out of order
+    t[2800:2810] += 0.05                  # samples 50 ms late: a gap, then out of order
     t[3000:] -= 5.0                       # clock jumps back (restart)
     return t, i, w, a
 
@@ -118,3 +122,35 @@ def test_batch_gives_the_same_numbers_as_per_sample_on_an_irregular_log(make, me
     assert all(np.all(np.isfinite(v)) for v in out.values())
     statuses = set(out["status"].tolist())
     assert RotorStatus.INVALID_INPUT in statuses and RotorStatus.CONVERGING in statuses
+
+
+def test_a_speed_jump_is_rejected_and_does_not_disturb_the_estimate(make):
+    est = make()
+    t, i, w, a = steady(1000)
+    for x in zip(t, i, w, a, strict=True):
+        before = est.process(*x)
+    glitch = est.process(1.0, 0.85, 261.8 + 300.0, 261.8)
+    assert glitch.status == RotorStatus.INVALID_INPUT
+    after = est.process(1.001, 0.85, 261.8, 261.8 * 1.001)
+    assert after.status != RotorStatus.INVALID_INPUT
+    assert after.counter_torque == pytest.approx(before.counter_torque, rel=1e-3)
+
+
+def test_a_real_change_of_regime_is_accepted_after_max_gap(make):
+    est = make()
+    t, i, w, a = steady(1000)
+    for x in zip(t, i, w, a, strict=True):
+        est.process(*x)
+    statuses = [est.process(1.0 + k * T, 0.85, 400.0, 0.0).status for k in range(100)]
+    assert statuses[0] == RotorStatus.INVALID_INPUT
+    restart = statuses.index(RotorStatus.CONVERGING)  # after max_gap = 20 ms rejected
+    assert 19 <= restart <= 23
+
+
+def test_a_gap_longer_than_max_gap_restarts_instead_of_predicting(make):
+    est = make()
+    t, i, w, a = steady(1000)
+    for x in zip(t, i, w, a, strict=True):
+        est.process(*x)
+    assert est.process(1.005, 0.85, 261.8, 0.0).status != RotorStatus.CONVERGING  # 5 ms
+    assert est.process(1.100, 0.85, 261.8, 0.0).status == RotorStatus.CONVERGING  # 95 ms

@@ -14,7 +14,7 @@ A rotor whose samples stop (``stale_timeout`` behind the other's newest sample a
 silent for ``stale_timeout`` of wall time) gives a STALE estimate at each of the other
 rotor's stamps, with the last numbers and unobserved variances, never the last
 numbers as if fresh. A jump back of the stamps
-by more than ``max_gap`` (a simulator restart) restarts the fusion.
+by more than ``restart_jump`` (a simulator restart) restarts the fusion.
 """
 
 from __future__ import annotations
@@ -30,7 +30,6 @@ from wind_msgs.msg import RotorAirflow, WindEstimate
 from wind_vector_estimator.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
 from wind_vector_estimator.diagnostics import DiagnosticsPublisher
 from wind_vector_estimator.node_runner import run
-from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
 from wind_vector_estimator.params import (
     FUSION,
     OBSERVER,
@@ -42,7 +41,7 @@ from wind_vector_estimator.params import (
 )
 from wind_vector_estimator.ros_params import declare
 from wind_vector_estimator.status import WindStatus
-from wind_vector_estimator.wind import WindEstimator
+from wind_vector_estimator.wind import FusionCore
 
 NODE = spec_table(
     ParamSpec("publish_twist", True, "also publish wind/twist "
@@ -58,16 +57,14 @@ class FusionNode(Node):
         node = declare(self, NODE)
         values = declare(self, RIG)
         values.update(declare(self, FUSION))
-        values.update(declare(self, {"max_gap": OBSERVER["max_gap"]}))
+        values.update(declare(self, {"restart_jump": OBSERVER["restart_jump"]}))
         for name in values["rotors"]:
             if name in values["rotor_names"]:
                 values.update(declare(self, {"axis": ROTOR["axis"]}, prefix=f"{name}."))
         self.setup = fusion_setup(values)
         self.frame = values["body_frame"]
-        self.max_gap_ns = int(values["max_gap"] * 1e9)
-        self.wind = WindEstimator(self.setup)
-        self.pairer = SamplePairer(self.setup.rotors, int(self.setup.stale_timeout * 1e9),
-                                   self.setup.max_pending)
+        self.core = FusionCore(self.setup, values["restart_jump"])
+        self.pairer = self.core.pairer
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -79,29 +76,20 @@ class FusionNode(Node):
         self.received = {name: 0 for name in self.setup.rotors}
         self.published = 0
         self.counts = {s: 0 for s in WindStatus}
-        self.last_error = "none"
         self._rate_window = (time.monotonic(), dict(self.received))
         self.diagnostics = DiagnosticsPublisher(self, self.get_fully_qualified_name(),
                                                 self.report)
         self.get_logger().info(f"fusing {self.setup.rotors[0]} and {self.setup.rotors[1]}: "
-                               f"sigma {self.wind.fusion.sigma * 57.29578:.2f} deg")
+                               f"sigma {self.core.wind.fusion.sigma * 57.29578:.2f} deg")
 
     def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
         self.received[rotor] += 1
-        ns = stamp_ns(msg.header)
-        last = self.pairer.last_emitted
-        if last is not None and last - ns > self.max_gap_ns:
-            self.get_logger().warning("stamps jumped back: restarting the fusion")
-            self.last_error = f"stamps jumped back by {(last - ns) * 1e-9:.3f} s (restart)"
-            self.pairer.reset()
-            self.wind.reset()
-        for event in self.pairer.add(rotor, ns, rotor_estimate(msg), time.monotonic()):
-            if isinstance(event, Paired):
-                self.publish(self.wind.update(*event.items), event.stamp)
-            elif isinstance(event, Missing):
-                self.last_error = f"no samples from {', '.join(event.rotors)} for more " \
-                                  f"than {self.setup.stale_timeout:g} s"
-                self.publish(self.wind.held(WindStatus.STALE), event.stamp)
+        restarts = self.core.restarts
+        for stamp, sample in self.core.on_airflow(rotor, stamp_ns(msg.header),
+                                                  rotor_estimate(msg), time.monotonic()):
+            self.publish(sample, stamp)
+        if self.core.restarts != restarts:
+            self.get_logger().warning("stamps jumped back: the fusion restarted")
 
     def publish(self, sample, ns: int) -> None:
         self.pub.publish(wind_msg(sample, ns, self.frame))
@@ -123,7 +111,7 @@ class FusionNode(Node):
         rates = {r: (self.received[r] - before[r]) / max(now - then, 1e-9)
                  for r in self.received}
         self._rate_window = (now, dict(self.received))
-        last = WindStatus(self.wind.fusion.last.status) if self.published else None
+        last = WindStatus(self.core.wind.fusion.last.status) if self.published else None
         stale = self.pairer.stale_rotors(now) if self.published else ()
         values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
@@ -132,7 +120,8 @@ class FusionNode(Node):
         values.update({f"unpaired {r}": str(n) for r, n in self.pairer.unpaired.items()})
         values.update({f"late {r}": str(n) for r, n in self.pairer.late.items()})
         values.update({f"estimates {s.name}": str(n) for s, n in self.counts.items()})
-        values["last error"] = self.last_error
+        values["last error"] = self.core.last_error
+        values["restarts"] = str(self.core.restarts)
         if last is None:
             return 1, "waiting for rotor estimates", values
         if all(rate == 0.0 for rate in rates.values()):

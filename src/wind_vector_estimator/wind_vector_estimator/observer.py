@@ -282,6 +282,17 @@ class CounterTorqueObserver:
             value = value + row[i] * z[i]
         return value
 
+    def prior_speed(self) -> float:
+        """The predicted angular velocity at the coming sample [rad/s]."""
+        return self._row(len(self.z) - 2, self.z)
+
+    def snapshot(self) -> tuple:
+        return (None if self.z is None else list(self.z), self.last_angle, self.last_input)
+
+    def restore(self, state: tuple) -> None:
+        z, self.last_angle, self.last_input = state
+        self.z = None if z is None else list(z)
+
     def input_torque(self, current: float, angular_velocity: float) -> float:
         """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input)."""
         sign = 1.0 if angular_velocity > 0.0 else (-1.0 if angular_velocity < 0.0 else 0.0)
@@ -336,12 +347,19 @@ class CounterTorqueObserver:
         Returns (omega_hat, Q_hat) arrays and leaves the observer exactly where the
         per-sample path would be after the same samples.
         """
+        omega, q, _ = self.run_batch_with_priors(current, angular_velocity, angle)
+        return omega, q
+
+    def run_batch_with_priors(self, current: np.ndarray, angular_velocity: np.ndarray,
+                              angle: np.ndarray | None = None
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`run_batch`, also returning the predicted speed before each sample."""
         current = np.asarray(current, dtype=float)
         angular_velocity = np.asarray(angular_velocity, dtype=float)
         n = len(current)
         angle = np.zeros(n) if angle is None else np.asarray(angle, dtype=float)
         if n == 0:
-            return np.zeros(0), np.zeros(0)
+            return np.zeros(0), np.zeros(0), np.zeros(0)
         if self.z is None:
             self._initialize(float(current[0]), float(angular_velocity[0]), float(angle[0]))
         u = self._K * current - self._Tc * np.sign(angular_velocity)
@@ -366,8 +384,9 @@ class CounterTorqueObserver:
             return value
 
         innovation = y - row(0)
-        omega = row(modes - 2) + self._M[-2] * innovation
+        prior_speed = row(modes - 2)
+        omega = prior_speed + self._M[-2] * innovation
         q = row(modes - 1) + self._M[-1] * innovation
         self.z = z[:, n].tolist()
         self.last_input = float(u[-1])
-        return omega, q
+        return omega, q, prior_speed

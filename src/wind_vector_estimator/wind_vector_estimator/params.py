@@ -60,6 +60,7 @@ class ParamSpec:
     high: float | None = None
     choices: tuple[str, ...] | None = None
     element: type | None = None  # element type of an array whose default is empty
+    required: bool = False  # no default: must be given (``default`` then only sets the type)
 
     @property
     def kind(self) -> str:
@@ -74,6 +75,10 @@ class ParamSpec:
             return "string"
         element = self.element or type(d[0])
         return {float: "double[]", str: "string[]", int: "int[]"}[element]
+
+    def missing(self, name: str) -> ConfigError:
+        return ConfigError(f"parameter '{name}' is missing (required, no default): "
+                           f"{self.doc()}")
 
     def doc(self) -> str:
         allowed = ""
@@ -99,17 +104,22 @@ RIG = spec_table(
               "body frame)"),
 )
 
-#: Per-rotor parameters, declared as ``<rotor name>.<name>``; defaults are Table 1's rotor 1.
+#: Per-rotor parameters, declared as ``<rotor name>.<name>``. The rotor's physical
+#: description is required (a default would be silently wrong for another vehicle);
+#: the example values are Table 1's rotor 1.
 ROTOR = spec_table(
     ParamSpec("axis", [1.0, 0.0, 0.0], "thrust axis of the rotor in the body frame "
-              "(normalised; REP-103: x forward, y left, z up)"),
-    ParamSpec("inertia", 7.2e-5, "J_w, propeller + rotor inertia (Table 1)", "kg m^2", 1e-9, 1.0),
+              "(normalised; REP-103: x forward, y left, z up)", required=True),
+    ParamSpec("inertia", 7.2e-5, "J_w, propeller + rotor inertia (Table 1)", "kg m^2", 1e-9, 1.0,
+              required=True),
     ParamSpec("viscous_friction", 6.0e-6, "B_w, viscous friction (Table 1)", "N m s/rad",
-              0.0, 1.0),
-    ParamSpec("coulomb_friction", 1.5e-3, "T_c, Coulomb friction (Table 1)", "N m", 0.0, 10.0),
+              0.0, 1.0, required=True),
+    ParamSpec("coulomb_friction", 1.5e-3, "T_c, Coulomb friction (Table 1)", "N m", 0.0, 10.0,
+              required=True),
     ParamSpec("torque_constant", 30.2e-3, "K, motor torque constant (Table 1)", "N m/A",
-              1e-6, 10.0),
-    ParamSpec("diameter", 0.2, "D_p, propeller diameter (Table 1)", "m", 0.01, 10.0),
+              1e-6, 10.0, required=True),
+    ParamSpec("diameter", 0.2, "D_p, propeller diameter (Table 1)", "m", 0.01, 10.0,
+              required=True),
     ParamSpec("torque_coefficient_table", DEFAULT_TABLE,
               "C_Q CSV: UIUC columns (rpm, advance_ratio, thrust_coefficient, "
               "power_coefficient) or [rpm,] advance_ratio, torque_coefficient; a path, or "
@@ -135,8 +145,15 @@ OBSERVER = spec_table(
               "SATURATED", "-", 0.0, 1.0),
     ParamSpec("torque_coefficient_std", 1e-4, "standard deviation of the C_Q model "
               "(enters the V_p variance)", "-", 0.0, 1.0),
-    ParamSpec("max_gap", 0.5, "a stamp gap (or jump back) longer than this restarts the "
-              "observer", "s", 1e-4, 1e4),
+    ParamSpec("max_gap", 0.02, "a stamp gap longer than this, or no usable sample for this "
+              "long, restarts the observer (CONVERGING) instead of predicting across it", "s",
+              1e-4, 1e4),
+    ParamSpec("restart_jump", 0.5, "stamps jumping back by more than this are a new run "
+              "(e.g. a simulator restart): the observer, and the fusion, restart; smaller "
+              "steps back are rejected as out of order", "s", 1e-4, 1e4),
+    ParamSpec("max_speed_jump", 100.0, "a measured speed (or angle increment per time) this "
+              "far from the observer's prediction is invalid input (an encoder glitch)",
+              "rad/s", 0.1, 1e5),
 )
 
 #: Fusion node parameters (also read by wind_replay).
@@ -244,8 +261,12 @@ def with_defaults(specs: Mapping[str, ParamSpec], overrides: Mapping[str, Any],
     out = {}
     for name, spec in specs.items():
         full = prefix + name
-        out[name] = check_value(spec, full, overrides[full]) if full in overrides \
-            else spec.default
+        if full in overrides:
+            out[name] = check_value(spec, full, overrides[full])
+        elif spec.required:
+            raise spec.missing(full)
+        else:
+            out[name] = spec.default
     return out
 
 
@@ -340,7 +361,8 @@ def rotor_setup(overrides: Mapping[str, Any], name: str,
         inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
                               o["saturation_slope"], o["torque_coefficient_std"],
                               ObserverModel.from_config(observer).counter_torque_variance())
-        limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"])
+        limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"],
+                             o["max_speed_jump"], o["restart_jump"])
         axis = v.vector(f"{name}.axis", r["axis"], 3)
     except ConfigError as exc:
         raise ConfigError(_qualify(exc, name)) from None
@@ -377,7 +399,8 @@ def fusion_setup(overrides: Mapping[str, Any],
         if name not in rig["rotor_names"]:
             raise ConfigError(f"parameter 'rotors': '{name}' is not in 'rotor_names' "
                               f"{rig['rotor_names']}")
-    axes = [with_defaults(ROTOR, overrides, prefix=f"{n}.")["axis"] for n in rotors]
+    axes = [with_defaults({"axis": ROTOR["axis"]}, overrides, prefix=f"{n}.")["axis"]
+            for n in rotors]  # the fusion needs (and its node declares) only the axes
     geometry = TwoRotorGeometry(tuple(axes[0]), tuple(axes[1]))
     config = FusionConfig(geometry, f["forgetting_factor"], f["dead_zone"],
                           f["sensitivity_gain"], f["sensitivity_phase"],

@@ -47,11 +47,13 @@ def declare(node: Node, specs: Mapping[str, ParamSpec], prefix: str = "") -> dic
     values = {}
     for name, spec in specs.items():
         full = prefix + name
-        default = _TYPES[spec.kind] if spec.default == [] else spec.default
+        default = _TYPES[spec.kind] if spec.default == [] or spec.required else spec.default
         try:
             node.declare_parameter(full, default, descriptor(spec, full))
             value = node.get_parameter(full).value
         except ParameterUninitializedException:
+            if spec.required:
+                raise spec.missing(full) from None
             value = spec.default
         except InvalidParameterTypeException:
             raise ConfigError(f"parameter '{full}' has the wrong type: expected {spec.kind} "

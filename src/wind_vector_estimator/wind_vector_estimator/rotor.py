@@ -2,12 +2,18 @@
 
 Samples are placed by their time stamp t [s], never by arrival time: with sample
 period T, a sample k = round((t - t_last) / T) periods after the previous one is
-preceded by k - 1 open-loop predictions (missing samples). A sample at or before
-the previous one is rejected (INVALID_INPUT, state unchanged, the last numbers
-held); a jump back by more than ``max_gap`` or a gap longer than ``max_gap`` resets
-the observer (a new run, e.g. a simulator restart). A sample with a non-finite or
-out-of-limit value is not used to correct the observer: the estimate is the
-observer's prediction, flagged INVALID_INPUT.
+preceded by k - 1 open-loop predictions (missing samples). A gap longer than
+``max_gap`` restarts the observer instead (an open-loop prediction over a long gap
+drifts, and its correction would be fused as if valid). A sample at or before the
+previous one is rejected (INVALID_INPUT, state unchanged, the last numbers held),
+unless the stamps jumped back by more than ``restart_jump``: that is a new run (e.g.
+a simulator restart) and restarts the observer. A sample with a non-finite or
+out-of-limit value, or whose speed (or, in angle mode, angle increment per period)
+differs from the observer's prediction by more than ``max_speed_jump`` (an encoder
+glitch: the rotor cannot do that in one sample), is not used to correct the
+observer: the estimate is the observer's prediction, flagged INVALID_INPUT. When no
+usable sample came for ``max_gap`` the observer restarts with the next usable one
+(so a real change of regime is accepted, flagged CONVERGING).
 """
 
 from __future__ import annotations
@@ -35,18 +41,27 @@ class InputLimits:
     max_speed : float
         |omega| above this is invalid input [rad/s]; > 0. Default 5000.
     max_gap : float
-        A gap in the stamps longer than this, or a jump backwards by more, resets
-        the observer [s]; > 0. Default 0.5.
+        A gap in the stamps longer than this, or no usable sample for this long,
+        restarts the observer [s]; > 0. Default 0.02.
+    restart_jump : float
+        Stamps jumping back by more than this start a new run [s]; > 0. Default 0.5.
+    max_speed_jump : float
+        A measured speed this far from the observer's prediction is invalid input
+        [rad/s]; > 0. Default 100.
     """
 
     max_current: float = 100.0
     max_speed: float = 5000.0
-    max_gap: float = 0.5
+    max_gap: float = 0.02
+    max_speed_jump: float = 100.0
+    restart_jump: float = 0.5
 
     def __post_init__(self):
         v.positive("max_current", self.max_current, "A")
         v.positive("max_speed", self.max_speed, "rad/s")
         v.positive("max_gap", self.max_gap, "s")
+        v.positive("max_speed_jump", self.max_speed_jump, "rad/s")
+        v.positive("restart_jump", self.restart_jump, "s")
 
 
 class RotorEstimate(NamedTuple):
@@ -78,6 +93,8 @@ class RotorEstimator:
         self.settling_time = 5.0 / min(observer.poles)
         self.t_last: float | None = None
         self.t_init = 0.0
+        self.t_good = 0.0  # stamp of the last sample that corrected the observer
+        self._angle = observer.measurement == "angle"
         self.last = EMPTY_ESTIMATE
 
     def reset(self) -> None:
@@ -98,7 +115,7 @@ class RotorEstimator:
         if self.t_last is None:
             return 0
         dt = t - self.t_last
-        if dt < -self.limits.max_gap or dt > self.limits.max_gap:
+        if dt < -self.limits.restart_jump or dt > self.limits.max_gap:
             self.reset()
             return 0
         steps = round(dt / self.period)
@@ -114,6 +131,15 @@ class RotorEstimator:
         self.last = RotorEstimate(int(status), q, omega, vp, var, J, c, slope)
         return self.last
 
+    def _jump(self, t: float, measured_speed: float, angle: float) -> bool:
+        """Is the sample implausibly far from the observer's prediction?
+
+        In angle mode the measured speed is the angle increment since the last sample
+        that corrected the observer, over the time since then."""
+        if self._angle:
+            measured_speed = (angle - self.observer.last_angle) / (t - self.t_good)
+        return not abs(measured_speed - self.observer.prior_speed()) <= self.limits.max_speed_jump
+
     def process(self, t: float, current: float, angular_velocity: float,
                 angle: float = 0.0) -> RotorEstimate:
         """Estimate for the sample stamped ``t`` [s] (current [A], omega [rad/s], angle [rad])."""
@@ -123,15 +149,20 @@ class RotorEstimator:
         usable = self._usable(current, angular_velocity, angle)
         if steps == 0:
             if not usable:
-                self.t_last = None if not self.observer.initialized else t
                 return EMPTY_ESTIMATE
             self.t_init = t
         for _ in range(steps - 1):
             self.observer.predict()
+        if usable and steps > 0 and self._jump(t, angular_velocity, angle):
+            usable = False
         if usable:
             omega, q = self.observer.update(current, angular_velocity, angle)
+            self.t_good = t
         else:
             omega, q = self.observer.predict()
+            if t - self.t_good > self.limits.max_gap:  # bad for too long: start over
+                self.reset()
+                return EMPTY_ESTIMATE
         return self._finish(t, omega, q, not usable)
 
     def process_batch(self, t, current, angular_velocity, angle=None) -> dict[str, np.ndarray]:
@@ -154,12 +185,12 @@ class RotorEstimator:
                       & (np.abs(angular_velocity) <= lim.max_speed))
             steps = np.rint(np.diff(t) / self.period)
         regular = np.zeros(n, dtype=bool)
-        regular[1:] = usable[1:] & usable[:-1] & (steps == 1) & (np.abs(np.diff(t)) <=
-                                                                  lim.max_gap)
+        regular[1:] = usable[1:] & usable[:-1] & (steps == 1) & (np.diff(t) <= lim.max_gap)
         k = 0
         while k < n:
             # A run starts with one sample through process() and continues while regular.
-            self._store(out, k, self.process(t[k], current[k], angular_velocity[k], angle[k]))
+            self._store(out, k, self.process(float(t[k]), float(current[k]),
+                                             float(angular_velocity[k]), float(angle[k])))
             k += 1
             if not (k < n and regular[k] and self.observer.initialized and usable[k - 1]
                     and self.t_last == t[k - 1]):
@@ -167,7 +198,27 @@ class RotorEstimator:
             rest = regular[k:]
             stop = n if rest.all() else k + int(np.argmin(rest))
             seg = slice(k, stop)
-            omega, q = self.observer.run_batch(current[seg], angular_velocity[seg], angle[seg])
+            saved = self.observer.snapshot()
+            with np.errstate(over="ignore", invalid="ignore"):  # inf is a jump too
+                if self._angle:  # as _jump(): increments since the last corrected sample
+                    measured = np.diff(angle[seg], prepend=self.observer.last_angle) / \
+                        np.diff(t[seg], prepend=self.t_good)
+                else:
+                    measured = angular_velocity[seg]
+            # Speculative: a glitch later in the run may overflow; those results are
+            # dropped at the rewind, and the causal filters leave earlier samples intact.
+            with np.errstate(over="ignore", invalid="ignore"):
+                omega, q, prior = self.observer.run_batch_with_priors(
+                    current[seg], angular_velocity[seg], angle[seg])
+                jumps = ~(np.abs(measured - prior) <= self.limits.max_speed_jump)
+            if jumps.any():  # rewind; the samples up to the jump, then the jump per sample
+                stop = k + int(np.argmax(jumps))
+                self.observer.restore(saved)
+                if stop == k:
+                    continue
+                seg = slice(k, stop)
+                omega, q = self.observer.run_batch(current[seg], angular_velocity[seg],
+                                                   angle[seg])
             status, vp, var, J, c, slope = self.inflow.inflow_batch(omega, q)
             converging = (status != RotorStatus.STALLED) & (t[seg] - self.t_init
                                                               < self.settling_time)
@@ -175,7 +226,7 @@ class RotorEstimator:
             for name, values in zip(RotorEstimate._fields, (status, q, omega, vp, var, J, c,
                                                             slope), strict=True):
                 out[name][seg] = values
-            self.t_last = float(t[stop - 1])
+            self.t_last = self.t_good = float(t[stop - 1])
             self._store_last(out, stop - 1)
             k = stop
         return out

@@ -12,6 +12,7 @@ import numpy as np
 
 from wind_vector_estimator.fusion import TwoRotorFusion, WindSample
 from wind_vector_estimator.notch import TrackingNotch
+from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
 from wind_vector_estimator.params import FusionSetup
 from wind_vector_estimator.rotor import RotorEstimate
 from wind_vector_estimator.status import WindStatus
@@ -79,4 +80,41 @@ class WindEstimator:
                 last = self.fusion.last
                 self.fusion.last = last._replace(speed=float(out["speed"][-1]),
                                                  velocity=tuple(out["velocity"][-1].tolist()))
+        return out
+
+
+class FusionCore:
+    """The fusion node's callback logic, pure: pairing, restarts, STALE, fusion.
+
+    :meth:`on_airflow` takes one rotor estimate (stamp [ns], arrival time [s] of any
+    monotonic clock) and returns what to publish, in stamp order: a list of
+    (stamp [ns], WindSample). A jump of the stamps back by more than ``restart_jump``
+    [s] (a simulator restart) restarts the pairing and the fusion.
+    """
+
+    def __init__(self, setup: FusionSetup, restart_jump: float):
+        self.setup = setup
+        self.wind = WindEstimator(setup)
+        self.pairer = SamplePairer(setup.rotors, int(setup.stale_timeout * 1e9),
+                                   setup.max_pending)
+        self.restart_jump_ns = int(restart_jump * 1e9)
+        self.last_error = "none"
+        self.restarts = 0
+
+    def on_airflow(self, rotor: str, stamp: int, estimate: RotorEstimate, now: float
+                   ) -> list[tuple[int, WindSample]]:
+        last = self.pairer.last_emitted
+        if last is not None and last - stamp > self.restart_jump_ns:
+            self.last_error = f"stamps jumped back by {(last - stamp) * 1e-9:.3f} s (restart)"
+            self.restarts += 1
+            self.pairer.reset()
+            self.wind.reset()
+        out = []
+        for event in self.pairer.add(rotor, stamp, estimate, now):
+            if isinstance(event, Paired):
+                out.append((event.stamp, self.wind.update(*event.items)))
+            elif isinstance(event, Missing):
+                self.last_error = f"no samples from {', '.join(event.rotors)} for more than " \
+                                  f"{self.setup.stale_timeout:g} s"
+                out.append((event.stamp, self.wind.held(WindStatus.STALE)))
         return out

@@ -1,0 +1,97 @@
+"""Property-based fuzzing of the nodes' callback cores: no exception, finite outputs.
+
+The observer node's callback is RotorEstimator.process plus a message conversion; the
+fusion node's is FusionCore.on_airflow. Random sample sequences (NaN, inf, absurd
+values, stopped or reversed rotors, duplicated, late, out-of-order and missing stamps,
+clock jumps) must never raise and never produce a non-finite number, and the batch
+path (wind_replay) must give the per-sample numbers.
+"""
+
+import math
+
+import numpy as np
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from wind_vector_estimator.fusion import FusionConfig, TwoRotorGeometry
+from wind_vector_estimator.inflow import InflowConfig
+from wind_vector_estimator.observer import MotorParameters, ObserverConfig
+from wind_vector_estimator.params import FusionSetup
+from wind_vector_estimator.rotor import RotorEstimate, RotorEstimator
+from wind_vector_estimator.status import RotorStatus
+from wind_vector_estimator.wind import FusionCore
+
+MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
+S = math.radians(51.3)
+
+odd = st.sampled_from([math.nan, math.inf, -math.inf, 1e308, -1e308, 0.0, -0.0, 1e-300])
+current = st.one_of(st.floats(-2.0, 2.0), odd, st.floats(-1e6, 1e6))
+speed = st.one_of(st.floats(-400.0, 700.0), odd, st.floats(-1e7, 1e7))
+angle = st.one_of(st.floats(-1e4, 1e4), odd)
+# stamp steps in periods: normal, duplicate, back, gap, long gap, restart, non-finite
+step = st.one_of(st.just(1.0), st.sampled_from([0.0, -1.0, -3.0, 2.0, 5.0, 700.0, -2000.0,
+                                                math.nan]))
+samples = st.lists(st.tuples(step, current, speed, angle), min_size=1, max_size=120)
+
+
+def estimator(apce_9x75, measurement):
+    return RotorEstimator(ObserverConfig(MOTOR, 1e-3, measurement=measurement),
+                          InflowConfig(apce_9x75[0]))
+
+
+def as_arrays(seq):
+    t, out = 0.0, []
+    for dt, i, w, a in seq:
+        t = t + dt * 1e-3 if math.isfinite(dt) else math.nan
+        out.append((t, i, w, a))
+        if not math.isfinite(t):
+            t = 0.0
+    return [np.array(c, dtype=float) for c in zip(*out, strict=True)]
+
+
+@given(samples, st.sampled_from(["speed", "angle"]))
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+def test_rotor_core_never_raises_and_stays_finite(apce_9x75, seq, measurement):
+    t, i, w, a = as_arrays(seq)
+    est = estimator(apce_9x75, measurement)
+    ref = [est.process(*x) for x in zip(t.tolist(), i.tolist(), w.tolist(), a.tolist(),
+                                        strict=True)]
+    for r in ref:
+        assert all(math.isfinite(x) for x in r), r
+        assert r.status in set(RotorStatus)
+    batch = estimator(apce_9x75, measurement).process_batch(t, i, w, a)
+    for name in RotorEstimate._fields:
+        col = np.array([getattr(r, name) for r in ref])
+        np.testing.assert_allclose(batch[name], col, rtol=1e-9, atol=1e-12, err_msg=name)
+
+
+rotor_estimate = st.builds(
+    RotorEstimate, st.sampled_from(list(RotorStatus)), st.floats(-1, 1), st.floats(0, 800),
+    st.one_of(st.floats(-20.0, 30.0), st.just(0.0)), st.floats(0.0, 1e6), st.floats(-1, 2),
+    st.floats(-0.1, 0.1), st.floats(-1, 1))
+events = st.lists(st.tuples(st.sampled_from(["rotor1", "rotor2"]),
+                            st.integers(-2000, 3000), rotor_estimate,
+                            st.floats(0.0, 0.3)), min_size=1, max_size=150)
+
+
+@given(events, st.booleans())
+@settings(max_examples=150, deadline=None)
+def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq, notch):
+    from wind_vector_estimator.notch import NotchConfig
+
+    geometry = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
+                                (math.cos(S / 2), math.sin(S / 2), 0.0))
+    setup = FusionSetup(("rotor1", "rotor2"), FusionConfig(geometry),
+                        NotchConfig(1e-3) if notch else None, 0.05, 50)
+    core = FusionCore(setup, restart_jump=0.5)
+    now, published = 0.0, []
+    for rotor, stamp_ms, est, dt in seq:
+        now += dt
+        for stamp, sample in core.on_airflow(rotor, stamp_ms * 1_000_000, est, now):
+            published.append((core.restarts, stamp))
+            values = [sample.speed, sample.angle, sample.speed_variance, sample.angle_variance,
+                      *sample.velocity, *sample.velocity_covariance]
+            assert all(math.isfinite(x) for x in values), sample
+    # strictly in stamp order within a run (a restart begins a new run)
+    for (run_a, a), (run_b, b) in zip(published, published[1:], strict=False):
+        assert run_b > run_a or b > a
