@@ -5,7 +5,7 @@ PYTHON ?= python3
 IN_WS := source ./setup.sh &&
 DEMO_OUT ?= out/demo
 
-.PHONY: build test demo lint clean
+.PHONY: build test demo lint clean bench
 
 build:  ## bootstrap: .venv, pinned requirements, wheel repairs, colcon build (no-op if unchanged)
 	$(PYTHON) tools/bootstrap.py
@@ -21,3 +21,6 @@ lint: build
 
 clean:  ## remove build products (keeps .venv)
 	rm -rf build install log
+
+bench: build  ## the benchmark (a few minutes): writes docs/benchmarks.md
+	$(IN_WS) python tools/benchmark.py

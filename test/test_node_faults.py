@@ -23,7 +23,7 @@ PAPER = ROOT / "config" / "paper.yaml"
 ROTORS = ("rotor1", "rotor2")
 
 
-def samples(duration=2.5):
+def samples(duration=3.0):
     values = {**load_params_file(PAPER, "/propeller_sim"), "duration": duration,
               "wind.speed.times": [0.0, 0.5], "wind.speed.values": [0.0, 5.0],
               "wind.angle.times": [0.0], "wind.angle.values": [math.radians(10)]}
@@ -63,8 +63,8 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
     start = time.monotonic()
     for k, s in enumerate(data):
         for i, r in enumerate(ROTORS):
-            if r == "rotor2" and 1500 <= k < 1800:
-                continue                                             # rotor 2 silent 0.3 s
+            if r == "rotor2" and 1400 <= k < 1900:
+                continue                                             # rotor 2 silent 0.5 s
             current = math.nan if (r == "rotor1" and 1200 <= k < 1210) else None  # NaN
             pubs[r].publish(motor_state(r, k, s.rotors[i], current))
             if r == "rotor2" and k == 1300:
@@ -85,7 +85,7 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
                          m.velocity.y, m.velocity.z, *m.velocity_covariance] for m in wind])
     assert np.all(np.isfinite(numbers)), "a non-finite number was published"
     assert np.all(np.diff(t) > 0), "not in stamp order"
-    silent = (t >= 1.6) & (t < 1.8)
+    silent = (t >= 1.66) & (t < 1.9)   # stale_timeout 0.25 s after it went silent
     assert silent.any() and np.all(status[silent] == WindEstimate.STATUS_STALE)
     nan_rows = [m for m in probe.messages("rotor1/airflow")
                 if 1200 <= m.sequence < 1210]
@@ -94,14 +94,14 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
         for m in probe.messages(topic):
             assert all(math.isfinite(x) for x in (m.counter_torque, m.inflow_velocity,
                                                   m.inflow_velocity_variance))
-    end = t > 2.3  # recovered: 0.5 s after rotor 2 came back, 0.3 s after the stale one
+    end = t > 2.6  # recovered: 0.7 s after rotor 2 came back
     assert np.all(np.isin(status[end], [WindEstimate.STATUS_OK, WindEstimate.STATUS_DEGRADED]))
     assert abs(np.mean([m.speed for m, e in zip(wind, end, strict=True) if e]) - 5.0) < 0.25
     fusion_diag = [s for a in probe.messages("/diagnostics") for s in a.status
                    if s.name == "/fusion"]
     assert fusion_diag, "the fusion node published no diagnostics"
     last = {kv.key: kv.value for kv in fusion_diag[-1].values}
-    assert int(last["unpaired rotor1"]) >= 300 and int(last["late rotor2"]) >= 1
+    assert int(last["unpaired rotor1"]) >= 400 and int(last["late rotor2"]) >= 1
     assert int(last["late rotor1"]) >= 1 and int(last["estimates STALE"]) > 0
     assert "rotor2" in last["last error"]
     observer_diag = [s for a in probe.messages("/diagnostics") for s in a.status

@@ -13,7 +13,8 @@ dropped or reordered, a late timer publishes the backlog):
 
 With ``log_file`` set it writes, at the end, every published sample with its truth
 (``time, current_i, omega_i, angle_i, true_counter_torque_i, true_inflow_velocity_i,
-true_wind_speed, true_airflow_angle``), the input format of wind_replay.
+true_wind_speed, true_airflow_angle, publish_wall_time``), the input format of
+wind_replay (which ignores the other columns).
 
 Stamps are the simulated sample times (k T from 0). With ``wait_for_subscribers``
 > 0 it waits (up to ``wait_timeout`` s) until every motor_state topic has that many
@@ -23,9 +24,12 @@ until subscribers acknowledged everything (reliable QoS), then exits with code 0
 
 from __future__ import annotations
 
+import csv
 import math
 import sys
 import time
+from array import array
+from pathlib import Path
 
 from rclpy.duration import Duration
 from rclpy.node import Node
@@ -41,6 +45,7 @@ from wind_vector_estimator.pacing import Pacer
 from wind_vector_estimator.params import RIG, ROTOR, ParamSpec, spec_table
 from wind_vector_estimator.ros_params import declare
 from wind_vector_estimator.timebase import seconds_from_ns
+from wind_vector_estimator.wiring import Outlet
 
 NODE = spec_table(
     ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
@@ -68,11 +73,14 @@ class PropellerSimNode(Node):
         self.period_ns = int(round(self.config.period * 1e9))
         self.clock_every = max(1, int(round(self.settings["clock_period"] / self.config.period)))
         self.truth_every = max(1, int(round(self.settings["truth_period"] / self.config.period)))
-        self.log = [] if self.settings["log_file"] else None
+        self.log = SampleLog(len(self.names)) if self.settings["log_file"] else None
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
                            for n in self.names]
+        # In composed mode the stack connects these to the observers (see wiring.Outlet).
+        self.motor_outlets = {n: Outlet(p) for n, p in zip(self.names, self.motor_pubs,
+                                                           strict=True)}
         self.truth = self.settings["publish_truth"]
         if self.truth:
             self.truth_pubs = [self.create_publisher(RotorAirflow, f"{n}/airflow_truth", qos)
@@ -115,14 +123,14 @@ class PropellerSimNode(Node):
 
     def publish(self, sample: Sample) -> None:
         ns = sample.index * self.period_ns
-        for name, pub, r in zip(self.names, self.motor_pubs, sample.rotors, strict=True):
+        if self.log is not None:  # the wall time the sample goes out (before any delivery)
+            self.log.append(seconds_from_ns(ns), sample, time.time())
+        for name, r in zip(self.names, sample.rotors, strict=True):
             msg = MotorState(sequence=sample.index, current=r.current,
                              angular_velocity=r.angular_velocity, angle=r.angle)
             set_stamp(msg.header, ns)
             msg.header.frame_id = name
-            pub.publish(msg)
-        if self.log is not None:
-            self.log.append(sample)
+            self.motor_outlets[name].emit(msg)
         if self.truth and sample.index % self.truth_every == 0:
             for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
                 n = r.true_angular_velocity / (2 * math.pi)
@@ -153,37 +161,45 @@ class PropellerSimNode(Node):
         pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
                                         if self.truth else [])
         if self.log is not None:
-            write_log(self.settings["log_file"], self.log, self.period_ns)
+            self.log.write(self.settings["log_file"])
         for pub in pubs:
             if not pub.wait_for_all_acked(Duration(seconds=10.0)):
                 self.get_logger().warning(f"{pub.topic_name}: not acknowledged within 10 s")
         self.get_logger().info(f"scenario done: {self.published} samples published")
 
 
-def write_log(path: str, samples: list[Sample], period_ns: int) -> None:
-    """The published samples and their truth as CSV (wind_replay's input columns first)."""
-    import csv
-    from pathlib import Path
+class SampleLog:
+    """Every published sample, its truth and its publication wall time, in untracked
+    ``array.array`` columns (a long run must not slow down garbage collections)."""
 
-    n = len(samples[0].rotors) if samples else 0
-    header = ["time"] + [f"{c}_{i}" for i in range(1, n + 1) for c in ("current", "omega",
-                                                                          "angle")]
-    header += [f"{c}_{i}" for i in range(1, n + 1) for c in ("true_counter_torque",
-                                                             "true_inflow_velocity")]
-    header += ["true_wind_speed", "true_airflow_angle"]
-    target = Path(path)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    partial = target.with_name(target.name + ".partial")
-    with open(partial, "w", newline="") as f:
-        w = csv.writer(f)
-        w.writerow(header)
-        for s in samples:
-            row = [repr(seconds_from_ns(s.index * period_ns))]
-            row += [repr(x) for r in s.rotors for x in (r.current, r.angular_velocity, r.angle)]
-            row += [repr(x) for r in s.rotors for x in (r.true_torque, r.true_inflow)]
-            row += [repr(s.wind_speed), repr(s.wind_azimuth)]
-            w.writerow(row)
-    partial.replace(target)  # complete or absent, never half written
+    def __init__(self, rotors: int):
+        names = ["time"] + [f"{c}_{i}" for i in range(1, rotors + 1)
+                            for c in ("current", "omega", "angle")]
+        names += [f"{c}_{i}" for i in range(1, rotors + 1)
+                  for c in ("true_counter_torque", "true_inflow_velocity")]
+        names += ["true_wind_speed", "true_airflow_angle", "publish_wall_time"]
+        self.names = names
+        self.columns = [array("d") for _ in names]
+
+    def append(self, t: float, sample: Sample, wall: float) -> None:
+        values = [t]
+        values += [x for r in sample.rotors for x in (r.current, r.angular_velocity, r.angle)]
+        values += [x for r in sample.rotors for x in (r.true_torque, r.true_inflow)]
+        values += [sample.wind_speed, sample.wind_azimuth, wall]
+        for column, value in zip(self.columns, values, strict=True):
+            column.append(value)
+
+    def write(self, path: str) -> None:
+        """As CSV (wind_replay's input columns first), complete or not at all."""
+        target = Path(path)
+        target.parent.mkdir(parents=True, exist_ok=True)
+        partial = target.with_name(target.name + ".partial")
+        with open(partial, "w", newline="") as f:
+            w = csv.writer(f)
+            w.writerow(self.names)
+            for row in zip(*self.columns, strict=True):
+                w.writerow([repr(x) for x in row])
+        partial.replace(target)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -52,7 +52,10 @@ NODE = spec_table(
 
 
 class FusionNode(Node):
-    def __init__(self, **kwargs):
+    """``direct=True`` (composed mode): no airflow subscriptions; the composer connects
+    the observers' outlets to :meth:`on_airflow`."""
+
+    def __init__(self, direct: bool = False, **kwargs):
         super().__init__("fusion", **kwargs)
         node = declare(self, NODE)
         values = declare(self, RIG)
@@ -70,7 +73,7 @@ class FusionNode(Node):
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
         self.twist_pub = self.create_publisher(TwistWithCovarianceStamped, "wind/twist", qos) \
             if node["publish_twist"] else None
-        self.subs = [self.create_subscription(
+        self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
             for name in self.setup.rotors]
         self.received = {name: 0 for name in self.setup.rotors}

@@ -17,6 +17,7 @@ from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
 from wind_vector_estimator.executor import BatchExecutor
+from wind_vector_estimator.steady import enter_steady_state
 from wind_vector_estimator.validation import ConfigError
 
 #: Exit code of a node refused at start-up for an invalid configuration.
@@ -30,6 +31,7 @@ def run(factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     code = 0
     try:
         node = factory()
+        enter_steady_state()
         executor = BatchExecutor()
         executor.add_node(node)
         while rclpy.ok() and not getattr(node, "finished", False):

@@ -23,6 +23,7 @@ from wind_vector_estimator.ros_params import declare
 from wind_vector_estimator.rotor import RotorEstimator
 from wind_vector_estimator.status import RotorStatus
 from wind_vector_estimator.timebase import seconds
+from wind_vector_estimator.wiring import Outlet
 
 NODE = spec_table(
     ParamSpec("rotor", "", "rotor this observer estimates (empty: the namespace's last "
@@ -33,7 +34,10 @@ NODE = spec_table(
 
 
 class ObserverNode(Node):
-    def __init__(self, **kwargs):
+    """``direct=True`` (composed mode): no motor_state subscription; the composer calls
+    :meth:`on_sample` and connects :attr:`outlet` to the fusion."""
+
+    def __init__(self, direct: bool = False, **kwargs):
         super().__init__("observer", **kwargs)
         node = declare(self, NODE)
         rotor = node["rotor"] or self.get_namespace().rstrip("/").split("/")[-1]
@@ -46,7 +50,9 @@ class ObserverNode(Node):
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(RotorAirflow, "airflow", qos)
-        self.sub = self.create_subscription(MotorState, "motor_state", self.on_sample, qos)
+        self.outlet = Outlet(self.pub)
+        if not direct:
+            self.sub = self.create_subscription(MotorState, "motor_state", self.on_sample, qos)
         self.counts = [0] * (max(RotorStatus) + 1)
         self.diagnostics = DiagnosticsPublisher(self, f"{self.get_fully_qualified_name()}",
                                                 self.report)
@@ -59,7 +65,7 @@ class ObserverNode(Node):
         est = self.estimator.process(seconds(stamp.sec, stamp.nanosec), msg.current,
                                      msg.angular_velocity, msg.angle)
         self.counts[est.status] += 1
-        self.pub.publish(airflow_msg(est, msg.header, msg.sequence))
+        self.outlet.emit(airflow_msg(est, msg.header, msg.sequence))
 
     def report(self):
         """(level, message, key/values) for /diagnostics."""

@@ -172,9 +172,10 @@ FUSION = spec_table(
     ParamSpec("notch_harmonics", [1.0, 2.0], "harmonics of the rotation frequency removed "
               "(2 = blade passage of a two-blade propeller)"),
     ParamSpec("notch_bandwidth", 4.0, "-3 dB width of each notch", "Hz", 0.0, 1e3),
-    ParamSpec("stale_timeout", 0.1, "a rotor whose samples lag the newest sample by more "
-              "than this, and that sent nothing for this long, is reported missing (STALE)",
-              "s", 1e-4, 1e3),
+    ParamSpec("stale_timeout", 0.25, "a rotor whose samples lag the newest sample by more "
+              "than this, and that sent nothing for this long, is reported missing (STALE); "
+              "shorter timeouts mistake a busy process (stalls of 100 ms happen on a loaded "
+              "2-core machine) for a dead rotor", "s", 1e-4, 1e3),
     ParamSpec("max_pending", 1000, "unpaired samples buffered per rotor before the oldest "
               "are dropped", "samples", 1, 1_000_000),
 )

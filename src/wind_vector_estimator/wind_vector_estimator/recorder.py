@@ -9,13 +9,16 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
 
 The motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
-Callbacks only append tuples; everything else happens in :meth:`write`.
+Callbacks only append numbers to ``array.array`` columns (which the garbage collector
+does not track, so a long recording does not slow down collections); everything else
+happens in :meth:`write`.
 """
 
 from __future__ import annotations
 
 import csv
 import time
+from array import array
 from pathlib import Path
 
 from rclpy.node import Node
@@ -26,6 +29,25 @@ from wind_vector_estimator.conversions import stamp_ns
 from wind_vector_estimator.timebase import seconds_from_ns
 
 
+class Columns:
+    """Rows of (stamp [ns], floats...) kept in untracked ``array.array`` columns."""
+
+    def __init__(self, width: int):
+        self.stamps = array("q")
+        self.values = [array("d") for _ in range(width)]
+
+    def append(self, stamp: int, *values: float) -> None:
+        self.stamps.append(stamp)
+        for column, value in zip(self.values, values, strict=True):
+            column.append(value)
+
+    def __len__(self) -> int:
+        return len(self.stamps)
+
+    def rows(self):
+        return zip(self.stamps, *self.values, strict=True)
+
+
 class Recorder(Node):
     def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
                  **kwargs):
@@ -34,23 +56,23 @@ class Recorder(Node):
         self.record_airflow = airflow
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                          reliability=ReliabilityPolicy.RELIABLE)
-        self.airflow = {r: [] for r in rotors}
-        self.wind: list[tuple] = []
+        self.airflow = {r: Columns(4) for r in rotors}
+        self.wind = Columns(9)
         self.subs = [self.create_subscription(
             RotorAirflow, f"{r}/airflow",
             lambda m, _r=r: self.airflow[_r].append(
-                (stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
-                 m.inflow_velocity_variance, m.status)), qos) for r in rotors if airflow]
+                stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
+                m.inflow_velocity_variance, m.status), qos) for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
 
     def on_wind(self, m: WindEstimate) -> None:
-        self.wind.append((stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
-                          m.velocity.z, m.speed_variance, m.angle_variance, m.status,
-                          time.time()))
+        self.wind.append(stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
+                         m.velocity.z, m.speed_variance, m.angle_variance, m.status,
+                         time.time())
 
     @property
     def last_wind_stamp(self) -> int | None:
-        return self.wind[-1][0] if self.wind else None
+        return self.wind.stamps[-1] if len(self.wind) else None
 
     def write(self, directory: Path) -> dict[str, Path]:
         directory.mkdir(parents=True, exist_ok=True)
@@ -60,11 +82,13 @@ class Recorder(Node):
             w.writerow(["time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
                         "velocity_z", "wind_speed_variance", "airflow_angle_variance",
                         "status", "arrival_wall_time"])
-            for s, *row in self.wind:
+            for s, *row in self.wind.rows():
+                row[7] = int(row[7])  # status
                 w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
-            est = [{s: row for s, *row in self.airflow[r]} for r in self.rotors]
+            est = [{s: (*row[:3], int(row[3])) for s, *row in self.airflow[r].rows()}
+                   for r in self.rotors]
             stamps = sorted(set().union(*(e.keys() for e in est)))
             with files["airflow"].open("w", newline="") as f:
                 w = csv.writer(f)

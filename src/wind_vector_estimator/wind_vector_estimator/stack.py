@@ -5,7 +5,9 @@
                [--no-sim] [--timeout S]
 
 ``--mode multi`` (default) runs one process per node; ``single`` composes every node in
-this process on one single-threaded executor (:class:`BatchExecutor`). ``--namespace``
+this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
+(simulator -> observers -> fusion by function call; rclpy has no intra-process
+transport), still publishing every topic that has subscribers. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
 ``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
 Ctrl-C.
@@ -34,6 +36,7 @@ from wind_vector_estimator.params import (
     rotor_setup,
 )
 from wind_vector_estimator.processes import NodeProcess
+from wind_vector_estimator.steady import enter_steady_state
 from wind_vector_estimator.validation import ConfigError
 
 EXIT_INCOMPLETE = 3
@@ -44,25 +47,26 @@ def namespaced(ns: str, name: str) -> str:
 
 
 def check_configuration(files: list[str], ns: str, with_sim: bool):
-    """Validate everything before any node starts; (rotor names, samples, period)."""
+    """Validate everything before any node starts; (rotors, fused rotors, samples, period)."""
     fusion_params = load_params_file(files, namespaced(ns, "fusion"))
     rotors = rig_values(fusion_params)["rotor_names"]
     for r in rotors:
         rotor_setup(load_params_file(files, namespaced(ns, f"{r}/observer")), r)
-    fusion_setup(fusion_params)
+    fused = fusion_setup(fusion_params).rotors
     if not with_sim:
-        return rotors, None, None
+        return rotors, fused, None, None
     from propeller_sim.params import sim_config
     config, settings = sim_config(load_params_file(files, namespaced(ns, "propeller_sim")))
-    return rotors, config.samples, config.period
+    return rotors, fused, config.samples, config.period
 
 
 class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
-    def __init__(self, rotors, samples, period, timeout, airflow_readers=1):
+    def __init__(self, rotors, samples, period, timeout, fused, record_airflow):
         self.rotors = rotors
-        self.airflow_readers = airflow_readers  # the fusion, and the recorder if it records
+        # airflow readers per rotor: the fusion (its two rotors) and the recorder (all)
+        self.airflow_readers = {r: (r in fused) + bool(record_airflow) for r in rotors}
         self.samples = samples
         self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
         self.deadline = time.monotonic() + timeout
@@ -75,7 +79,7 @@ class Run:
         node = recorder
         return (node.count_publishers("wind") > 0
                 and all(node.count_subscribers(f"{r}/motor_state") > 0 for r in self.rotors)
-                and all(node.count_subscribers(f"{r}/airflow") >= self.airflow_readers
+                and all(node.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
                         for r in self.rotors))
 
 
@@ -98,6 +102,8 @@ def spin_until(executor, condition, deadline: float, poll=None) -> bool:
 
 def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
                airflow: bool):
+    """Every node in this process, wired directly (simulator -> observers -> fusion by
+    function call, see :mod:`wiring`); topics are still published while subscribed."""
     import rclpy
     from rclpy.parameter import Parameter
 
@@ -108,28 +114,41 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
 
     rclpy.init(args=ros_args(files))
     executor = BatchExecutor()
-    nodes = [ObserverNode(namespace=namespaced(ns, r)) for r in run.rotors]
-    nodes.append(FusionNode(namespace=ns or "/"))
+    observers = {r: ObserverNode(direct=with_sim, namespace=namespaced(ns, r))
+                 for r in run.rotors}
+    fusion = FusionNode(direct=with_sim, namespace=ns or "/")
+    if with_sim:
+        for r in fusion.setup.rotors:
+            observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
+    nodes = [*observers.values(), fusion]
     recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
     for n in nodes + [recorder]:
         executor.add_node(n)
+
+    def recorder_connected() -> bool:
+        return fusion.pub.get_subscription_count() > 0 and all(
+            not airflow or o.pub.get_subscription_count() > 0 for o in observers.values())
+
     ok = True
     try:
         if not with_sim:
             executor.spin()
             return recorder, {}, True
-        if not spin_until(executor, lambda: run.estimator_ready(recorder), run.deadline):
-            print("wind_stack: the estimator nodes did not connect", file=sys.stderr)
+        if not spin_until(executor, recorder_connected, run.deadline):
+            print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
         from propeller_sim.sim_node import PropellerSimNode
-        overrides = [Parameter("wait_for_subscribers", value=1)]
+        overrides = [Parameter("wait_for_subscribers", value=0)]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
         if record is not None:
             overrides.append(Parameter("log_file", value=str(record / "motor_log.csv")))
         sim = PropellerSimNode(namespace=ns or "/", parameter_overrides=overrides)
+        for name, outlet in sim.motor_outlets.items():
+            outlet.connect(observers[name].on_sample)
         executor.add_node(sim)
         nodes.append(sim)
+        enter_steady_state()
         ok = spin_until(executor, lambda: run.complete(recorder), run.deadline)
         if sim.finished:  # let the last messages through, then write the log
             spin_until(executor, lambda: run.complete(recorder), time.monotonic() + 2.0)
@@ -190,6 +209,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
         if record is not None:
             extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
+        enter_steady_state()
         sim = start("propeller_sim", "propeller_sim.sim_node", ns or "/", extra)
         ok = spin_until(executor, lambda: run.complete(recorder), run.deadline, failed)
         # The simulator ends by itself after the last sample (log written, all acked).
@@ -229,13 +249,13 @@ def main(argv: list[str] | None = None) -> int:
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
     with_sim = not args.no_sim
     try:
-        rotors, samples, period = check_configuration(args.params_file, ns, with_sim)
+        rotors, fused, samples, period = check_configuration(args.params_file, ns, with_sim)
     except ConfigError as exc:
         print(f"wind_stack: invalid configuration: {exc}", file=sys.stderr)
         return 2
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or _rate(args, ns)) + 60.0)
-    run = Run(rotors, samples, period, timeout, 2 if args.record_airflow else 1)
+    run = Run(rotors, samples, period, timeout, fused, args.record_airflow)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()

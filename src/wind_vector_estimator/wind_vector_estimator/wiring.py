@@ -1,0 +1,42 @@
+"""In-process wiring of composed nodes (rclpy has no intra-process communication).
+
+With every node in one process (``wind_stack --mode single``), a message still costs
+a DDS publication, a wait and a take per hop when it goes through a topic. An
+:class:`Outlet` lets the composer connect a node's output directly to the next node's
+callback (the same callback the subscription would call, with the same message), and
+publishes on the topic only while it has DDS subscribers (a recorder, a user's tool).
+Without connected sinks it simply publishes, as a node in its own process does.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+
+
+class Outlet:
+    """A publisher plus optional in-process sinks."""
+
+    def __init__(self, publisher, recheck: float = 0.1):
+        self.publisher = publisher
+        self.sinks: list[Callable] = []
+        self.recheck = recheck
+        self._subscribed = False
+        self._next_check = 0.0
+
+    def connect(self, sink: Callable) -> None:
+        """Deliver every message to ``sink`` too (and publish only while subscribed)."""
+        self.sinks.append(sink)
+
+    def emit(self, msg) -> None:
+        for sink in self.sinks:
+            sink(msg)
+        if not self.sinks or self._has_subscribers():
+            self.publisher.publish(msg)
+
+    def _has_subscribers(self) -> bool:
+        now = time.monotonic()
+        if now >= self._next_check:
+            self._subscribed = self.publisher.get_subscription_count() > 0
+            self._next_check = now + self.recheck
+        return self._subscribed

@@ -1,0 +1,352 @@
+#!/usr/bin/env python3
+"""windvec benchmark: offline throughput and the online graph at 1 kHz (not a test).
+
+    make bench                      # or: source setup.sh && python tools/benchmark.py
+    python tools/benchmark.py --quick   # shorter runs, same tables
+
+Writes docs/benchmarks.md (machine, date, command, every figure) and prints it.
+
+Offline: the batch core (RotorEstimator.process_batch + WindEstimator.update_batch),
+the per-sample core (what the nodes run per message), and wind_replay end to end
+(CSV in and out), for 2 and 8 rotors. Online: wind_stack with the simulator at
+1 kHz in real time, one process per node and all composed in one process, 2 and 8
+rotors: samples published against wind estimates published (drops), STALE estimates,
+latency from the wall time a sample was published by the simulator to the arrival of
+the wind estimate of that stamp at the recorder (one hop more than the publication:
+conservative), CPU per process, peak resident memory; then the highest sample rate
+(rate_factor x 1 kHz) each configuration holds with no drop and no STALE estimate.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import os
+import platform
+import shutil
+import subprocess
+import sys
+import tempfile
+import time
+from datetime import UTC, datetime
+from pathlib import Path
+
+import numpy as np
+import yaml
+
+ROOT = Path(__file__).resolve().parents[1]
+PAPER = ROOT / "config" / "paper.yaml"
+EIGHT = ROOT / "config" / "bench" / "eight_rotors.yaml"
+TICKS = os.sysconf("SC_CLK_TCK")
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+
+
+# ------------------------------------------------------------------- offline
+def simulated_log(path: Path, seconds: float, rotors: int) -> dict[str, np.ndarray]:
+    """A motor log of ``seconds`` at 1 kHz: the paper's 10 s scenario repeated; with 8
+    rotors the extra rotors repeat rotors 1 and 2 (the core's cost does not depend on
+    the physics)."""
+    from propeller_sim.params import sim_config
+    from propeller_sim.simulator import Simulator
+    from wind_vector_estimator.params import load_params_file
+
+    samples = Simulator(sim_config(load_params_file(PAPER, "/propeller_sim"))[0]).run()
+    base = len(samples)
+    reps = int(math.ceil(seconds * 1000 / base))
+    n = reps * base
+    cols = {"time": np.arange(n) * 1e-3}
+    for i in range(1, rotors + 1):
+        src = (i - 1) % 2
+        for name, field in (("current", "current"), ("omega", "angular_velocity"),
+                            ("angle", "angle")):
+            one = np.array([getattr(s.rotors[src], field) for s in samples])
+            if name == "angle":  # keep the accumulated angle continuous across repeats
+                step = one[-1] - one[0] + (one[-1] - one[-2])
+                cols[f"angle_{i}"] = np.concatenate([one + r * step for r in range(reps)])
+            else:
+                cols[f"{name}_{i}"] = np.tile(one, reps)
+    with path.open("w") as f:
+        f.write(",".join(cols) + "\n")
+        np.savetxt(f, np.column_stack(list(cols.values())), delimiter=",", fmt="%.17g")
+    return cols
+
+
+def params_files(rotors: int) -> list[str]:
+    return [str(PAPER)] + ([str(EIGHT)] if rotors == 8 else [])
+
+
+def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
+    from wind_vector_estimator.params import fusion_setup, load_params_file, rotor_setup
+    from wind_vector_estimator.rotor import RotorEstimate, RotorEstimator
+    from wind_vector_estimator.wind import WindEstimator
+
+    files = params_files(rotors)
+    log = work / f"log_{rotors}.csv"
+    cols = simulated_log(log, seconds, rotors)
+    names = [f"rotor{i}" for i in range(1, rotors + 1)]
+    setups = [rotor_setup(load_params_file(files, f"/{n}/observer"), n) for n in names]
+    fusion = fusion_setup(load_params_file(files, "/fusion"))
+    n = len(cols["time"])
+    best = math.inf
+    for _ in range(3):
+        start = time.perf_counter()
+        outs = [RotorEstimator(s.observer, s.inflow, s.limits).process_batch(
+            cols["time"], cols[f"current_{i}"], cols[f"omega_{i}"], cols[f"angle_{i}"])
+            for i, s in enumerate(setups, start=1)]
+        WindEstimator(fusion).update_batch(outs[0], outs[1])
+        best = min(best, time.perf_counter() - start)
+    # per-sample path, as the nodes run it (observers, then the fusion), on 20 s
+    m = min(n, 20000)
+    ests = [RotorEstimator(s.observer, s.inflow, s.limits) for s in setups]
+    wind = WindEstimator(fusion)
+    rows = [list(zip(cols["time"][:m].tolist(), cols[f"current_{i}"][:m].tolist(),
+                     cols[f"omega_{i}"][:m].tolist(), cols[f"angle_{i}"][:m].tolist(),
+                     strict=True)) for i in range(1, rotors + 1)]
+    start = time.perf_counter()
+    for k in range(m):
+        results = [e.process(*r[k]) for e, r in zip(ests, rows, strict=True)]
+        wind.update(results[0], results[1])
+    per_sample = (time.perf_counter() - start) / m
+    assert isinstance(results[0], RotorEstimate)
+    start = time.perf_counter()
+    subprocess.run(["wind_replay", *sum((["--params-file", f] for f in files), []), "--input",
+                    str(log), "--output", str(work / f"est_{rotors}.csv")], check=True,
+                   capture_output=True)
+    replay = time.perf_counter() - start
+    return {"samples": n, "batch_s": best, "rotor_samples_per_s": n * rotors / best,
+            "batch_x_real_time": (n * 1e-3) / best, "per_sample_us": per_sample * 1e6,
+            "per_sample_x_real_time": 1e-3 / per_sample, "replay_s": replay,
+            "replay_x_real_time": (n * 1e-3) / replay}
+
+
+# -------------------------------------------------------------------- online
+def descendants(pid: int) -> list[int]:
+    out, todo = [], [pid]
+    while todo:
+        p = todo.pop()
+        try:
+            children = Path(f"/proc/{p}/task/{p}/children").read_text().split()
+        except OSError:
+            continue
+        for c in map(int, children):
+            out.append(c)
+            todo.append(c)
+    return out
+
+
+def role(pid: int) -> str | None:
+    try:
+        cmd = Path(f"/proc/{pid}/cmdline").read_bytes().replace(b"\0", b" ").decode()
+        if Path(f"/proc/{pid}/comm").read_text().strip() not in ("python", "wind_stack"):
+            return None
+    except OSError:
+        return None
+    if "observer_node" in cmd:
+        return "observer " + cmd.split("__ns:=/")[1].split()[0].split("/")[-1]
+    for key, name in (("fusion_node", "fusion"), ("sim_node", "simulator")):
+        if key in cmd:
+            return name
+    return "wind_stack" if "wind_stack" in cmd else None
+
+
+def cpu_ticks(pid: int) -> int | None:
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+        return int(fields[11]) + int(fields[12])
+    except OSError:
+        return None
+
+
+def peak_rss_mb(pid: int) -> float | None:
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmHWM:"):
+                return int(line.split()[1]) / 1024
+    except OSError:
+        return None
+    return None
+
+
+def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
+           domain: int) -> dict:
+    tag = f"{rotors}r_{mode}_{rate:g}x_{int(seconds)}s"
+    out = work / tag
+    overlay = work / f"{tag}.yaml"
+    overlay.write_text(yaml.safe_dump({"/**/propeller_sim": {"ros__parameters": {
+        "duration": float(seconds)}}}))
+    files = params_files(rotors) + [str(overlay)]
+    env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
+    cmd = ["wind_stack", *sum((["--params-file", f] for f in files), []), "--mode", mode,
+           "--rate-factor", str(rate), "--output", str(out),
+           "--timeout", str(seconds / rate + 20.0)]
+    proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                            text=True)
+    readings: dict[int, list[tuple[float, int]]] = {}
+    rss: dict[int, float] = {}
+    roles: dict[int, str] = {}
+    while proc.poll() is None:
+        now = time.time()
+        for pid in [proc.pid] + descendants(proc.pid):
+            name = roles.get(pid) or role(pid)
+            ticks = cpu_ticks(pid)
+            if name is None or ticks is None:
+                continue
+            roles[pid] = name
+            readings.setdefault(pid, []).append((now, ticks))
+            peak = peak_rss_mb(pid)
+            if peak is not None:
+                rss[pid] = peak
+        time.sleep(0.5)
+    output = proc.communicate()[0]
+    result = {"tag": tag, "rotors": rotors, "mode": mode, "rate": rate, "seconds": seconds,
+              "exit": proc.returncode}
+    log, wind = out / "motor_log.csv", out / "wind.csv"
+    if not log.exists() or not wind.exists():
+        result["error"] = output[-2000:]
+        return result
+    pub = read_columns(log, ["time", "publish_wall_time"])
+    est = read_columns(wind, ["time", "status", "arrival_wall_time"])
+    published = dict(zip(pub["time"].tolist(), pub["publish_wall_time"].tolist(), strict=True))
+    lat = np.array([a - published[t] for t, a in zip(est["time"].tolist(),
+                                                     est["arrival_wall_time"].tolist(),
+                                                     strict=True) if t in published])
+    result.update(samples=len(pub["time"]), estimates=len(est["time"]),
+                  drops=len(pub["time"]) - len(set(est["time"].tolist())),
+                  stale=int(np.sum(est["status"] == 3)),
+                  latency_p50_ms=1e3 * float(np.percentile(lat, 50)) if len(lat) else math.nan,
+                  latency_p99_ms=1e3 * float(np.percentile(lat, 99)) if len(lat) else math.nan,
+                  latency_max_ms=1e3 * float(np.max(lat)) if len(lat) else math.nan)
+    # CPU over the steady part: from 1 s after the first sample to 0.5 s before the last
+    t0 = pub["publish_wall_time"][0] + 1.0
+    t1 = pub["publish_wall_time"][-1] - 0.5
+    cpu = {}
+    for pid, series in readings.items():
+        inside = [(w, k) for w, k in series if t0 <= w <= t1]
+        if len(inside) >= 2:
+            (wa, ka), (wb, kb) = inside[0], inside[-1]
+            cpu[roles[pid]] = 100.0 * (kb - ka) / TICKS / (wb - wa)
+    result["cpu"] = cpu
+    result["rss_mb"] = {roles[p]: v for p, v in rss.items()}
+    shutil.rmtree(out, ignore_errors=True)
+    return result
+
+
+def read_columns(path: Path, names: list[str]) -> dict[str, np.ndarray]:
+    with path.open(newline="") as f:
+        reader = csv.reader(f)
+        header = next(reader)
+        idx = [header.index(n) for n in names]
+        rows = [[float(r[i]) for i in idx] for r in reader]
+    data = np.array(rows).reshape(len(rows), len(names))
+    return {n: data[:, k] for k, n in enumerate(names)}
+
+
+# -------------------------------------------------------------------- report
+def machine() -> str:
+    model = "unknown CPU"
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                model = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    from importlib.metadata import version
+
+    import rclpy  # noqa: F401 - version of the installed rclpy
+    memory = os.sysconf("SC_PHYS_PAGES") * os.sysconf("SC_PAGE_SIZE") / 2**30
+    return (f"{model}, {os.cpu_count()} cores, {memory:.0f} GiB; Linux {platform.release()}; "
+            f"Python {platform.python_version()}; rclpy {version('ros-rclpy')} (Fast DDS)")
+
+
+def estimator_cpu(cpu: dict[str, float]) -> float:
+    return sum(v for k, v in cpu.items() if k.startswith("observer") or k == "fusion")
+
+
+def report(args, offline_results, online_results, sweeps) -> str:
+    lines = ["# Benchmarks", "",
+             f"- Machine: {machine()}",
+             f"- Date: {datetime.now(UTC).strftime('%Y-%m-%d %H:%M UTC')}",
+             f"- Command: `{' '.join(['python', 'tools/benchmark.py', *sys.argv[1:]])}` "
+             "(`make bench`)",
+             "- What is measured: see the docstring of tools/benchmark.py.", "",
+             "## Offline", "",
+             "| rotors | log | batch core | rotor-samples/s | batch x real time | per-sample "
+             "path per sample (all rotors) | per-sample x real time | wind_replay (CSV "
+             "in/out) x real time |", "|---|---|---|---|---|---|---|---|"]
+    for r, o in offline_results.items():
+        lines.append(f"| {r} | {o['samples'] / 1000:.0f} s at 1 kHz | {o['batch_s']:.2f} s | "
+                     f"{o['rotor_samples_per_s'] / 1e6:.2f} M | {o['batch_x_real_time']:.0f} | "
+                     f"{o['per_sample_us']:.0f} us | {o['per_sample_x_real_time']:.1f} | "
+                     f"{o['replay_x_real_time']:.0f} |")
+    lines += ["", "## Online: the graph at 1 kHz, real time", "",
+              "| rotors | mode | duration | samples | estimates | drops | STALE | latency p50 "
+              "/ p99 / max | CPU per process (% of one core) | estimator nodes CPU | peak "
+              "RSS per process |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+    for o in online_results:
+        if "error" in o:
+            lines.append(f"| {o['rotors']} | {o['mode']} | {o['seconds']:g} s | failed "
+                         f"(exit {o['exit']}) | | | | | | | |")
+            continue
+        cpu = ", ".join(f"{k} {v:.0f}" for k, v in sorted(o["cpu"].items()))
+        rss = ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(o["rss_mb"].items()))
+        est = f"{estimator_cpu(o['cpu']):.0f} %" if o["mode"] == "multi" else \
+            "(one process)"
+        lines.append(f"| {o['rotors']} | {o['mode']} | {o['seconds']:g} s | {o['samples']} | "
+                     f"{o['estimates']} | {o['drops']} | {o['stale']} | "
+                     f"{o['latency_p50_ms']:.2f} / {o['latency_p99_ms']:.2f} / "
+                     f"{o['latency_max_ms']:.1f} ms | {cpu} | {est} | {rss} |")
+    lines += ["", "## Highest sample rate without drops", "",
+              "Short runs at rate_factor x 1 kHz (simulated seconds per wall second); "
+              "'held' means no drop and no STALE estimate.", "",
+              "| rotors | mode | rates tried (drops, STALE) | highest held |",
+              "|---|---|---|---|"]
+    for (rotors, mode), runs in sweeps.items():
+        tried = ", ".join(f"{o['rate']:g}x ({o.get('drops', '-')}, {o.get('stale', '-')})"
+                          for o in runs)
+        held = [o["rate"] for o in runs if o.get("drops") == 0 and o.get("stale") == 0]
+        lines.append(f"| {rotors} | {mode} | {tried} | "
+                     f"{f'{max(held):g} kHz' if held else 'none'} |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
+    parser.add_argument("--output", default=str(ROOT / "docs" / "benchmarks.md"))
+    args = parser.parse_args()
+    if shutil.which("wind_stack") is None:
+        print("run inside the workspace: source setup.sh", file=sys.stderr)
+        return 2
+    work = Path(tempfile.mkdtemp(prefix="windvec-bench-"))
+    domain = 40 + os.getpid() % 50
+    long_run, short_run = (10.0, 5.0) if args.quick else (60.0, 20.0)
+    offline_results = {r: offline(r, 40.0 if args.quick else 200.0, work) for r in (2, 8)}
+    print("offline done", flush=True)
+    online_results = []
+    for rotors, seconds in ((2, long_run), (8, short_run)):
+        for mode in ("multi", "single"):
+            online_results.append(online(rotors, mode, seconds, 1.0, work, domain))
+            print(f"online {rotors} rotors {mode} done", flush=True)
+    sweeps = {}
+    rates = {2: (1.5, 2.0, 3.0), 8: (0.25, 0.5)}
+    for rotors in (2, 8):
+        for mode in ("multi", "single"):
+            base = [o for o in online_results if o["rotors"] == rotors and o["mode"] == mode]
+            runs = list(base)
+            for rate in rates[rotors]:
+                runs.append(online(rotors, mode, 6.0 * rate if rate >= 1 else 3.0, rate,
+                                   work, domain))
+            sweeps[(rotors, mode)] = sorted(runs, key=lambda o: o["rate"])
+            print(f"sweep {rotors} rotors {mode} done", flush=True)
+    text = report(args, offline_results, online_results, sweeps)
+    Path(args.output).parent.mkdir(parents=True, exist_ok=True)
+    Path(args.output).write_text(text)
+    print(text)
+    shutil.rmtree(work, ignore_errors=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
