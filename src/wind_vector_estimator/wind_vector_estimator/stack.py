@@ -40,6 +40,8 @@ from wind_vector_estimator.steady import enter_steady_state
 from wind_vector_estimator.validation import ConfigError
 
 EXIT_INCOMPLETE = 3
+#: Seconds to let the node processes match each other before the simulator starts.
+SETTLE_TIME = 1.0
 
 
 def namespaced(ns: str, name: str) -> str:
@@ -204,6 +206,9 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         if not spin_until(executor, lambda: run.estimator_ready(recorder), run.deadline, failed):
             print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
+        # Seeing both ends of a topic in the graph does not mean the two processes have
+        # matched each other yet (with many participants this takes longer): settle.
+        spin_until(executor, lambda: False, time.monotonic() + SETTLE_TIME, failed)
         extra = ["-p", "wait_for_subscribers:=1"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
