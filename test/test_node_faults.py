@@ -12,6 +12,7 @@ import numpy as np
 import pytest
 import yaml
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistWithCovarianceStamped
 
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
@@ -50,6 +51,7 @@ def start_estimator(graph):
 def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, probe):
     data = samples()
     probe.subscribe("wind", WindEstimate)
+    probe.subscribe("wind/twist", TwistWithCovarianceStamped)
     for r in ROTORS:
         probe.subscribe(f"{r}/airflow", RotorAirflow)
     probe.subscribe("/diagnostics", DiagnosticArray)
@@ -104,6 +106,14 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
     assert int(last["unpaired rotor1"]) >= 400 and int(last["late rotor2"]) >= 1
     assert int(last["late rotor1"]) >= 1 and int(last["estimates STALE"]) > 0
     assert "rotor2" in last["last error"]
+    twists = {(m.header.stamp.sec, m.header.stamp.nanosec): m
+               for m in probe.messages("wind/twist")}
+    assert len(twists) >= 0.9 * len(wind)  # the standard-message copy, while subscribed
+    for m in wind[::97]:
+        tw = twists.get((m.header.stamp.sec, m.header.stamp.nanosec))
+        if tw is not None:
+            assert tw.twist.twist.linear.x == m.velocity.x and tw.header.frame_id == "base_link"
+            assert list(tw.twist.covariance)[:3] == list(m.velocity_covariance)[:3]
     observer_diag = [s for a in probe.messages("/diagnostics") for s in a.status
                      if s.name == "/rotor1/observer"]
     assert int({kv.key: kv.value for kv in observer_diag[-1].values}

@@ -176,6 +176,18 @@ class TwoRotorFusion:
                                tuple((UNOBSERVED_VARIANCE * np.eye(3)).ravel()),
                                UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE)
 
+    # ----------------------------------------------------------- the air velocity
+    def velocity(self, speed: float, alpha: float) -> tuple[float, float, float]:
+        """Air velocity in the body frame, v = -V (cos(alpha) b + sin(alpha) p) [m/s]."""
+        ca, sa = math.cos(alpha), math.sin(alpha)
+        return tuple(-speed * (ca * bi + sa * pi) for bi, pi in
+                     zip(self._b_list, self._p_list, strict=True))
+
+    def velocity_batch(self, speed: np.ndarray, alpha: np.ndarray) -> np.ndarray:
+        """:meth:`velocity` over arrays: shape (N, 3)."""
+        return np.outer(-speed * np.cos(alpha), self._b) + np.outer(-speed * np.sin(alpha),
+                                                                     self._p)
+
     # ------------------------------------------------------------------ per sample
     def held(self, status: WindStatus) -> WindSample:
         """The last numbers with ``status`` and unobserved variances (not fresh)."""
@@ -241,8 +253,7 @@ class TwoRotorFusion:
         var_a = min(var_theta / (dth * dth), UNOBSERVED_VARIANCE)
         var_v = min(d1 * d1 * var1 + d2 * d2 * var2 + da * da * var_a, UNOBSERVED_VARIANCE)
         ca, sa = math.cos(alpha), math.sin(alpha)
-        vel = tuple(-speed * (ca * bi + sa * pi) for bi, pi in
-                    zip(self._b_list, self._p_list, strict=True))
+        vel = self.velocity(speed, alpha)
         k = var_a * speed * speed  # angle variance mapped across the flow
         c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
             var_v * sa * sa + k * ca * ca
@@ -348,7 +359,7 @@ class TwoRotorFusion:
         var_a = np.where(ok, var_a, UNOBSERVED_VARIANCE)
         var_v = np.where(ok, var_v, UNOBSERVED_VARIANCE)
         ca, sa = np.cos(alpha), np.sin(alpha)
-        vel = np.outer(-speed * ca, self._b) + np.outer(-speed * sa, self._p)
+        vel = self.velocity_batch(speed, alpha)
         k = var_a * speed * speed
         c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
             var_v * sa * sa + k * ca * ca

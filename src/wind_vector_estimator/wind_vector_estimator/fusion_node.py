@@ -42,6 +42,7 @@ from wind_vector_estimator.params import (
 from wind_vector_estimator.ros_params import declare
 from wind_vector_estimator.status import WindStatus
 from wind_vector_estimator.wind import FusionCore
+from wind_vector_estimator.wiring import Outlet
 
 NODE = spec_table(
     ParamSpec("publish_twist", True, "also publish wind/twist "
@@ -71,7 +72,8 @@ class FusionNode(Node):
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
-        self.twist_pub = self.create_publisher(TwistWithCovarianceStamped, "wind/twist", qos) \
+        self.twist = Outlet(self.create_publisher(TwistWithCovarianceStamped, "wind/twist",
+                                                  qos), optional=True) \
             if node["publish_twist"] else None
         self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
@@ -96,8 +98,8 @@ class FusionNode(Node):
 
     def publish(self, sample, ns: int) -> None:
         self.pub.publish(wind_msg(sample, ns, self.frame))
-        if self.twist_pub is not None and self.twist_pub.get_subscription_count():
-            self.twist_pub.publish(twist_msg(sample, ns, self.frame))
+        if self.twist is not None and self.twist.has_subscribers():
+            self.twist.emit(twist_msg(sample, ns, self.frame))
         self.published += 1
         self.counts[WindStatus(sample.status)] += 1
 

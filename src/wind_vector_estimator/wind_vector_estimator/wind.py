@@ -27,8 +27,6 @@ class WindEstimator:
         self.setup = setup
         self.fusion = TwoRotorFusion(setup.config)
         self.notch = TrackingNotch(setup.notch, sources=2) if setup.notch else None
-        b, p, _ = self.fusion._b, self.fusion._p, self.fusion._nu
-        self._b, self._p = b, p
 
     def reset(self) -> None:
         self.fusion.reset()
@@ -44,9 +42,7 @@ class WindEstimator:
             return out
         speed = self.notch.step(out.speed, (first.angular_velocity / TWO_PI,
                                             second.angular_velocity / TWO_PI))
-        ca, sa = math.cos(out.angle), math.sin(out.angle)
-        vel = tuple(float(x) for x in -speed * (ca * self._b + sa * self._p))
-        out = out._replace(speed=speed, velocity=vel)
+        out = out._replace(speed=speed, velocity=self.fusion.velocity(speed, out.angle))
         self.fusion.last = out
         return out
 
@@ -71,9 +67,7 @@ class WindEstimator:
             idx = np.maximum.accumulate(np.where(fresh, np.arange(len(speed)), -1))
             held = idx >= 0
             speed[~fresh & held] = speed[idx[~fresh & held]]
-            alpha = out["angle"]
-            vel = np.outer(-speed * np.cos(alpha), self._b) + np.outer(-speed * np.sin(alpha),
-                                                                         self._p)
+            vel = self.fusion.velocity_batch(speed, out["angle"])
             out["velocity"] = np.where(fresh[:, None] | held[:, None], vel, out["velocity"])
             out["speed"] = np.where(fresh | held, speed, out["speed"])
             if len(speed):

@@ -15,10 +15,15 @@ from collections.abc import Callable
 
 
 class Outlet:
-    """A publisher plus optional in-process sinks."""
+    """A publisher plus optional in-process sinks.
 
-    def __init__(self, publisher, recheck: float = 0.1):
+    ``optional=True``: publish only while the topic has DDS subscribers, even without
+    sinks (a topic for some consumers only, e.g. wind/twist).
+    """
+
+    def __init__(self, publisher, recheck: float = 0.1, optional: bool = False):
         self.publisher = publisher
+        self.optional = optional
         self.sinks: list[Callable] = []
         self.recheck = recheck
         self._subscribed = False
@@ -31,10 +36,11 @@ class Outlet:
     def emit(self, msg) -> None:
         for sink in self.sinks:
             sink(msg)
-        if not self.sinks or self._has_subscribers():
+        if (not self.sinks and not self.optional) or self.has_subscribers():
             self.publisher.publish(msg)
 
-    def _has_subscribers(self) -> bool:
+    def has_subscribers(self) -> bool:
+        """Whether the topic has DDS subscribers (checked at most every ``recheck`` s)."""
         now = time.monotonic()
         if now >= self._next_check:
             self._subscribed = self.publisher.get_subscription_count() > 0
