@@ -68,7 +68,6 @@ class FusionNode(Node):
         self.setup = fusion_setup(values)
         self.frame = values["body_frame"]
         self.core = FusionCore(self.setup, values["restart_jump"])
-        self.pairer = self.core.pairer
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -104,26 +103,28 @@ class FusionNode(Node):
         self.counts[WindStatus(sample.status)] += 1
 
     def destroy_node(self):
+        pairer = self.core.pairer
         self.get_logger().info(
-            f"received {self.received}, paired {self.pairer.paired}, unpaired "
-            f"{self.pairer.unpaired}, late {self.pairer.late}, published {self.published} "
+            f"received {self.received}, paired {pairer.paired}, unpaired "
+            f"{pairer.unpaired}, late {pairer.late}, published {self.published} "
             f"({', '.join(f'{s.name} {n}' for s, n in self.counts.items() if n)})")
         return super().destroy_node()
 
     def report(self):
         now = time.monotonic()
+        pairer = self.core.pairer
         then, before = self._rate_window
         rates = {r: (self.received[r] - before[r]) / max(now - then, 1e-9)
                  for r in self.received}
         self._rate_window = (now, dict(self.received))
         last = WindStatus(self.core.wind.fusion.last.status) if self.published else None
-        stale = self.pairer.stale_rotors(now) if self.published else ()
+        stale = pairer.stale_rotors(now) if self.published else ()
         values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
         values["published"] = str(self.published)
-        values["paired"] = str(self.pairer.paired)
-        values.update({f"unpaired {r}": str(n) for r, n in self.pairer.unpaired.items()})
-        values.update({f"late {r}": str(n) for r, n in self.pairer.late.items()})
+        values["paired"] = str(pairer.paired)
+        values.update({f"unpaired {r}": str(n) for r, n in pairer.unpaired.items()})
+        values.update({f"late {r}": str(n) for r, n in pairer.late.items()})
         values.update({f"estimates {s.name}": str(n) for s, n in self.counts.items()})
         values["last error"] = self.core.last_error
         values["restarts"] = str(self.core.restarts)

@@ -135,9 +135,9 @@ class ObserverConfig:
         return len(self.poles)
 
     @property
-    def settling_samples(self) -> int:
-        """Samples in five time constants of the slowest pole."""
-        return int(math.ceil(5.0 / (min(self.poles) * self.sample_period)))
+    def settling_time(self) -> float:
+        """Five time constants of the slowest pole [s] (estimates are CONVERGING until then)."""
+        return 5.0 / min(self.poles)
 
 
 def encoder_noise_std(counts_per_revolution: int, sample_period: float,

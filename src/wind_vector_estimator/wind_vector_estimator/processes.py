@@ -12,7 +12,6 @@ import shutil
 import signal
 import subprocess
 import tempfile
-import time
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -139,11 +138,3 @@ class ProcessGraph:
         for proc in reversed(self.processes):
             proc.stop(sigint_timeout=sigint_timeout)
         return {proc.name: proc.returncode for proc in self.processes}
-
-    def wait_all(self, timeout: float) -> bool:
-        """Wait until every process has exited by itself; False on timeout."""
-        deadline = time.monotonic() + timeout
-        for proc in self.processes:
-            if proc.wait(max(0.0, deadline - time.monotonic())) is None:
-                return False
-        return True

@@ -90,7 +90,7 @@ class RotorEstimator:
         self.inflow = InflowModel(inflow)
         self.limits = limits or InputLimits()
         self.period = observer.sample_period
-        self.settling_time = 5.0 / min(observer.poles)
+        self.settling_time = observer.settling_time
         self.t_last: float | None = None
         self.t_init = 0.0
         self.t_good = 0.0  # stamp of the last sample that corrected the observer

@@ -78,10 +78,10 @@ class Run:
             recorder.last_wind_stamp >= self.last_ns
 
     def estimator_ready(self, recorder) -> bool:
-        node = recorder
-        return (node.count_publishers("wind") > 0
-                and all(node.count_subscribers(f"{r}/motor_state") > 0 for r in self.rotors)
-                and all(node.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
+        return (recorder.count_publishers("wind") > 0
+                and all(recorder.count_subscribers(f"{r}/motor_state") > 0
+                        for r in self.rotors)
+                and all(recorder.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
                         for r in self.rotors))
 
 
