@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from wind_vector_estimator.stack import check_configuration
+from wind_vector_estimator.cli.stack import check_configuration
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
 OVERLAYS = sorted(p for p in CONFIG.rglob("*.yaml") if p.name != "paper.yaml")

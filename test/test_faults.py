@@ -19,10 +19,10 @@ import pytest
 
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
-from wind_vector_estimator.params import fusion_setup, load_params_file, rotor_setup
-from wind_vector_estimator.rotor import RotorEstimator
-from wind_vector_estimator.status import RotorStatus, WindStatus
-from wind_vector_estimator.wind import FusionCore
+from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
+from wind_vector_estimator.core.rotor.estimator import RotorEstimator
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
+from wind_vector_estimator.core.fusion.pipeline import FusionCore
 
 PAPER = Path(__file__).resolve().parents[1] / "config" / "paper.yaml"
 ROTORS = ("rotor1", "rotor2")

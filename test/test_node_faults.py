@@ -17,7 +17,7 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
-from wind_vector_estimator.params import load_params_file
+from wind_vector_estimator.config.schema import load_params_file
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
@@ -41,9 +41,9 @@ def motor_state(rotor, k, x, current=None):
 
 def start_estimator(graph):
     nodes = [graph.start(f"observer_{r}", sys.executable, "-m",
-                         "wind_vector_estimator.observer_node", params_file=PAPER,
+                         "wind_vector_estimator.ros.nodes.observer", params_file=PAPER,
                          ros_args=("-r", f"__ns:=/{r}")) for r in ROTORS]
-    nodes.append(graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.fusion_node",
+    nodes.append(graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.ros.nodes.fusion",
                              params_file=PAPER))
     return nodes
 
@@ -151,7 +151,7 @@ def test_an_invalid_params_file_stops_the_observer_with_one_clear_message(graph,
         path.write_text(yaml.safe_dump(overlay))
         files = ("--params-file", str(PAPER), "--params-file", str(path))
     rotor = "rotor2" if case == "missing key" else "rotor1"
-    node = graph.start("observer", sys.executable, "-m", "wind_vector_estimator.observer_node",
+    node = graph.start("observer", sys.executable, "-m", "wind_vector_estimator.ros.nodes.observer",
                        ros_args=("-r", f"__ns:=/{rotor}", *files))
     assert node.wait(timeout=30) == 2
     errors = node.error_lines()
@@ -171,10 +171,10 @@ def test_a_non_invertible_table_and_an_inconsistent_rotor_count_are_refused(grap
         "rotor_names": ["rotor1", "rotor2", "rotor3"]}},
         "/**/fusion": {"ros__parameters": {"rotors": ["rotor1", "rotor3"]}}}))
     observer = graph.start("observer", sys.executable, "-m",
-                           "wind_vector_estimator.observer_node", ros_args=(
+                           "wind_vector_estimator.ros.nodes.observer", ros_args=(
                                "-r", "__ns:=/rotor1", "--params-file", str(PAPER),
                                "--params-file", str(flat)))
-    fusion = graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.fusion_node",
+    fusion = graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.ros.nodes.fusion",
                          ros_args=("--params-file", str(PAPER), "--params-file", str(three)))
     assert observer.wait(timeout=30) == 2 and fusion.wait(timeout=30) == 2
     assert "no invertible branch" in observer.error_lines()[0]

@@ -1,7 +1,7 @@
 """The core's status enums and the message constants are the same numbers."""
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.status import RotorStatus, WindStatus
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
 
 
 def test_rotor_status_codes_match_the_message():

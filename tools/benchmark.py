@@ -49,7 +49,7 @@ def simulated_log(path: Path, seconds: float, rotors: int) -> dict[str, np.ndarr
     the physics)."""
     from propeller_sim.params import sim_config
     from propeller_sim.simulator import Simulator
-    from wind_vector_estimator.params import load_params_file
+    from wind_vector_estimator.config.schema import load_params_file
 
     samples = Simulator(sim_config(load_params_file(PAPER, "/propeller_sim"))[0]).run()
     base = len(samples)
@@ -77,9 +77,9 @@ def params_files(rotors: int) -> list[str]:
 
 
 def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
-    from wind_vector_estimator.params import fusion_setup, load_params_file, rotor_setup
-    from wind_vector_estimator.rotor import RotorEstimate, RotorEstimator
-    from wind_vector_estimator.wind import WindEstimator
+    from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
+    from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
+    from wind_vector_estimator.core.fusion.pipeline import WindEstimator
 
     files = params_files(rotors)
     log = work / f"log_{rotors}.csv"

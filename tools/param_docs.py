@@ -9,9 +9,9 @@ rewrites the README's section between its parameters markers.
 
 from propeller_sim.params import SIMULATOR
 from propeller_sim.sim_node import NODE as SIM_NODE
-from wind_vector_estimator.fusion_node import NODE as FUSION_NODE
-from wind_vector_estimator.observer_node import NODE as OBSERVER_NODE
-from wind_vector_estimator.params import FUSION, OBSERVER, RIG, ROTOR
+from wind_vector_estimator.ros.nodes.fusion import NODE as FUSION_NODE
+from wind_vector_estimator.ros.nodes.observer import NODE as OBSERVER_NODE
+from wind_vector_estimator.config.schema import FUSION, OBSERVER, RIG, ROTOR
 
 SECTIONS = [
     ("Rig (every node reads these; key `/**`)", [RIG], ""),

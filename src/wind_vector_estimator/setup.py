@@ -21,12 +21,12 @@ setup(
     license="Apache-2.0",
     entry_points={
         "console_scripts": [
-            "observer_node = wind_vector_estimator.observer_node:main",
-            "fusion_node = wind_vector_estimator.fusion_node:main",
-            "wind_stack = wind_vector_estimator.stack:main",
-            "wind_replay = wind_vector_estimator.replay:main",
-            "wind_player = wind_vector_estimator.player_node:main",
-            "windvec_ping = wind_vector_estimator.ping:main",
+            "observer_node = wind_vector_estimator.ros.nodes.observer:main",
+            "fusion_node = wind_vector_estimator.ros.nodes.fusion:main",
+            "wind_stack = wind_vector_estimator.cli.stack:main",
+            "wind_replay = wind_vector_estimator.cli.replay:main",
+            "wind_player = wind_vector_estimator.ros.nodes.player:main",
+            "windvec_ping = wind_vector_estimator.cli.ping:main",
         ],
     },
 )

@@ -17,8 +17,8 @@ from typing import Any
 from propeller_sim.plant import PropellerModel
 from propeller_sim.scenario import Gust, Scenario, Schedule
 from propeller_sim.simulator import SimConfig, SimRotor
-from wind_vector_estimator.observer import MotorParameters
-from wind_vector_estimator.params import (
+from wind_vector_estimator.core.rotor.observer import MotorParameters
+from wind_vector_estimator.config.schema import (
     ROTOR,
     ParamSpec,
     load_torque_coefficient,
@@ -27,7 +27,7 @@ from wind_vector_estimator.params import (
     spec_table,
     with_defaults,
 )
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.validation import ConfigError
 
 SIMULATOR = spec_table(
     ParamSpec("duration", 10.0, "scenario length; the node exits after the last sample", "s",
@@ -129,7 +129,7 @@ def _thrust_table(value: str, parameter: str):
     if "thrust_coefficient" not in header:
         return None
     if "power_coefficient" in header:
-        from wind_vector_estimator.uiuc import load_uiuc
+        from wind_vector_estimator.core.propeller.uiuc import load_uiuc
         return load_uiuc(path)[1]
-    from wind_vector_estimator.characteristic import CoefficientMap
+    from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
     return CoefficientMap.from_csv(path, "thrust_coefficient", invertible=False)

@@ -17,8 +17,8 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-from wind_vector_estimator.characteristic import CoefficientMap
-from wind_vector_estimator.observer import MotorParameters
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
+from wind_vector_estimator.core.rotor.observer import MotorParameters
 
 TWO_PI = 2.0 * math.pi
 

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.validation import ConfigError
 
 INTERPOLATIONS = ("step", "linear")
 GUSTS = ("none", "sinusoid", "dryden")

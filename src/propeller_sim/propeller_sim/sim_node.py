@@ -39,13 +39,13 @@ from rosgraph_msgs.msg import Clock
 from propeller_sim.params import SIMULATOR, sim_config
 from propeller_sim.simulator import Sample, Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
-from wind_vector_estimator.conversions import set_stamp
-from wind_vector_estimator.node_runner import run
-from wind_vector_estimator.pacing import Pacer
-from wind_vector_estimator.params import RIG, ROTOR, ParamSpec, spec_table
-from wind_vector_estimator.ros_params import declare
-from wind_vector_estimator.timebase import seconds_from_ns
-from wind_vector_estimator.wiring import Outlet
+from wind_vector_estimator.ros.conversions import set_stamp
+from wind_vector_estimator.ros.runtime.runner import run
+from wind_vector_estimator.ros.runtime.pacing import Pacer
+from wind_vector_estimator.config.schema import RIG, ROTOR, ParamSpec, spec_table
+from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.core.timebase import seconds_from_ns
+from wind_vector_estimator.ros.runtime.outlet import Outlet
 
 NODE = spec_table(
     ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "

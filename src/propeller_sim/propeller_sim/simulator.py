@@ -23,8 +23,8 @@ from propeller_sim.plant import PropellerModel, RotorPlant
 from propeller_sim.scenario import GustProcess, Scenario, airflow_direction
 from propeller_sim.sensors import CurrentSensor, IncrementalEncoder
 from propeller_sim.speed_loop import SpeedController
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.observer import MotorParameters
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.rotor.observer import MotorParameters
 
 RPM_TO_RAD_S = 2.0 * math.pi / 60.0
 

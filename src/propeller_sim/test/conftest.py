@@ -22,7 +22,7 @@ def paper_yaml():
 @pytest.fixture(scope="session")
 def paper_rig():
     """The simulator's parameter values from config/paper.yaml (Table 1 stand, Fig. 7)."""
-    from wind_vector_estimator.params import load_params_file
+    from wind_vector_estimator.config.schema import load_params_file
 
     values = load_params_file(PAPER, "/propeller_sim")
     assert values["rotor1.axis"][1] == pytest.approx(-math.sin(SIGMA / 2))

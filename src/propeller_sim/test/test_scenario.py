@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from propeller_sim.scenario import Gust, GustProcess, Schedule, paper_scenario
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.validation import ConfigError
 
 
 def test_step_and_ramp_schedules():

@@ -5,7 +5,7 @@ import pytest
 
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.validation import ConfigError
 
 SIGMA = math.radians(51.3)
 

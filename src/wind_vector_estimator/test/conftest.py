@@ -10,7 +10,7 @@ DATA = Path(__file__).resolve().parents[1] / "data"
 @pytest.fixture(scope="session")
 def apce_9x75():
     """(C_Q map, C_F map) of the shipped APC 9x7.5E UIUC data."""
-    from wind_vector_estimator.uiuc import load_uiuc
+    from wind_vector_estimator.core.propeller.uiuc import load_uiuc
 
     return load_uiuc(DATA / "apce_9x7.5_uiuc.csv")
 
@@ -18,7 +18,7 @@ def apce_9x75():
 @pytest.fixture(scope="session")
 def table1_motor():
     """Rotor 1 of the paper's Table 1."""
-    from wind_vector_estimator.observer import MotorParameters
+    from wind_vector_estimator.core.rotor.observer import MotorParameters
 
     return MotorParameters(inertia=7.2e-5, viscous_friction=6.0e-6, coulomb_friction=1.5e-3,
                            torque_constant=30.2e-3)

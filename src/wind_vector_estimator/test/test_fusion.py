@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.fusion import FusionConfig, TwoRotorFusion, TwoRotorGeometry
-from wind_vector_estimator.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.fusion.paper_rls import FusionConfig, TwoRotorFusion, TwoRotorGeometry
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
+from wind_vector_estimator.core.validation import ConfigError
 
 SIGMA = math.radians(51.3)
 GEOMETRY = TwoRotorGeometry((math.cos(SIGMA / 2), -math.sin(SIGMA / 2), 0.0),

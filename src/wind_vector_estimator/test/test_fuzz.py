@@ -13,13 +13,13 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.fusion import FusionConfig, TwoRotorGeometry
-from wind_vector_estimator.inflow import InflowConfig
-from wind_vector_estimator.observer import MotorParameters, ObserverConfig
-from wind_vector_estimator.params import FusionSetup
-from wind_vector_estimator.rotor import RotorEstimate, RotorEstimator
-from wind_vector_estimator.status import RotorStatus
-from wind_vector_estimator.wind import FusionCore
+from wind_vector_estimator.core.fusion.paper_rls import FusionConfig, TwoRotorGeometry
+from wind_vector_estimator.core.rotor.inflow import InflowConfig
+from wind_vector_estimator.core.rotor.observer import MotorParameters, ObserverConfig
+from wind_vector_estimator.config.schema import FusionSetup
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
+from wind_vector_estimator.core.status import RotorStatus
+from wind_vector_estimator.core.fusion.pipeline import FusionCore
 
 MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
 S = math.radians(51.3)
@@ -77,7 +77,7 @@ events = st.lists(st.tuples(st.sampled_from(["rotor1", "rotor2"]),
 @given(events, st.booleans())
 @settings(max_examples=150, deadline=None)
 def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq, notch):
-    from wind_vector_estimator.notch import NotchConfig
+    from wind_vector_estimator.core.fusion.notch import NotchConfig
 
     geometry = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
                                 (math.cos(S / 2), math.sin(S / 2), 0.0))

@@ -4,7 +4,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.interpolate import PchipInterpolator
 
-from wind_vector_estimator.hermite import MonotoneCubic
+from wind_vector_estimator.core.propeller.hermite import MonotoneCubic
 
 knots = st.lists(st.floats(0.01, 1.0), min_size=2, max_size=12)
 values = st.lists(st.floats(-1.0, 1.0), min_size=12, max_size=12)

@@ -5,9 +5,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.inflow import InflowConfig, InflowModel
-from wind_vector_estimator.status import UNOBSERVED_VARIANCE, RotorStatus
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
+from wind_vector_estimator.core.validation import ConfigError
 
 D, RHO = 0.2, 1.2
 

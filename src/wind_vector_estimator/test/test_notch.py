@@ -3,8 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from wind_vector_estimator.notch import NotchConfig, TrackingNotch
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
+from wind_vector_estimator.core.validation import ConfigError
 
 T = 1e-3
 

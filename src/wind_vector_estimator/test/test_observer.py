@@ -5,13 +5,13 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.observer import (
+from wind_vector_estimator.core.rotor.observer import (
     CounterTorqueObserver,
     ObserverConfig,
     ObserverModel,
     encoder_noise_std,
 )
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.validation import ConfigError
 
 T = 1e-3
 
@@ -154,7 +154,7 @@ def test_invalid_settings_are_refused_by_name(table1_motor, kwargs, match):
 
 
 def test_invalid_motor_parameters_are_refused_by_name():
-    from wind_vector_estimator.observer import MotorParameters
+    from wind_vector_estimator.core.rotor.observer import MotorParameters
     with pytest.raises(ConfigError, match=r"inertia = 0: allowed range \(0, inf\) \[kg m\^2\]"):
         MotorParameters(0.0, 1e-6, 1e-3, 0.03)
     with pytest.raises(ConfigError, match=r"torque_constant = nan: must be finite"):

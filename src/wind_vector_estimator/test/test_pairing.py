@@ -1,4 +1,4 @@
-from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
+from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
 
 MS = 1_000_000
 

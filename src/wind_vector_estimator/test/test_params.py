@@ -4,7 +4,7 @@ from pathlib import Path
 import pytest
 import yaml
 
-from wind_vector_estimator.params import (
+from wind_vector_estimator.config.schema import (
     FUSION,
     OBSERVER,
     RIG,
@@ -15,7 +15,7 @@ from wind_vector_estimator.params import (
     rotor_setup,
     with_defaults,
 )
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.validation import ConfigError
 
 PAPER_FILE = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
 PAPER = PAPER_FILE.read_text() + """

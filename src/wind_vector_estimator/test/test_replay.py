@@ -5,11 +5,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from wind_vector_estimator.params import fusion_setup, load_params_file, rotor_setup
-from wind_vector_estimator.replay import main, replay
-from wind_vector_estimator.rotor import RotorEstimator
-from wind_vector_estimator.status import RotorStatus
-from wind_vector_estimator.wind import WindEstimator
+from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
+from wind_vector_estimator.cli.replay import main, replay
+from wind_vector_estimator.core.rotor.estimator import RotorEstimator
+from wind_vector_estimator.core.status import RotorStatus
+from wind_vector_estimator.core.fusion.pipeline import WindEstimator
 
 PAPER = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
 PARAMS = PAPER.read_text()

@@ -3,7 +3,7 @@ import math
 import numpy as np
 import pytest
 
-from wind_vector_estimator.report import evaluate, running_mean, settling_time
+from wind_vector_estimator.cli.report import evaluate, running_mean, settling_time
 
 
 def synthetic(n=10000, bias=0.01, lag=0.3):

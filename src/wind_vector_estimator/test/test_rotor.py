@@ -3,10 +3,10 @@ import math
 import numpy as np
 import pytest
 
-from wind_vector_estimator.inflow import InflowConfig
-from wind_vector_estimator.observer import ObserverConfig
-from wind_vector_estimator.rotor import InputLimits, RotorEstimate, RotorEstimator
-from wind_vector_estimator.status import RotorStatus
+from wind_vector_estimator.core.rotor.inflow import InflowConfig
+from wind_vector_estimator.core.rotor.observer import ObserverConfig
+from wind_vector_estimator.core.rotor.estimator import InputLimits, RotorEstimate, RotorEstimator
+from wind_vector_estimator.core.status import RotorStatus
 
 T = 1e-3
 

@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from wind_vector_estimator.uiuc import load_uiuc, main, read_uiuc, uiuc_curves
+from wind_vector_estimator.core.propeller.uiuc import load_uiuc, main, read_uiuc, uiuc_curves
 
 
 def test_shipped_apce_9x75_converts_to_four_speed_curves(apce_9x75):
@@ -34,7 +34,7 @@ def test_overlapping_sweeps_merge_and_static_point_is_interpolated(tmp_path):
 def test_command_line_writes_a_loadable_table(tmp_path, capsys):
     from pathlib import Path
 
-    from wind_vector_estimator.characteristic import CoefficientMap
+    from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
     src = Path(__file__).resolve().parents[1] / "data" / "apce_9x7.5_uiuc.csv"
     out = tmp_path / "maps.csv"
     assert main([str(src), str(out)]) == 0

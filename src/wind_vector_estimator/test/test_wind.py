@@ -2,12 +2,12 @@ import math
 
 import numpy as np
 
-from wind_vector_estimator.fusion import FusionConfig, TwoRotorGeometry
-from wind_vector_estimator.notch import NotchConfig
-from wind_vector_estimator.params import FusionSetup
-from wind_vector_estimator.rotor import RotorEstimate
-from wind_vector_estimator.status import RotorStatus, WindStatus
-from wind_vector_estimator.wind import WindEstimator
+from wind_vector_estimator.core.fusion.paper_rls import FusionConfig, TwoRotorGeometry
+from wind_vector_estimator.core.fusion.notch import NotchConfig
+from wind_vector_estimator.config.schema import FusionSetup
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
+from wind_vector_estimator.core.fusion.pipeline import WindEstimator
 
 S = math.radians(51.3)
 GEOMETRY = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),

@@ -9,7 +9,7 @@ conftest), then request the ``graph`` and ``probe`` fixtures in a test. See
 :mod:`wind_vector_estimator.testing.fixtures`.
 """
 
-from wind_vector_estimator.processes import NodeProcess, ProcessGraph, isolated_ros_env
+from wind_vector_estimator.ros.runtime.processes import NodeProcess, ProcessGraph, isolated_ros_env
 from wind_vector_estimator.testing.probe import Probe
 
 __all__ = ["NodeProcess", "ProcessGraph", "Probe", "isolated_ros_env"]

@@ -18,7 +18,7 @@ import os
 import pytest
 from domain_coordinator import domain_id
 
-from wind_vector_estimator.processes import ProcessGraph, isolated_ros_env
+from wind_vector_estimator.ros.runtime.processes import ProcessGraph, isolated_ros_env
 
 
 @pytest.fixture(scope="session")

@@ -24,10 +24,10 @@ from typing import NamedTuple
 
 import numpy as np
 
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.inflow import InflowConfig, InflowModel
-from wind_vector_estimator.observer import CounterTorqueObserver, ObserverConfig
-from wind_vector_estimator.status import UNOBSERVED_VARIANCE, RotorStatus
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
+from wind_vector_estimator.core.rotor.observer import CounterTorqueObserver, ObserverConfig
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 
 @dataclass(frozen=True)

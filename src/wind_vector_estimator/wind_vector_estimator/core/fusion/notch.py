@@ -20,7 +20,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wind_vector_estimator import validation as v
+from wind_vector_estimator.core import validation as v
 
 
 @dataclass(frozen=True)

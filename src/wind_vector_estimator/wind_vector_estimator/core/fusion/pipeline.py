@@ -10,12 +10,12 @@ import math
 
 import numpy as np
 
-from wind_vector_estimator.fusion import TwoRotorFusion, WindSample
-from wind_vector_estimator.notch import TrackingNotch
-from wind_vector_estimator.pairing import Missing, Paired, SamplePairer
-from wind_vector_estimator.params import FusionSetup
-from wind_vector_estimator.rotor import RotorEstimate
-from wind_vector_estimator.status import WindStatus
+from wind_vector_estimator.core.fusion.paper_rls import TwoRotorFusion, WindSample
+from wind_vector_estimator.core.fusion.notch import TrackingNotch
+from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
+from wind_vector_estimator.config.schema import FusionSetup
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+from wind_vector_estimator.core.status import WindStatus
 
 TWO_PI = 2.0 * math.pi
 

@@ -31,19 +31,19 @@ from typing import Any
 
 import yaml
 
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.characteristic import CoefficientMap, TableError
-from wind_vector_estimator.fusion import FusionConfig, TwoRotorGeometry
-from wind_vector_estimator.inflow import InflowConfig
-from wind_vector_estimator.notch import NotchConfig
-from wind_vector_estimator.observer import (
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, TableError
+from wind_vector_estimator.core.fusion.paper_rls import FusionConfig, TwoRotorGeometry
+from wind_vector_estimator.core.rotor.inflow import InflowConfig
+from wind_vector_estimator.core.fusion.notch import NotchConfig
+from wind_vector_estimator.core.rotor.observer import (
     MotorParameters,
     ObserverConfig,
     ObserverModel,
     encoder_noise_std,
 )
-from wind_vector_estimator.rotor import InputLimits
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.core.rotor.estimator import InputLimits
+from wind_vector_estimator.core.validation import ConfigError
 
 DEFAULT_TABLE = "package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv"
 
@@ -305,7 +305,7 @@ def load_torque_coefficient(value: str, parameter: str) -> CoefficientMap:
             header = next(csv.reader(f), [])
         try:
             if "power_coefficient" in header:
-                from wind_vector_estimator.uiuc import load_uiuc
+                from wind_vector_estimator.core.propeller.uiuc import load_uiuc
                 table = load_uiuc(path)[0]
             else:
                 table = CoefficientMap.from_csv(path)

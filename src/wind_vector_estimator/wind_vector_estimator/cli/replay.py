@@ -30,16 +30,16 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.params import (
+from wind_vector_estimator.config.schema import (
     fusion_setup,
     load_params_file,
     load_torque_coefficient,
     rig_values,
     rotor_setup,
 )
-from wind_vector_estimator.rotor import RotorEstimator
-from wind_vector_estimator.validation import ConfigError
-from wind_vector_estimator.wind import WindEstimator
+from wind_vector_estimator.core.rotor.estimator import RotorEstimator
+from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.core.fusion.pipeline import WindEstimator
 
 
 class ReplayError(Exception):

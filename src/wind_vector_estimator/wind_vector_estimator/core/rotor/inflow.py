@@ -20,9 +20,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.characteristic import CoefficientMap, Inversion
-from wind_vector_estimator.status import UNOBSERVED_VARIANCE, RotorStatus
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 #: |dC_Q/dJ| floor in the variance formula [-].
 SLOPE_FLOOR = 1e-6

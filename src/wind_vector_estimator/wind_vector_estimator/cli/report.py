@@ -1,6 +1,6 @@
 """Results of a run against its truth: a figure like the paper's Fig. 7 and a table.
 
-``python -m wind_vector_estimator.report RUN_DIR`` reads ``airflow.csv`` and
+``python -m wind_vector_estimator.cli.report RUN_DIR`` reads ``airflow.csv`` and
 ``wind.csv`` (the estimates, written by wind_stack --output) and ``motor_log.csv``
 (the simulator's log with the truth), and writes ``fig7.png`` and ``results.md``.
 
@@ -195,7 +195,7 @@ def write_report(run_dir: Path, title: str = "windvec run") -> tuple[Path, Path,
 def main(argv: list[str] | None = None) -> int:
     args = sys.argv[1:] if argv is None else argv
     if len(args) != 1:
-        print("usage: python -m wind_vector_estimator.report RUN_DIR", file=sys.stderr)
+        print("usage: python -m wind_vector_estimator.cli.report RUN_DIR", file=sys.stderr)
         return 2
     fig, md, _ = write_report(Path(args[0]))
     print(md.read_text())

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.hermite import MonotoneCubic, SegmentTracker
+from wind_vector_estimator.core.propeller.hermite import MonotoneCubic, SegmentTracker
 
 #: Newton iterations stop when the step in J is below this [-].
 INVERSE_TOLERANCE = 1e-13

@@ -16,9 +16,9 @@ import rclpy
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
-from wind_vector_estimator.executor import BatchExecutor
-from wind_vector_estimator.steady import enter_steady_state
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.ros.runtime.executor import BatchExecutor
+from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
+from wind_vector_estimator.core.validation import ConfigError
 
 #: Exit code of a node refused at start-up for an invalid configuration.
 EXIT_CONFIG_ERROR = 2

@@ -20,13 +20,13 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import MotorState
-from wind_vector_estimator.conversions import set_stamp
-from wind_vector_estimator.node_runner import run
-from wind_vector_estimator.pacing import Pacer
-from wind_vector_estimator.params import RIG, ParamSpec, rig_values, spec_table
-from wind_vector_estimator.replay import ReplayError, read_log
-from wind_vector_estimator.ros_params import declare
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.ros.conversions import set_stamp
+from wind_vector_estimator.ros.runtime.runner import run
+from wind_vector_estimator.ros.runtime.pacing import Pacer
+from wind_vector_estimator.config.schema import RIG, ParamSpec, rig_values, spec_table
+from wind_vector_estimator.cli.replay import ReplayError, read_log
+from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.core.validation import ConfigError
 
 NODE = spec_table(
     ParamSpec("input", "", "log CSV to play (wind_replay's input format)"),

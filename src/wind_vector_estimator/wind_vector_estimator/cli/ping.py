@@ -56,7 +56,7 @@ def run_ping(count: int, timeout: float) -> int:
 
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     echo = subprocess.Popen(
-        [sys.executable, "-m", "wind_vector_estimator.ping", "--echo",
+        [sys.executable, "-m", "wind_vector_estimator.cli.ping", "--echo",
          "--type", "wind_msgs/msg/MotorState", "--in", "windvec_ping/request",
          "--out", "windvec_ping/reply"])
     rclpy.init()

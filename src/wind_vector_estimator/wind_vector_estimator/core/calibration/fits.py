@@ -18,7 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import least_squares
 
-from wind_vector_estimator.characteristic import CoefficientMap, Point, TableError
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Point, TableError
 
 
 @dataclass(frozen=True)

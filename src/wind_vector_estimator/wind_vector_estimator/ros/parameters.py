@@ -14,8 +14,8 @@ from rclpy.exceptions import (
 from rclpy.node import Node
 from rclpy.parameter import Parameter
 
-from wind_vector_estimator.params import ParamSpec, check_value
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.config.schema import ParamSpec, check_value
+from wind_vector_estimator.core.validation import ConfigError
 
 _TYPES = {
     "bool": Parameter.Type.BOOL, "int": Parameter.Type.INTEGER,

@@ -15,15 +15,15 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import MotorState, RotorAirflow
-from wind_vector_estimator.conversions import airflow_msg
-from wind_vector_estimator.diagnostics import DiagnosticsPublisher
-from wind_vector_estimator.node_runner import run
-from wind_vector_estimator.params import OBSERVER, RIG, ROTOR, ParamSpec, rotor_setup, spec_table
-from wind_vector_estimator.ros_params import declare
-from wind_vector_estimator.rotor import RotorEstimator
-from wind_vector_estimator.status import RotorStatus
-from wind_vector_estimator.timebase import seconds
-from wind_vector_estimator.wiring import Outlet
+from wind_vector_estimator.ros.conversions import airflow_msg
+from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.ros.runtime.runner import run
+from wind_vector_estimator.config.schema import OBSERVER, RIG, ROTOR, ParamSpec, rotor_setup, spec_table
+from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.core.rotor.estimator import RotorEstimator
+from wind_vector_estimator.core.status import RotorStatus
+from wind_vector_estimator.core.timebase import seconds
+from wind_vector_estimator.ros.runtime.outlet import Outlet
 
 NODE = spec_table(
     ParamSpec("rotor", "", "rotor this observer estimates (empty: the namespace's last "

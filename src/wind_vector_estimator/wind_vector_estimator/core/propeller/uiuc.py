@@ -17,7 +17,7 @@ are within ``speed_tolerance`` of each other into one curve at their mean speed,
 averages points closer than ``merge_distance`` in J, and puts the static test
 (interpolated to the curve's speed) at J = 0.
 
-Command line: ``python -m wind_vector_estimator.uiuc IN.csv OUT.csv`` writes
+Command line: ``python -m wind_vector_estimator.core.propeller.uiuc IN.csv OUT.csv`` writes
 ``rpm, advance_ratio, torque_coefficient, thrust_coefficient``.
 """
 
@@ -31,7 +31,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.characteristic import CoefficientMap, Point, TableError
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Point, TableError
 
 UIUC_COLUMNS = ("rpm", "advance_ratio", "thrust_coefficient", "power_coefficient")
 

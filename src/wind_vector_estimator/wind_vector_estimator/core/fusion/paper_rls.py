@@ -45,8 +45,8 @@ from typing import NamedTuple
 import numpy as np
 from scipy.signal import lfilter
 
-from wind_vector_estimator import validation as v
-from wind_vector_estimator.status import (
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.status import (
     ROTOR_UNUSABLE,
     UNOBSERVED_VARIANCE,
     RotorStatus,

@@ -47,7 +47,7 @@ import numpy as np
 from scipy.linalg import expm, solve_discrete_lyapunov
 from scipy.signal import lfilter
 
-from wind_vector_estimator import validation as v
+from wind_vector_estimator.core import validation as v
 
 MEASUREMENTS = ("speed", "angle")
 

@@ -29,15 +29,15 @@ import tempfile
 import time
 from pathlib import Path
 
-from wind_vector_estimator.params import (
+from wind_vector_estimator.config.schema import (
     fusion_setup,
     load_params_file,
     rig_values,
     rotor_setup,
 )
-from wind_vector_estimator.processes import NodeProcess
-from wind_vector_estimator.steady import enter_steady_state
-from wind_vector_estimator.validation import ConfigError
+from wind_vector_estimator.ros.runtime.processes import NodeProcess
+from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
+from wind_vector_estimator.core.validation import ConfigError
 
 EXIT_INCOMPLETE = 3
 #: Seconds to let the node processes match each other before the simulator starts.
@@ -109,10 +109,10 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     import rclpy
     from rclpy.parameter import Parameter
 
-    from wind_vector_estimator.executor import BatchExecutor
-    from wind_vector_estimator.fusion_node import FusionNode
-    from wind_vector_estimator.observer_node import ObserverNode
-    from wind_vector_estimator.recorder import Recorder
+    from wind_vector_estimator.ros.runtime.executor import BatchExecutor
+    from wind_vector_estimator.ros.nodes.fusion import FusionNode
+    from wind_vector_estimator.ros.nodes.observer import ObserverNode
+    from wind_vector_estimator.ros.nodes.recorder import Recorder
 
     rclpy.init(args=ros_args(files))
     executor = BatchExecutor()
@@ -170,8 +170,8 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
               airflow: bool, log_dir: Path):
     import rclpy
 
-    from wind_vector_estimator.executor import BatchExecutor
-    from wind_vector_estimator.recorder import Recorder
+    from wind_vector_estimator.ros.runtime.executor import BatchExecutor
+    from wind_vector_estimator.ros.nodes.recorder import Recorder
 
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -187,8 +187,8 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         return proc
 
     for r in run.rotors:
-        start(f"observer_{r}", "wind_vector_estimator.observer_node", namespaced(ns, r))
-    start("fusion", "wind_vector_estimator.fusion_node", ns or "/")
+        start(f"observer_{r}", "wind_vector_estimator.ros.nodes.observer", namespaced(ns, r))
+    start("fusion", "wind_vector_estimator.ros.nodes.fusion", ns or "/")
     rclpy.init(args=ros_args(files))
     executor = BatchExecutor()
     recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
@@ -288,7 +288,7 @@ def main(argv: list[str] | None = None) -> int:
         tail = proc_log.read_text()[-2000:] if proc_log.exists() else ""
         print(f"wind_stack: {name} exited with {code}\n{tail}", file=sys.stderr)
     if out is not None and with_sim and winds:
-        from wind_vector_estimator.report import write_report
+        from wind_vector_estimator.cli.report import write_report
         fig, md, _ = write_report(out, title="windvec: " + ", ".join(args.params_file))
         print(md.read_text())
         print(f"wind_stack: results in {out.resolve()} (fig7.png, results.md, motor_log.csv, "

@@ -27,10 +27,10 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
-from wind_vector_estimator.diagnostics import DiagnosticsPublisher
-from wind_vector_estimator.node_runner import run
-from wind_vector_estimator.params import (
+from wind_vector_estimator.ros.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
+from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.ros.runtime.runner import run
+from wind_vector_estimator.config.schema import (
     FUSION,
     OBSERVER,
     RIG,
@@ -39,10 +39,10 @@ from wind_vector_estimator.params import (
     fusion_setup,
     spec_table,
 )
-from wind_vector_estimator.ros_params import declare
-from wind_vector_estimator.status import WindStatus
-from wind_vector_estimator.wind import FusionCore
-from wind_vector_estimator.wiring import Outlet
+from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.core.status import WindStatus
+from wind_vector_estimator.core.fusion.pipeline import FusionCore
+from wind_vector_estimator.ros.runtime.outlet import Outlet
 
 NODE = spec_table(
     ParamSpec("publish_twist", True, "also publish wind/twist "

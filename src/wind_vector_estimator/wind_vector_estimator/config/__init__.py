@@ -1,0 +1,1 @@
+"""Parameters: the one schema, params-file loading, and core configs built from values."""

@@ -1,0 +1,1 @@
+"""Propeller characteristics: monotone cubic, coefficient maps over (J, rpm), UIUC tables."""

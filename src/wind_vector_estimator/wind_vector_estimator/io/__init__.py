@@ -1,0 +1,1 @@
+"""Motor logs in and estimates out (CSV), shared by wind_replay, wind_player and the report."""

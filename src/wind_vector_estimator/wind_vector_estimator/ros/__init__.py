@@ -1,0 +1,1 @@
+"""ROS 2 plumbing: message conversions, parameter declaration, diagnostics, runtime, nodes."""

@@ -1,0 +1,1 @@
+"""The stack's nodes: observer, fusion, log player, recorder."""
