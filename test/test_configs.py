@@ -21,3 +21,14 @@ def test_overlay_validates_on_the_paper_configuration(overlay):
     rotors, fused, samples, _ = check_configuration(
         [str(CONFIG / "paper.yaml"), str(overlay)], "", True)
     assert set(fused) <= set(rotors) and samples > 0
+
+
+def test_the_testing_library_rig_is_config_paper_yaml(tmp_path):
+    """Package tests use wind_vector_estimator.testing.rigs (they read no file outside
+    their package); it must be the same rig and scenario as config/paper.yaml."""
+    from wind_vector_estimator.config.loading import load_params_file
+    from wind_vector_estimator.testing.rigs import write_paper_params
+
+    copy = write_paper_params(tmp_path)
+    for node in ("/rotor1/observer", "/rotor2/observer", "/fusion", "/propeller_sim"):
+        assert load_params_file(copy, node) == load_params_file(CONFIG / "paper.yaml", node)

@@ -2,7 +2,7 @@
 
 Clean samples come from the simulator (config/paper.yaml, wind from t = 0.5 s so the
 run is short); faults are injected into the sample stream; the two observer cores
-(RotorEstimator.process) and the fusion core (FusionCore.on_airflow) run per sample
+(RotorEstimator.process) and the fusion core (WindPipeline.on_estimate) run per sample
 exactly as in the nodes, with arrival times simulated (one sample per ms unless a
 fault delays them). For every fault: the status codes, that every published number is
 finite, and that the estimate is back within tolerance within a stated time.
@@ -19,10 +19,11 @@ import pytest
 
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
-from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
+from wind_vector_estimator.config.build import pipeline_config, rotor_setup
+from wind_vector_estimator.config.loading import load_params_file
+from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus, WindStatus
-from wind_vector_estimator.core.fusion.pipeline import FusionCore
 
 PAPER = Path(__file__).resolve().parents[1] / "config" / "paper.yaml"
 ROTORS = ("rotor1", "rotor2")
@@ -47,7 +48,7 @@ class Graph:
     """The observer cores and the fusion core, as the nodes run them."""
 
     rotors: dict = field(default_factory=dict)
-    fusion: FusionCore | None = None
+    fusion: WindPipeline | None = None
     rotor_out: dict = field(default_factory=lambda: {r: [] for r in ROTORS})
     wind: list = field(default_factory=list)  # (stamp [ns], WindSample)
 
@@ -57,14 +58,14 @@ class Graph:
         for r in ROTORS:
             s = rotor_setup(load_params_file(PAPER, f"/{r}/observer"), r)
             g.rotors[r] = RotorEstimator(s.observer, s.inflow, s.limits)
-        g.fusion = FusionCore(fusion_setup(load_params_file(PAPER, "/fusion")), restart_jump=0.5)
+        g.fusion = WindPipeline(pipeline_config(load_params_file(PAPER, "/fusion")))
         return g
 
     def feed(self, rotor: str, stamp_ns: int, current, omega, angle, now: float):
         est = self.rotors[rotor].process(stamp_ns * 1e-9, current, omega, angle)
         assert all(math.isfinite(x) for x in est), est
         self.rotor_out[rotor].append((stamp_ns, est))
-        for stamp, sample in self.fusion.on_airflow(rotor, stamp_ns, est, now):
+        for stamp, sample in self.fusion.on_estimate(rotor, stamp_ns, est, now):
             numbers = [sample.speed, sample.angle, sample.speed_variance,
                        sample.angle_variance, *sample.velocity, *sample.velocity_covariance]
             assert all(math.isfinite(x) for x in numbers), sample

@@ -19,8 +19,12 @@ import pytest
 import yaml
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_vector_estimator.cli.report import evaluate, join_truth
+from wind_vector_estimator.io.tables import read_table as read_csv
 from wind_vector_estimator.ros.runtime.processes import ProcessGraph, isolated_ros_env
-from wind_vector_estimator.cli.report import evaluate, join_truth, read_csv
+
+OBSERVER_MODULE = "wind_vector_estimator.ros.nodes.observer"
+FUSION_MODULE = "wind_vector_estimator.ros.nodes.fusion"
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
@@ -144,9 +148,9 @@ def test_two_vehicles_side_by_side_in_their_namespaces(ros_domain_id, tmp_path):
 
 def test_nodes_exit_0_on_sigint(graph, probe, tmp_path):
     probe.subscribe("rotor1/airflow", RotorAirflow)
-    nodes = [graph.start("observer", sys.executable, "-m", "wind_vector_estimator.ros.nodes.observer",
+    nodes = [graph.start("observer", sys.executable, "-m", OBSERVER_MODULE,
                          params_file=PAPER, ros_args=("-r", "__ns:=/rotor1")),
-             graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.ros.nodes.fusion",
+             graph.start("fusion", sys.executable, "-m", FUSION_MODULE,
                          params_file=PAPER)]
     probe.wait_for_publishers("rotor1/airflow", timeout=30)
     probe.wait_for_publishers("wind", timeout=30)

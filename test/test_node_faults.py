@@ -17,7 +17,10 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from propeller_sim.params import sim_config
 from propeller_sim.simulator import Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
-from wind_vector_estimator.config.schema import load_params_file
+from wind_vector_estimator.config.loading import load_params_file
+
+OBSERVER_MODULE = "wind_vector_estimator.ros.nodes.observer"
+FUSION_MODULE = "wind_vector_estimator.ros.nodes.fusion"
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
@@ -40,10 +43,9 @@ def motor_state(rotor, k, x, current=None):
 
 
 def start_estimator(graph):
-    nodes = [graph.start(f"observer_{r}", sys.executable, "-m",
-                         "wind_vector_estimator.ros.nodes.observer", params_file=PAPER,
+    nodes = [graph.start(f"observer_{r}", sys.executable, "-m", OBSERVER_MODULE, params_file=PAPER,
                          ros_args=("-r", f"__ns:=/{r}")) for r in ROTORS]
-    nodes.append(graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.ros.nodes.fusion",
+    nodes.append(graph.start("fusion", sys.executable, "-m", FUSION_MODULE,
                              params_file=PAPER))
     return nodes
 
@@ -129,9 +131,12 @@ BAD_PARAMS = {
     "wrong type": ({"/**": {"ros__parameters": {"rotor1": {"inertia": 1}}}},
                    r"parameter 'rotor1.inertia' has the wrong type: expected double"),
     "out of range": ({"/**": {"ros__parameters": {"rotor1": {"diameter": -0.2}}}},
-                     r"parameter 'rotor1.diameter': out of range, .* in \[0.01, 10\]"),
-    "observer range": ({"/**/observer": {"ros__parameters": {"poles": [12.0, 12.0]}}},
-                       r"poles = \[12.0, 12.0\]: must be distinct"),
+                     r"parameter 'rotor1.diameter': out of range, .* in \(0, 10\]"),
+    "observer range": ({"/**/observer": {"ros__parameters": {"poles": [12.0, -5.0]}}},
+                       r"poles\[1\] = -5: allowed range \(0, 1570.8\) \[rad/s\]"),
+    "unknown key": ({"/**/observer": {"ros__parameters": {"pols": [12.0, 105.0]}}},
+                    r"unknown parameter 'pols' in block '/\*\*/observer' \(node observer\) "
+                    r"\(did you mean 'poles'\?\)"),
     "missing csv": ({"/**": {"ros__parameters": {"rotor1": {
         "torque_coefficient_table": "/nonexistent/cq.csv"}}}},
         r"'rotor1.torque_coefficient_table' = '/nonexistent/cq.csv': file not found"),
@@ -151,7 +156,7 @@ def test_an_invalid_params_file_stops_the_observer_with_one_clear_message(graph,
         path.write_text(yaml.safe_dump(overlay))
         files = ("--params-file", str(PAPER), "--params-file", str(path))
     rotor = "rotor2" if case == "missing key" else "rotor1"
-    node = graph.start("observer", sys.executable, "-m", "wind_vector_estimator.ros.nodes.observer",
+    node = graph.start("observer", sys.executable, "-m", OBSERVER_MODULE,
                        ros_args=("-r", f"__ns:=/{rotor}", *files))
     assert node.wait(timeout=30) == 2
     errors = node.error_lines()
@@ -170,11 +175,10 @@ def test_a_non_invertible_table_and_an_inconsistent_rotor_count_are_refused(grap
     three.write_text(yaml.safe_dump({"/**": {"ros__parameters": {
         "rotor_names": ["rotor1", "rotor2", "rotor3"]}},
         "/**/fusion": {"ros__parameters": {"rotors": ["rotor1", "rotor3"]}}}))
-    observer = graph.start("observer", sys.executable, "-m",
-                           "wind_vector_estimator.ros.nodes.observer", ros_args=(
+    observer = graph.start("observer", sys.executable, "-m", OBSERVER_MODULE, ros_args=(
                                "-r", "__ns:=/rotor1", "--params-file", str(PAPER),
                                "--params-file", str(flat)))
-    fusion = graph.start("fusion", sys.executable, "-m", "wind_vector_estimator.ros.nodes.fusion",
+    fusion = graph.start("fusion", sys.executable, "-m", FUSION_MODULE,
                          ros_args=("--params-file", str(PAPER), "--params-file", str(three)))
     assert observer.wait(timeout=30) == 2 and fusion.wait(timeout=30) == 2
     assert "no invertible branch" in observer.error_lines()[0]

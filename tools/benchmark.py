@@ -6,7 +6,7 @@
 
 Writes docs/benchmarks.md (machine, date, command, every figure) and prints it.
 
-Offline: the batch core (RotorEstimator.process_batch + WindEstimator.update_batch),
+Offline: the batch core (RotorEstimator.process_batch + WindPipeline.run_batch),
 the per-sample core (what the nodes run per message), and wind_replay end to end
 (CSV in and out), for 2 and 8 rotors. Online: wind_stack with the simulator at
 1 kHz in real time, one process per node and all composed in one process, 2 and 8
@@ -49,7 +49,7 @@ def simulated_log(path: Path, seconds: float, rotors: int) -> dict[str, np.ndarr
     the physics)."""
     from propeller_sim.params import sim_config
     from propeller_sim.simulator import Simulator
-    from wind_vector_estimator.config.schema import load_params_file
+    from wind_vector_estimator.config.loading import load_params_file
 
     samples = Simulator(sim_config(load_params_file(PAPER, "/propeller_sim"))[0]).run()
     base = len(samples)
@@ -77,16 +77,19 @@ def params_files(rotors: int) -> list[str]:
 
 
 def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
-    from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
+    from wind_vector_estimator.config.build import pipeline_config, rotor_setup
+    from wind_vector_estimator.config.loading import load_params_file
+    from wind_vector_estimator.core.fusion.pipeline import WindPipeline
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
-    from wind_vector_estimator.core.fusion.pipeline import WindEstimator
 
     files = params_files(rotors)
     log = work / f"log_{rotors}.csv"
     cols = simulated_log(log, seconds, rotors)
     names = [f"rotor{i}" for i in range(1, rotors + 1)]
     setups = [rotor_setup(load_params_file(files, f"/{n}/observer"), n) for n in names]
-    fusion = fusion_setup(load_params_file(files, "/fusion"))
+    fusion = pipeline_config(load_params_file(files, "/fusion"))
+    fused = [names.index(r) for r in fusion.rotors]
+    stamps = np.rint(cols["time"] * 1e9).astype(np.int64)
     n = len(cols["time"])
     best = math.inf
     for _ in range(3):
@@ -94,19 +97,20 @@ def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
         outs = [RotorEstimator(s.observer, s.inflow, s.limits).process_batch(
             cols["time"], cols[f"current_{i}"], cols[f"omega_{i}"], cols[f"angle_{i}"])
             for i, s in enumerate(setups, start=1)]
-        WindEstimator(fusion).update_batch(outs[0], outs[1])
+        WindPipeline(fusion).run_batch(stamps, [outs[k] for k in fused])
         best = min(best, time.perf_counter() - start)
     # per-sample path, as the nodes run it (observers, then the fusion), on 20 s
     m = min(n, 20000)
     ests = [RotorEstimator(s.observer, s.inflow, s.limits) for s in setups]
-    wind = WindEstimator(fusion)
+    wind = WindPipeline(fusion)
     rows = [list(zip(cols["time"][:m].tolist(), cols[f"current_{i}"][:m].tolist(),
                      cols[f"omega_{i}"][:m].tolist(), cols[f"angle_{i}"][:m].tolist(),
                      strict=True)) for i in range(1, rotors + 1)]
     start = time.perf_counter()
     for k in range(m):
         results = [e.process(*r[k]) for e, r in zip(ests, rows, strict=True)]
-        wind.update(results[0], results[1])
+        for name, index in zip(fusion.rotors, fused, strict=True):
+            wind.on_estimate(name, int(stamps[k]), results[index], 0.0)
     per_sample = (time.perf_counter() - start) / m
     assert isinstance(results[0], RotorEstimate)
     start = time.perf_counter()
@@ -142,9 +146,10 @@ def role(pid: int) -> str | None:
             return None
     except OSError:
         return None
-    if "observer_node" in cmd:
+    if "components observer" in cmd or "observer_node" in cmd:
         return "observer " + cmd.split("__ns:=/")[1].split()[0].split("/")[-1]
-    for key, name in (("fusion_node", "fusion"), ("sim_node", "simulator")):
+    for key, name in (("components fusion", "fusion"), ("components propeller_sim",
+                                                         "simulator")):
         if key in cmd:
             return name
     return "wind_stack" if "wind_stack" in cmd else None

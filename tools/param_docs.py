@@ -7,11 +7,16 @@ Run inside the workspace: ``source setup.sh && python tools/param_docs.py --upda
 rewrites the README's section between its parameters markers.
 """
 
-from propeller_sim.params import SIMULATOR
-from propeller_sim.sim_node import NODE as SIM_NODE
-from wind_vector_estimator.ros.nodes.fusion import NODE as FUSION_NODE
-from wind_vector_estimator.ros.nodes.observer import NODE as OBSERVER_NODE
-from wind_vector_estimator.config.schema import FUSION, OBSERVER, RIG, ROTOR
+from propeller_sim.params import SIM_NODE, SIMULATOR
+from wind_vector_estimator.config.schema import (
+    FUSION,
+    FUSION_NODE,
+    OBSERVER,
+    OBSERVER_NODE,
+    PLAYER_NODE,
+    RIG,
+    ROTOR,
+)
 
 SECTIONS = [
     ("Rig (every node reads these; key `/**`)", [RIG], ""),
@@ -19,6 +24,7 @@ SECTIONS = [
     ("Observer node (key `/**/observer`)", [OBSERVER, OBSERVER_NODE], ""),
     ("Fusion node (key `/**/fusion`)", [FUSION, FUSION_NODE], ""),
     ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
+    ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),
 ]
 
 
@@ -37,11 +43,8 @@ def markdown() -> str:
                 "|---|---|---|---|---|"]
         for table in tables:
             for spec in table.values():
-                allowed = ""
-                if spec.choices:
-                    allowed = f" One of {', '.join(spec.choices)}."
-                elif spec.low is not None and spec.high is not None:
-                    allowed = f" Range [{spec.low:g}, {spec.high:g}]."
+                allowed = spec.allowed()
+                allowed = f" {allowed[0].upper()}{allowed[1:]}." if allowed else ""
                 out.append(f"| `{prefix}{spec.name}` | {spec.kind} | {spec.unit} | "
                            f"{'required' if spec.required else cell(spec.default)} | "
                            f"{spec.description}.{allowed} |")

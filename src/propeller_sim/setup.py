@@ -20,5 +20,9 @@ setup(
         "console_scripts": [
             "propeller_sim_node = propeller_sim.sim_node:main",
         ],
+        # The simulator by name, for wind_stack (wind_vector_estimator.ros.runtime.components).
+        "windvec.components": [
+            "propeller_sim = propeller_sim.component:COMPONENT",
+        ],
     },
 )

@@ -28,5 +28,11 @@ setup(
             "wind_player = wind_vector_estimator.ros.nodes.player:main",
             "windvec_ping = wind_vector_estimator.cli.ping:main",
         ],
+        # Nodes by name, for wind_stack (see wind_vector_estimator.ros.runtime.components).
+        "windvec.components": [
+            "observer = wind_vector_estimator.ros.runtime.components:OBSERVER",
+            "fusion = wind_vector_estimator.ros.runtime.components:FUSION",
+            "wind_player = wind_vector_estimator.ros.runtime.components:PLAYER",
+        ],
     },
 )

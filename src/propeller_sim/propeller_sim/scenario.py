@@ -12,9 +12,6 @@ added to the speed:
 * ``dryden``: longitudinal Dryden turbulence of intensity sigma [m/s] and length scale
   L [m] at the mean speed V: white noise through H(s) = sigma sqrt(2 L / (pi V)) /
   (1 + (L / V) s), discretised exactly, seeded (reproducible).
-
-The paper's scenario (method.md Fig. 7): 5 m/s from t = 2 s, angle 10 deg, 15 deg
-from t = 6 s, 2500 rpm.
 """
 
 from __future__ import annotations
@@ -22,6 +19,7 @@ from __future__ import annotations
 import math
 from bisect import bisect_right
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -77,11 +75,15 @@ class Gust:
     length_scale: float = 50.0  # Dryden L [m]
     seed: int = 0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "amplitude": (v.Interval(0.0, 100.0), "m/s"),
+        "frequency": (v.Interval(0.0, 500.0), "Hz"),
+        "length_scale": (v.Interval(0.0, 1e5, low_open=True), "m"),
+    }
+
     def __post_init__(self):
         v.one_of("wind.gust.type", self.kind, GUSTS)
-        v.non_negative("wind.gust.amplitude", self.amplitude, "m/s")
-        v.non_negative("wind.gust.frequency", self.frequency, "Hz")
-        v.positive("wind.gust.length_scale", self.length_scale, "m")
+        v.check_ranges(self, self.RANGES)
 
 
 class GustProcess:
@@ -118,17 +120,12 @@ class Scenario:
     speed_command: tuple[Schedule, ...]  # per rotor [rpm]
     gust: Gust = Gust()
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "duration": (v.Interval(0.0, 1e6, low_open=True), "s"),
+    }
+
     def __post_init__(self):
-        v.in_range("duration", self.duration, 0.0, 1e6, "s", low_open=True)
-
-
-def paper_scenario(n_rotors: int = 2) -> Scenario:
-    """The paper's Fig. 7: 5 m/s from 2 s; 10 deg, then 15 deg from 6 s; 2500 rpm; 10 s."""
-    return Scenario(
-        10.0, Schedule((0.0, 2.0), (0.0, 5.0), name="wind.speed"),
-        Schedule((0.0, 6.0), (math.radians(10.0), math.radians(15.0)), name="wind.angle"),
-        Schedule((0.0,), (0.0,), name="wind.elevation"),
-        tuple(Schedule((0.0,), (2500.0,), name="speed_command") for _ in range(n_rotors)))
+        v.check_ranges(self, self.RANGES)
 
 
 def airflow_direction(azimuth: float, elevation: float) -> tuple[float, float, float]:

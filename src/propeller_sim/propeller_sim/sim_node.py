@@ -5,16 +5,18 @@ dropped or reordered, a late timer publishes the backlog):
 
 * ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle;
 * ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
-* ``wind_truth`` (wind_msgs/WindEstimate): true airflow speed, azimuth (``angle``),
-  velocity in the body frame; zero covariance;
+* ``wind_truth`` (wind_msgs/WindEstimate): true airflow speed, angle (defined as the
+  estimate's, see ``truth_angle_rotors``), velocity in the body frame; zero covariance;
   (both every ``truth_period`` of simulated time, 10 ms by default: each message
   costs CPU in every process, and the full-rate truth is in ``log_file``)
 * ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time.
 
 With ``log_file`` set it writes, at the end, every published sample with its truth
 (``time, current_i, omega_i, angle_i, true_counter_torque_i, true_inflow_velocity_i,
-true_wind_speed, true_airflow_angle, publish_wall_time``), the input format of
-wind_replay (which ignores the other columns).
+true_thrust_i, true_wind_speed, true_airflow_angle, publish_wall_time``), the input
+format of wind_replay (which ignores the other columns). The true airflow angle is
+measured as the estimate's (WindEstimate.angle): in the plane of the two rotors
+``truth_angle_rotors``.
 
 Stamps are the simulated sample times (k T from 0). With ``wait_for_subscribers``
 > 0 it waits (up to ``wait_timeout`` s) until every motor_state topic has that many
@@ -36,39 +38,30 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from propeller_sim.params import SIMULATOR, sim_config
+from propeller_sim.params import sim_config, sim_parameters
 from propeller_sim.simulator import Sample, Simulator
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
-from wind_vector_estimator.ros.conversions import set_stamp
-from wind_vector_estimator.ros.runtime.runner import run
-from wind_vector_estimator.ros.runtime.pacing import Pacer
-from wind_vector_estimator.config.schema import RIG, ROTOR, ParamSpec, spec_table
-from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.config.schema import RIG
+from wind_vector_estimator.core.fusion.paper_rls import TwoRotorGeometry
 from wind_vector_estimator.core.timebase import seconds_from_ns
+from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.ros.conversions import set_stamp
+from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
-
-NODE = spec_table(
-    ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
-              "the first sample", "-", 0, 1000),
-    ParamSpec("wait_timeout", 30.0, "give up waiting for subscribers after this (then start)",
-              "s", 0.0, 3600.0),
-    ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
-              "samples", 1, 100000),
-)
+from wind_vector_estimator.ros.runtime.pacing import Pacer
+from wind_vector_estimator.ros.runtime.runner import run
 
 
 class PropellerSimNode(Node):
     def __init__(self, **kwargs):
         super().__init__("propeller_sim", **kwargs)
         values = declare(self, RIG)
-        for name in values["rotor_names"]:
-            values.update(declare(self, ROTOR, prefix=f"{name}."))
-        values.update(declare(self, SIMULATOR))
-        values.update(declare(self, NODE))
+        values.update(declare(self, sim_parameters(values["rotor_names"])))
         self.config, self.settings = sim_config(values)
         self.node_settings = values
         self.sim = Simulator(self.config)
         self.names = [r.name for r in self.config.rotors]
+        self.truth_plane = self._truth_plane(self.settings["truth_angle_rotors"])
         self.total = self.config.samples
         self.period_ns = int(round(self.config.period * 1e9))
         self.clock_every = max(1, int(round(self.settings["clock_period"] / self.config.period)))
@@ -99,6 +92,24 @@ class PropellerSimNode(Node):
             f"{len(self.names)} rotors, {self.total} samples of {self.config.period * 1e3:g} ms "
             f"({self.settings['duration']:g} s) at {rate:g}x real time")
 
+    def _truth_plane(self, rotors: list[str]) -> TwoRotorGeometry | None:
+        """The plane the truth's angle is measured in (that of the estimate)."""
+        rotors = rotors or self.names[:2]
+        if len(rotors) != 2 or any(r not in self.names for r in rotors):
+            raise ConfigError(f"parameter 'truth_angle_rotors' = {rotors}: give two names of "
+                              f"rotor_names {self.names}")
+        axes = {r.name: r.axis for r in self.config.rotors}
+        try:
+            return TwoRotorGeometry(axes[rotors[0]], axes[rotors[1]], tuple(rotors))
+        except ConfigError:
+            return None  # parallel axes: no plane, the truth's angle is the body azimuth
+
+    def true_angle(self, sample: Sample) -> float:
+        """The true airflow angle in the estimate's definition [rad]."""
+        if self.truth_plane is None:
+            return sample.wind_azimuth
+        return self.truth_plane.angle_of(sample.wind_velocity)
+
     def _ready(self) -> bool:
         need = self.node_settings["wait_for_subscribers"]
         if need == 0 or all(p.get_subscription_count() >= need for p in self.motor_pubs):
@@ -124,7 +135,7 @@ class PropellerSimNode(Node):
     def publish(self, sample: Sample) -> None:
         ns = sample.index * self.period_ns
         if self.log is not None:  # the wall time the sample goes out (before any delivery)
-            self.log.append(seconds_from_ns(ns), sample, time.time())
+            self.log.append(seconds_from_ns(ns), sample, self.true_angle(sample), time.time())
         for name, r in zip(self.names, sample.rotors, strict=True):
             msg = MotorState(sequence=sample.index, current=r.current,
                              angular_velocity=r.angular_velocity, angle=r.angle)
@@ -146,7 +157,7 @@ class PropellerSimNode(Node):
                 msg.header.frame_id = name
                 pub.publish(msg)
             wind = WindEstimate(status=WindEstimate.STATUS_OK, speed=sample.wind_speed,
-                                angle=sample.wind_azimuth)
+                                angle=self.true_angle(sample))
             wind.velocity.x, wind.velocity.y, wind.velocity.z = sample.wind_velocity
             set_stamp(wind.header, ns)
             wind.header.frame_id = self.node_settings["body_frame"]
@@ -176,16 +187,17 @@ class SampleLog:
         names = ["time"] + [f"{c}_{i}" for i in range(1, rotors + 1)
                             for c in ("current", "omega", "angle")]
         names += [f"{c}_{i}" for i in range(1, rotors + 1)
-                  for c in ("true_counter_torque", "true_inflow_velocity")]
+                  for c in ("true_counter_torque", "true_inflow_velocity", "true_thrust")]
         names += ["true_wind_speed", "true_airflow_angle", "publish_wall_time"]
         self.names = names
         self.columns = [array("d") for _ in names]
 
-    def append(self, t: float, sample: Sample, wall: float) -> None:
+    def append(self, t: float, sample: Sample, true_angle: float, wall: float) -> None:
         values = [t]
         values += [x for r in sample.rotors for x in (r.current, r.angular_velocity, r.angle)]
-        values += [x for r in sample.rotors for x in (r.true_torque, r.true_inflow)]
-        values += [sample.wind_speed, sample.wind_azimuth, wall]
+        values += [x for r in sample.rotors for x in (r.true_torque, r.true_inflow,
+                                                       r.true_thrust)]
+        values += [sample.wind_speed, true_angle, wall]
         for column, value in zip(self.columns, values, strict=True):
             column.append(value)
 

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
@@ -47,13 +47,14 @@ class SimRotor:
     speed_loop_bandwidth: float = 20.0
     current_limit: float = 10.0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "speed_loop_bandwidth": (v.Interval(0.0, 1e4, low_open=True), "rad/s"),
+        "current_limit": (v.Interval(0.0, 1e3, low_open=True), "A"),
+    }
+
     def __post_init__(self):
-        axis = np.array(v.vector(f"{self.name}.axis", self.axis, 3))
-        if np.linalg.norm(axis) < 1e-9:
-            raise v.ConfigError(f"{self.name}.axis = {axis.tolist()}: must be non-zero")
-        object.__setattr__(self, "axis", tuple((axis / np.linalg.norm(axis)).tolist()))
-        v.positive("speed_loop_bandwidth", self.speed_loop_bandwidth, "rad/s")
-        v.positive("current_limit", self.current_limit, "A")
+        object.__setattr__(self, "axis", v.unit_vector(f"{self.name}.axis", self.axis))
+        v.check_ranges(self, self.RANGES)
 
 
 @dataclass(frozen=True)
@@ -66,13 +67,18 @@ class SimConfig:
     substeps: int = 2
     seed: int = 0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "period": (v.POSITIVE, "s"),
+        "sensitivity_gain": (v.Interval(0.0, 10.0), ""),
+        "sensitivity_phase": (v.Interval(-math.pi / 2, math.pi / 2), "rad"),
+        "substeps": (v.Interval(1, 1000), ""),
+    }
+
     def __post_init__(self):
+        v.check_ranges(self, self.RANGES)
         if len(self.scenario.speed_command) != len(self.rotors):
             raise v.ConfigError(f"{len(self.scenario.speed_command)} speed commands for "
                                 f"{len(self.rotors)} rotors")
-        v.positive("sample_period", self.period, "s")
-        if not 1 <= self.substeps <= 1000:
-            raise v.ConfigError(f"substeps = {self.substeps}: allowed range [1, 1000]")
 
     @property
     def samples(self) -> int:

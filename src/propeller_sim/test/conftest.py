@@ -1,6 +1,5 @@
 import math
 import os
-from pathlib import Path
 
 import pytest
 
@@ -11,19 +10,19 @@ from wind_vector_estimator.testing.fixtures import graph, probe, ros_domain_id  
 SIGMA = math.radians(51.3)
 
 
-PAPER = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
+@pytest.fixture(scope="session")
+def paper_yaml(tmp_path_factory):
+    """The paper's rig and scenario as a params file (wind_vector_estimator.testing.rigs)."""
+    from wind_vector_estimator.testing.rigs import write_paper_params
+
+    return write_paper_params(tmp_path_factory.mktemp("paper"))
 
 
 @pytest.fixture(scope="session")
-def paper_yaml():
-    return PAPER
+def paper_rig(paper_yaml):
+    """The simulator's parameter values of the paper's rig (Table 1 stand, Fig. 7)."""
+    from wind_vector_estimator.config.loading import load_params_file
 
-
-@pytest.fixture(scope="session")
-def paper_rig():
-    """The simulator's parameter values from config/paper.yaml (Table 1 stand, Fig. 7)."""
-    from wind_vector_estimator.config.schema import load_params_file
-
-    values = load_params_file(PAPER, "/propeller_sim")
+    values = load_params_file(paper_yaml, "/propeller_sim")
     assert values["rotor1.axis"][1] == pytest.approx(-math.sin(SIGMA / 2))
     return values

@@ -3,8 +3,8 @@ import math
 import pytest
 
 from propeller_sim.plant import PropellerModel, RotorPlant
+from wind_vector_estimator.config.build import load_torque_coefficient
 from wind_vector_estimator.core.rotor.observer import MotorParameters
-from wind_vector_estimator.config.schema import load_torque_coefficient
 
 MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
 

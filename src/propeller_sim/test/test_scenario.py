@@ -3,7 +3,8 @@ import math
 import numpy as np
 import pytest
 
-from propeller_sim.scenario import Gust, GustProcess, Schedule, paper_scenario
+from propeller_sim.params import sim_config
+from propeller_sim.scenario import Gust, GustProcess, Schedule
 from wind_vector_estimator.core.validation import ConfigError
 
 
@@ -14,8 +15,8 @@ def test_step_and_ramp_schedules():
     assert ramp(0.0) == 2500.0 and ramp(2.0) == pytest.approx(3650.0) and ramp(9.0) == 4800.0
 
 
-def test_paper_scenario():
-    sc = paper_scenario()
+def test_paper_scenario(paper_rig):
+    sc = sim_config(paper_rig)[0].scenario
     assert sc.duration == 10.0
     assert sc.speed(1.999) == 0.0 and sc.speed(2.0) == 5.0
     assert sc.azimuth(5.9) == pytest.approx(math.radians(10)) and \

@@ -80,3 +80,17 @@ def test_bad_simulator_parameters_are_refused_by_name(paper_rig):
         sim_config({**paper_rig, "duration": -1.0})
     with pytest.raises(ConfigError, match=r"wind.speed.times = \[2.0, 1.0\]"):
         sim_config({**paper_rig, "wind.speed.times": [2.0, 1.0]})
+    with pytest.raises(ConfigError, match=r"parameter 'wind.gust.amplitude' = -1.0"):
+        sim_config({**paper_rig, "wind.gust.amplitude": -1.0})
+
+
+def test_true_thrust_is_logged_and_follows_c_f(paper_run):
+    """The plant's thrust (C_F of the UIUC table) is part of the truth: less than static
+    with air flowing through the propeller."""
+    cfg, samples = paper_run
+    prop = cfg.rotors[0].propeller
+    n = 2500 / 60
+    static = prop.thrust_coefficient.evaluate_scalar(0.0, 2500.0)[0] * 1.2 * n * n * 0.2 ** 4
+    before, after = samples[1500].rotors[0].true_thrust, samples[5000].rotors[0].true_thrust
+    assert before == pytest.approx(static, rel=0.01)
+    assert 0.5 * static < after < 0.95 * static

@@ -5,8 +5,9 @@
 uint8 STATUS_OK = 0           # estimate valid
 uint8 STATUS_NO_AIRFLOW = 1   # |eta| <= delta (RLS dead zone): too little airflow, the angle is
                               #   not updated; speed from the held angle
-uint8 STATUS_DEGRADED = 2     # at least one rotor's estimate is flagged (saturated, out of range,
-                              #   reverse flow): numbers given, trust them less
+uint8 STATUS_DEGRADED = 2     # a fused rotor's V_p is no measurement (saturated, out of range,
+                              #   reverse flow): the estimate is not updated; the numbers are the
+                              #   last ones, held, with variances 1e6
 uint8 STATUS_STALE = 3        # a rotor's samples are missing (stopped publishing, or a gap): the
                               #   numbers are the last estimate, held, not fresh
 uint8 STATUS_INVALID = 4      # no estimate possible (a rotor stalled, invalid input, or its

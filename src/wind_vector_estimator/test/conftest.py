@@ -1,8 +1,15 @@
-"""Unit tests of the pure estimation core (no ROS graph needed)."""
+"""Fixtures of the package's tests (which read no file outside the package)."""
 
+import os
 from pathlib import Path
 
+import numpy as np
 import pytest
+
+# DDS discovery stays on loopback, also for code that runs before the session fixture.
+os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+# Import, not pytest_plugins: works from the repo root and from colcon test.
+from wind_vector_estimator.testing.fixtures import ros_domain_id  # noqa: E402,F401
 
 DATA = Path(__file__).resolve().parents[1] / "data"
 
@@ -24,6 +31,14 @@ def table1_motor():
                            torque_constant=30.2e-3)
 
 
+@pytest.fixture
+def paper_params(tmp_path):
+    """The paper's rig and scenario as a params file (wind_vector_estimator.testing.rigs)."""
+    from wind_vector_estimator.testing.rigs import write_paper_params
+
+    return write_paper_params(tmp_path)
+
+
 @pytest.fixture(scope="session")
 def simulate_motor():
     """The independent test plant (see :func:`_simulate_motor`)."""
@@ -34,7 +49,6 @@ def _simulate_motor(motor, current, load, omega0, T, substeps=50, angle0=0.0):
     """Independent plant for tests: eq. 1 by RK4 with ZOH current and load.
 
     Returns (omega, angle) at the sample instants 0..N-1 (omega0 at 0)."""
-    import numpy as np
 
     def f(w, i, q):
         sign = np.sign(w)
@@ -55,3 +69,26 @@ def _simulate_motor(motor, current, load, omega0, T, substeps=50, angle0=0.0):
             th += h * (w + h * (k1 + k2 + k3) / 6.0)
             w += h * (k1 + 2 * k2 + 2 * k3 + k4) / 6.0
     return omega, angle
+
+
+def assert_twins(per_sample, batch, fields, rtol=1e-11, atol=1e-12, exact=("status",)):
+    """The one equality pattern for an algorithm's per-sample and batch paths.
+
+    ``per_sample``: a list of NamedTuples (one per sample); ``batch``: a dict of arrays
+    named as their fields. Integer fields (``exact``) must be equal, the others within
+    ``rtol``/``atol``; every number must be finite.
+    """
+    for name in fields:
+        want = np.array([getattr(r, name) for r in per_sample])
+        got = np.asarray(batch[name])
+        assert got.shape == want.shape, name
+        assert np.all(np.isfinite(got)), name
+        if name in exact:
+            np.testing.assert_array_equal(got, want, err_msg=name)
+        else:
+            np.testing.assert_allclose(got, want, rtol=rtol, atol=atol, err_msg=name)
+
+
+@pytest.fixture(scope="session")
+def twins():
+    return assert_twins

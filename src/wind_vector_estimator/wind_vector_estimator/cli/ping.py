@@ -114,7 +114,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--out", dest="topic_out", default="windvec_ping/reply")
     parser.add_argument("--count", type=int, default=100, help="ping: messages to send")
     parser.add_argument("--timeout", type=float, default=20.0, help="ping: give up after [s]")
-    args = parser.parse_args(rclpy.utilities.remove_ros_args(argv or sys.argv)[1:])
+    # remove_ros_args keeps the program name: it is argv[0] of sys.argv, not of ``argv``.
+    args = parser.parse_args(rclpy.utilities.remove_ros_args(["windvec_ping", *argv])[1:]
+                             if argv is not None else
+                             rclpy.utilities.remove_ros_args(sys.argv)[1:])
     if args.echo:
         return run_echo(args.type, args.topic_in, args.topic_out)
     return run_ping(args.count, args.timeout)

@@ -22,100 +22,57 @@ estimator rejects them); a missing column or file is an error (exit code 2).
 from __future__ import annotations
 
 import argparse
-import csv
-import math
 import sys
-import warnings
 from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.config.schema import (
-    fusion_setup,
-    load_params_file,
+from wind_vector_estimator.config.build import (
     load_torque_coefficient,
+    pipeline_config,
     rig_values,
     rotor_setup,
 )
+from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
+from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
+from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
-from wind_vector_estimator.core.fusion.pipeline import WindEstimator
+from wind_vector_estimator.io.motor_log import LogError, read_motor_log
+from wind_vector_estimator.io.tables import write_table
+from wind_vector_estimator.ros.runtime.components import stack_nodes
 
 
-class ReplayError(Exception):
-    """A problem with the replay's input; the message says what and where."""
-
-
-def read_log(path: Path, n_rotors: int, need_angle: bool) -> tuple[dict[str, np.ndarray], int]:
-    """Columns as float arrays (bad cells as NaN) and the number of bad cells."""
-    if not path.is_file():
-        raise ReplayError(f"input file not found: {path}")
-    with path.open(newline="") as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header:
-            raise ReplayError(f"{path}: empty file (a header row is required)")
-        header = [h.strip() for h in header]
-        required = ["time"] + [f"{c}_{i}" for i in range(1, n_rotors + 1)
-                               for c in ("current", "omega")]
-        if need_angle:
-            required += [f"angle_{i}" for i in range(1, n_rotors + 1)]
-        missing = [c for c in required if c not in header]
-        if missing:
-            raise ReplayError(f"{path}: missing column(s) {', '.join(missing)} "
-                              f"(the params give {n_rotors} rotors; found: {', '.join(header)})")
-        wanted = [c for c in header if c in required or c.startswith("angle_")]
-        index = {c: header.index(c) for c in wanted}
-    try:  # fast path: numpy's C parser, for a clean file
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")  # an empty file body is not a clean file
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
-                              usecols=[index[c] for c in wanted])
-        if data.shape[1] == len(wanted):
-            return {c: data[:, k] for k, c in enumerate(wanted)}, 0
-    except (ValueError, UserWarning):
-        pass
-    with path.open(newline="") as f:  # slow path: cell by cell, bad cells become NaN
-        reader = csv.reader(f)
-        next(reader)
-        rows: list[list[float]] = []
-        bad = 0
-        for row in reader:
-            if not row or all(not cell.strip() for cell in row):
-                continue
-            values = []
-            for c in wanted:
-                cell = row[index[c]] if index[c] < len(row) else ""
-                try:
-                    values.append(float(cell))
-                except ValueError:
-                    values.append(math.nan)
-                    bad += 1
-            rows.append(values)
-    data = np.array(rows, dtype=float).reshape(len(rows), len(wanted))
-    return {c: data[:, k] for k, c in enumerate(wanted)}, bad
+def _stamps(t: np.ndarray) -> np.ndarray:
+    """Integer-nanosecond stamps as the nodes see them. A row whose time is not a
+    number (flagged by the rotor estimators already) takes the previous row's stamp,
+    so the fusion treats it as late and holds the last numbers."""
+    good = np.isfinite(t)
+    idx = np.maximum.accumulate(np.where(good, np.arange(len(t)), -1)) if len(t) else \
+        np.zeros(0, int)
+    filled = np.where(idx >= 0, t[np.maximum(idx, 0)], 0.0)
+    return np.rint(filled * NS_PER_S).astype(np.int64)
 
 
 def replay(params_files: list[str], input_path: str, output_path: str,
            cq_table: str | None = None) -> dict[str, float]:
     """Run the estimator over a log; returns a summary (rows, bad cells, status counts)."""
-    fusion_params = load_params_file(params_files, "/fusion")
-    rig = rig_values(fusion_params)
-    names = rig["rotor_names"]
+    blocks = read_params_files(params_files)
+    fusion_values = merged(blocks, "/fusion")
+    names = rig_values(fusion_values)["rotor_names"]
+    check_keys(blocks, stack_nodes("", names))
     cq = load_torque_coefficient(cq_table, "--cq-table") if cq_table else None
-    setups = [rotor_setup(load_params_file(params_files, f"/{n}/observer"), n, cq_override=cq)
-              for n in names]
-    fusion = fusion_setup(fusion_params)
+    setups = [rotor_setup(merged(blocks, f"/{n}/observer"), n, cq_override=cq) for n in names]
+    config = pipeline_config(fusion_values)
     need_angle = any(s.observer.measurement == "angle" for s in setups)
-    columns, bad = read_log(Path(input_path), len(names), need_angle)
+    columns, bad = read_motor_log(Path(input_path), len(names), need_angle)
     t = columns["time"]
     rotor_out = {}
     for i, setup in enumerate(setups, start=1):
         est = RotorEstimator(setup.observer, setup.inflow, setup.limits)
         rotor_out[setup.name] = est.process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"))
-    wind = WindEstimator(fusion).update_batch(rotor_out[fusion.rotors[0]],
-                                              rotor_out[fusion.rotors[1]])
+    wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
     header = ["time"]
     cols = [t]
     for i, name in enumerate(names, start=1):
@@ -126,12 +83,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
                "status", "velocity_x", "velocity_y", "velocity_z"]
     cols += [wind["speed"], wind["angle"], wind["speed_variance"], wind["angle_variance"],
              wind["status"], *wind["velocity"].T]
-    # %.17g round-trips every double exactly; statuses are integers.
-    fmt = ",".join("%d" if h.startswith("status") else "%.17g" for h in header) + "\n"
-    table = np.column_stack([np.asarray(c, dtype=float) for c in cols])
-    with Path(output_path).open("w") as f:
-        f.write(",".join(header) + "\n")
-        f.writelines(fmt % tuple(row) for row in table.tolist())
+    write_table(output_path, header, cols, integer=[h for h in header
+                                                   if h.startswith("status")])
     statuses = np.bincount(wind["status"].astype(int), minlength=5)
     return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
                                                  for k, c in enumerate(statuses)}}
@@ -150,10 +103,7 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     try:
         summary = replay(args.params_file, args.input, args.output, args.cq_table)
-    except (ConfigError, ReplayError) as exc:
-        print(f"wind_replay: error: {exc}", file=sys.stderr)
-        return 2
-    except OSError as exc:
+    except (ConfigError, LogError, OSError) as exc:
         print(f"wind_replay: error: {exc}", file=sys.stderr)
         return 2
     note = f", {summary['bad_cells']} non-numeric cells flagged" if summary["bad_cells"] else ""

@@ -18,13 +18,14 @@ after its start to its end:
 
 from __future__ import annotations
 
-import csv
 import math
 import sys
 from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
+
+from wind_vector_estimator.io.tables import read_table
 
 SPEED_BAND = 0.02                  # relative
 ANGLE_BAND = math.radians(0.5)     # [rad]
@@ -44,17 +45,6 @@ class SegmentResult:
     angle_worst_deg: float
     speed_settling: float          # [s], inf if never settled
     angle_settling: float
-
-
-def read_csv(path: Path) -> dict[str, np.ndarray]:
-    with path.open(newline="") as f:
-        rows = list(csv.reader(f))
-    header, body = rows[0], rows[1:]
-    cols = {}
-    for k, name in enumerate(header):
-        cols[name] = np.array([float(r[k]) if k < len(r) and r[k] != "" else np.nan
-                               for r in body])
-    return cols
 
 
 def running_mean(x: np.ndarray, n: int) -> np.ndarray:
@@ -172,9 +162,9 @@ def join_truth(estimates: dict[str, np.ndarray], log: dict[str, np.ndarray]) -> 
 
 
 def write_report(run_dir: Path, title: str = "windvec run") -> tuple[Path, Path, list]:
-    wind = read_csv(run_dir / "wind.csv")
-    log = read_csv(run_dir / "motor_log.csv")
-    airflow = read_csv(run_dir / "airflow.csv") if (run_dir / "airflow.csv").exists() \
+    wind = read_table(run_dir / "wind.csv")
+    log = read_table(run_dir / "motor_log.csv")
+    airflow = read_table(run_dir / "airflow.csv") if (run_dir / "airflow.csv").exists() \
         else {"time": log["time"]}
     join_truth(airflow, log)
     join_truth(wind, log)

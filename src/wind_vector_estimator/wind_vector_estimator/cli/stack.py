@@ -29,37 +29,48 @@ import tempfile
 import time
 from pathlib import Path
 
-from wind_vector_estimator.config.schema import (
-    fusion_setup,
-    load_params_file,
-    rig_values,
-    rotor_setup,
-)
-from wind_vector_estimator.ros.runtime.processes import NodeProcess
-from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
+from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
+from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.ros.runtime.components import component, stack_nodes
+from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
+from wind_vector_estimator.ros.runtime.processes import NodeProcess
 
 EXIT_INCOMPLETE = 3
 #: Seconds to let the node processes match each other before the simulator starts.
 SETTLE_TIME = 1.0
+#: The simulator's component name (registered by the propeller_sim package).
+SIMULATOR = "propeller_sim"
+COMPONENTS_MODULE = "wind_vector_estimator.ros.runtime.components"
 
 
 def namespaced(ns: str, name: str) -> str:
     return f"{ns}/{name}" if ns else f"/{name}"
 
 
+class Configuration:
+    """The validated configuration of a run (everything checked before a node starts)."""
+
+    def __init__(self, files: list[str], ns: str, with_sim: bool):
+        blocks = read_params_files(files)
+        fusion_values = merged(blocks, namespaced(ns, "fusion"))
+        self.rotors = rig_values(fusion_values)["rotor_names"]
+        check_keys(blocks, stack_nodes(ns, self.rotors))
+        for r in self.rotors:
+            rotor_setup(merged(blocks, namespaced(ns, f"{r}/observer")), r)
+        self.fused = pipeline_config(fusion_values).rotors
+        self.samples = self.period = self.rate_factor = None
+        if with_sim:
+            facts = component(SIMULATOR).check_parameters(
+                merged(blocks, namespaced(ns, SIMULATOR)))
+            self.samples, self.period = facts["samples"], facts["period"]
+            self.rate_factor = facts["rate_factor"]
+
+
 def check_configuration(files: list[str], ns: str, with_sim: bool):
     """Validate everything before any node starts; (rotors, fused rotors, samples, period)."""
-    fusion_params = load_params_file(files, namespaced(ns, "fusion"))
-    rotors = rig_values(fusion_params)["rotor_names"]
-    for r in rotors:
-        rotor_setup(load_params_file(files, namespaced(ns, f"{r}/observer")), r)
-    fused = fusion_setup(fusion_params).rotors
-    if not with_sim:
-        return rotors, fused, None, None
-    from propeller_sim.params import sim_config
-    config, settings = sim_config(load_params_file(files, namespaced(ns, "propeller_sim")))
-    return rotors, fused, config.samples, config.period
+    c = Configuration(files, ns, with_sim)
+    return c.rotors, c.fused, c.samples, c.period
 
 
 class Run:
@@ -67,6 +78,7 @@ class Run:
 
     def __init__(self, rotors, samples, period, timeout, fused, record_airflow):
         self.rotors = rotors
+        self.fused = fused
         # airflow readers per rotor: the fusion (its two rotors) and the recorder (all)
         self.airflow_readers = {r: (r in fused) + bool(record_airflow) for r in rotors}
         self.samples = samples
@@ -109,18 +121,18 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     import rclpy
     from rclpy.parameter import Parameter
 
-    from wind_vector_estimator.ros.runtime.executor import BatchExecutor
     from wind_vector_estimator.ros.nodes.fusion import FusionNode
     from wind_vector_estimator.ros.nodes.observer import ObserverNode
     from wind_vector_estimator.ros.nodes.recorder import Recorder
+    from wind_vector_estimator.ros.runtime.executor import make_executor
 
     rclpy.init(args=ros_args(files))
-    executor = BatchExecutor()
     observers = {r: ObserverNode(direct=with_sim, namespace=namespaced(ns, r))
                  for r in run.rotors}
     fusion = FusionNode(direct=with_sim, namespace=ns or "/")
+    executor = make_executor(fusion.get_logger())
     if with_sim:
-        for r in fusion.setup.rotors:
+        for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
     nodes = [*observers.values(), fusion]
     recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
@@ -139,13 +151,14 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if not spin_until(executor, recorder_connected, run.deadline):
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
-        from propeller_sim.sim_node import PropellerSimNode
-        overrides = [Parameter("wait_for_subscribers", value=0)]
+        overrides = [Parameter("wait_for_subscribers", value=0),
+                     Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
         if record is not None:
             overrides.append(Parameter("log_file", value=str(record / "motor_log.csv")))
-        sim = PropellerSimNode(namespace=ns or "/", parameter_overrides=overrides)
+        sim = component(SIMULATOR).node_class()(namespace=ns or "/",
+                                                parameter_overrides=overrides)
         for name, outlet in sim.motor_outlets.items():
             outlet.connect(observers[name].on_sample)
         executor.add_node(sim)
@@ -170,8 +183,8 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
               airflow: bool, log_dir: Path):
     import rclpy
 
-    from wind_vector_estimator.ros.runtime.executor import BatchExecutor
     from wind_vector_estimator.ros.nodes.recorder import Recorder
+    from wind_vector_estimator.ros.runtime.executor import make_executor
 
     env = dict(os.environ)
     env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
@@ -180,18 +193,19 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
     python = sys.executable
     procs: list[NodeProcess] = []
 
-    def start(name, module, remap_ns, extra=()):
-        cmd = [python, "-m", module, "--ros-args", "-r", f"__ns:={remap_ns}", *params, *extra]
+    def start(name, component_name, remap_ns, extra=()):
+        cmd = [python, "-m", COMPONENTS_MODULE, component_name, "--ros-args", "-r",
+               f"__ns:={remap_ns}", *params, *extra]
         proc = NodeProcess(name, cmd, env, log_dir)
         procs.append(proc.start())
         return proc
 
     for r in run.rotors:
-        start(f"observer_{r}", "wind_vector_estimator.ros.nodes.observer", namespaced(ns, r))
-    start("fusion", "wind_vector_estimator.ros.nodes.fusion", ns or "/")
+        start(f"observer_{r}", "observer", namespaced(ns, r))
+    start("fusion", "fusion", ns or "/")
     rclpy.init(args=ros_args(files))
-    executor = BatchExecutor()
     recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
     def failed():
@@ -209,13 +223,14 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         # Seeing both ends of a topic in the graph does not mean the two processes have
         # matched each other yet (with many participants this takes longer): settle.
         spin_until(executor, lambda: False, time.monotonic() + SETTLE_TIME, failed)
-        extra = ["-p", "wait_for_subscribers:=1"]
+        extra = ["-p", "wait_for_subscribers:=1",
+                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
         if record is not None:
             extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
         enter_steady_state()
-        sim = start("propeller_sim", "propeller_sim.sim_node", ns or "/", extra)
+        sim = start(SIMULATOR, SIMULATOR, ns or "/", extra)
         ok = spin_until(executor, lambda: run.complete(recorder), run.deadline, failed)
         # The simulator ends by itself after the last sample (log written, all acked).
         spin_until(executor, lambda: not sim.is_running(), time.monotonic() + 30.0)
@@ -254,12 +269,13 @@ def main(argv: list[str] | None = None) -> int:
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
     with_sim = not args.no_sim
     try:
-        rotors, fused, samples, period = check_configuration(args.params_file, ns, with_sim)
+        config = Configuration(args.params_file, ns, with_sim)
     except ConfigError as exc:
         print(f"wind_stack: invalid configuration: {exc}", file=sys.stderr)
         return 2
+    rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
-                               samples * period / (args.rate_factor or _rate(args, ns)) + 60.0)
+                               samples * period / (args.rate_factor or config.rate_factor) + 60.0)
     run = Run(rotors, samples, period, timeout, fused, args.record_airflow)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
@@ -300,12 +316,6 @@ def main(argv: list[str] | None = None) -> int:
               file=sys.stderr)
         return EXIT_INCOMPLETE
     return 0
-
-
-def _rate(args, ns) -> float:
-    from propeller_sim.params import SIMULATOR
-    values = load_params_file(args.params_file, namespaced(ns, "propeller_sim"))
-    return values.get("rate_factor", SIMULATOR["rate_factor"].default)
 
 
 if __name__ == "__main__":

@@ -20,16 +20,16 @@ class RotorStatus(IntEnum):
     CONVERGING = 6      # observer younger than five time constants of its slowest pole
 
 
-#: When several conditions hold, the first of these is reported.
-ROTOR_STATUS_PRIORITY = (RotorStatus.INVALID_INPUT, RotorStatus.STALLED,
-                         RotorStatus.CONVERGING, RotorStatus.REVERSE_FLOW,
-                         RotorStatus.OUT_OF_RANGE, RotorStatus.SATURATED)
-
-#: Rotor statuses whose V_p the fusion must not use: no information (stalled, invalid)
-#: or the observer's start-up transient (converging), which would teach the RLS a
-#: wrong angle that the dead zone then holds.
+#: Rotor statuses that carry no information at all: no wind estimate can be made
+#: (stalled, invalid input) or the observer's start-up transient (converging), which
+#: would teach the RLS a wrong angle that the dead zone then holds.
 ROTOR_UNUSABLE = frozenset({RotorStatus.STALLED, RotorStatus.INVALID_INPUT,
                             RotorStatus.CONVERGING})
+
+#: The one rotor status whose V_p is a measurement a fusion may use as data. The others
+#: give no value: REVERSE_FLOW and OUT_OF_RANGE report a clamped V_p (only a bound is
+#: known), SATURATED a V_p from a flat stretch of C_Q (poorly observable).
+ROTOR_MEASURED = frozenset({RotorStatus.OK})
 
 
 class WindStatus(IntEnum):

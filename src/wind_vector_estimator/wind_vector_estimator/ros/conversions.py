@@ -5,7 +5,7 @@ from __future__ import annotations
 from geometry_msgs.msg import TwistWithCovarianceStamped
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.core.fusion.paper_rls import WindSample
+from wind_vector_estimator.core.fusion.base import WindSample
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
 from wind_vector_estimator.core.timebase import NS_PER_S

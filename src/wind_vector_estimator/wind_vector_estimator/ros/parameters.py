@@ -1,7 +1,8 @@
-"""Declare the stack's parameters on an rclpy node from the specs of :mod:`params`."""
+"""Declare the stack's parameters on an rclpy node from the specs of ``config.schema``."""
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from typing import Any
 
@@ -26,27 +27,34 @@ _TYPES = {
 
 
 def descriptor(spec: ParamSpec, name: str) -> ParameterDescriptor:
+    """Read-only descriptor with the spec's type, description and (closed hull of the)
+    range; open ends and unbounded ranges are checked by :func:`check_value`."""
     d = ParameterDescriptor(name=name, type=_TYPES[spec.kind].value, description=spec.doc(),
                             read_only=True)
-    if spec.kind == "double" and spec.low is not None and spec.high is not None:
-        d.floating_point_range = [FloatingPointRange(from_value=float(spec.low),
-                                                     to_value=float(spec.high))]
-    elif spec.kind == "int" and spec.low is not None and spec.high is not None:
-        d.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high))]
+    iv = spec.interval
+    bounded = iv is not None and iv.low is not None and iv.high is not None \
+        and math.isfinite(iv.low) and math.isfinite(iv.high)
+    if bounded and spec.kind == "double":
+        d.floating_point_range = [FloatingPointRange(from_value=float(iv.low),
+                                                     to_value=float(iv.high))]
+    elif bounded and spec.kind == "int":
+        d.integer_range = [IntegerRange(from_value=int(iv.low), to_value=int(iv.high))]
     if spec.choices:
         d.additional_constraints = f"one of: {', '.join(spec.choices)}"
     return d
 
 
-def declare(node: Node, specs: Mapping[str, ParamSpec], prefix: str = "") -> dict[str, Any]:
-    """Declare ``specs`` (names prefixed) and return their values, keyed by full name.
+def declare(node: Node, specs: Mapping[str, ParamSpec]) -> dict[str, Any]:
+    """Declare ``specs`` (keyed by full name) and return their values by full name.
 
     Raises ConfigError naming the parameter and what is allowed, instead of rclpy's
     exceptions, when a params file gives a wrong type or an out-of-range value.
     """
     values = {}
-    for name, spec in specs.items():
-        full = prefix + name
+    for full, spec in specs.items():
+        if node.has_parameter(full):
+            values[full] = node.get_parameter(full).value
+            continue
         default = _TYPES[spec.kind] if spec.default == [] or spec.required else spec.default
         try:
             node.declare_parameter(full, default, descriptor(spec, full))

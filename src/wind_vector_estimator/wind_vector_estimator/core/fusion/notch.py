@@ -17,8 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-
-import numpy as np
+from typing import ClassVar
 
 from wind_vector_estimator.core import validation as v
 
@@ -32,25 +31,30 @@ class NotchConfig:
     harmonics : tuple of float
         Multiples of the rotation frequency to remove [-]; each > 0. Default (1, 2).
     bandwidth : float
-        B, -3 dB width of each notch [Hz]; > 0. Default 4.
+        B, -3 dB width of each notch [Hz]; in (0, 1000]. Default 4.
     """
 
     sample_period: float
     harmonics: tuple[float, ...] = (1.0, 2.0)
     bandwidth: float = 4.0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "sample_period": (v.POSITIVE, "s"),
+        "bandwidth": (v.Interval(0.0, 1e3, low_open=True), "Hz"),
+    }
+
     def __post_init__(self):
-        v.positive("sample_period", self.sample_period, "s")
+        v.check_ranges(self, self.RANGES)
         if not self.harmonics:
             raise v.ConfigError("notch_harmonics = []: give at least one harmonic")
         for i, h in enumerate(self.harmonics):
             v.positive(f"notch_harmonics[{i}]", h)
         object.__setattr__(self, "harmonics", tuple(float(h) for h in self.harmonics))
-        v.positive("notch_bandwidth", self.bandwidth, "Hz")
 
 
 class TrackingNotch:
-    """Notch cascade for ``sources`` rotors; :meth:`step` per sample, :meth:`run` on arrays."""
+    """Notch cascade for ``sources`` rotors, :meth:`step` per sample (its coefficients
+    follow the rotation frequency every sample, so there is no vectorised twin)."""
 
     def __init__(self, config: NotchConfig, sources: int):
         self.config = config
@@ -84,9 +88,3 @@ class TrackingNotch:
                 x = y
                 k += 1
         return x
-
-    def run(self, x: np.ndarray, rotation_frequencies: np.ndarray) -> np.ndarray:
-        """:meth:`step` over arrays; ``rotation_frequencies`` is (N, sources) [rev/s]."""
-        freqs = np.asarray(rotation_frequencies, dtype=float).tolist()
-        return np.array([self.step(xi, fi) for xi, fi in zip(np.asarray(x, float).tolist(),
-                                                              freqs, strict=True)])

@@ -96,10 +96,10 @@ class SamplePairer:
         if stamp in queue:  # duplicate stamp from the same rotor: keep the first
             self.late[rotor] += 1
             return []
+        out_of_order = bool(queue) and stamp < next(reversed(queue))
         queue[stamp] = item
-        if len(queue) > 1 and next(reversed(queue)) != stamp:  # arrived out of order
-            self.pending[rotor] = OrderedDict(sorted(queue.items()))
-            queue = self.pending[rotor]
+        if out_of_order:  # keep the buffer in stamp order: the trim drops the oldest
+            queue = self.pending[rotor] = OrderedDict(sorted(queue.items()))
         if self.newest[rotor] is None or stamp > self.newest[rotor]:
             self.newest[rotor] = stamp
         while len(queue) > self.max_pending:

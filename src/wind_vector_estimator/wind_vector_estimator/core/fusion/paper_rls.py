@@ -25,6 +25,14 @@ then alpha = arctan(theta) / w (28) and
 V = 1/2 [V_p1 / cos(w(sigma/2 + alpha) + psi) + V_p2 / cos(w(sigma/2 - alpha) + psi)] (29),
 using one rotor alone where the other's cosine is below ``min_cosine``.
 
+Which samples update the estimate: a rotor estimate that carries no information
+(STALLED, INVALID_INPUT, CONVERGING) makes the sample INVALID; inside the dead zone
+the sample is NO_AIRFLOW (alpha held, V from eq. 29 with the held alpha); otherwise
+both rotors must be measured (status OK, :data:`ROTOR_MEASURED`): a clamped V_p
+(REVERSE_FLOW, OUT_OF_RANGE) or a SATURATED one is no measurement, so neither the RLS
+nor eq. 29 use it, and the sample is DEGRADED: the last numbers, held, with unobserved
+variances (two rotors are needed for the angle, and the angle for the speed).
+
 The batch path uses the information form of the same RLS: with R = 1/P,
 R[k] = lambda R[k-1] + eta^2 and S[k] = lambda S[k-1] + eta Y, theta = S / R,
 which is algebraically identical to eqs. 25-27 and runs as two linear filters.
@@ -40,41 +48,52 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import ClassVar
 
 import numpy as np
 from scipy.signal import lfilter
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.fusion.base import (
+    EMPTY_SAMPLE,
+    UNOBSERVED_COVARIANCE,
+    WindSample,
+    hold_batch,
+)
+from wind_vector_estimator.core.fusion.base import held as held_sample
 from wind_vector_estimator.core.status import (
+    ROTOR_MEASURED,
     ROTOR_UNUSABLE,
     UNOBSERVED_VARIANCE,
-    RotorStatus,
     WindStatus,
 )
+
+_MEASURED = tuple(int(s) for s in ROTOR_MEASURED)
+_UNUSABLE = tuple(int(s) for s in ROTOR_UNUSABLE)
 
 
 @dataclass(frozen=True)
 class TwoRotorGeometry:
-    """Axes of the two rotors in the body frame and what follows from them."""
+    """Axes of the two rotors in the body frame and what follows from them.
+
+    ``names`` label the rotors in error messages (e.g. ``("rotor1", "rotor2")``).
+    """
 
     axis_1: tuple[float, float, float]
     axis_2: tuple[float, float, float]
+    names: tuple[str, str] = ("rotor 1", "rotor 2")
 
     def __post_init__(self):
-        a1, a2 = (np.array(v.vector(name, a, 3)) for name, a in
-                  (("rotors[0].axis", self.axis_1), ("rotors[1].axis", self.axis_2)))
-        for name, a in (("rotors[0].axis", a1), ("rotors[1].axis", a2)):
-            if np.linalg.norm(a) < 1e-9:
-                raise v.ConfigError(f"{name} = {a.tolist()}: must be a non-zero vector")
-        a1, a2 = a1 / np.linalg.norm(a1), a2 / np.linalg.norm(a2)
+        a1 = np.array(v.unit_vector(f"{self.names[0]}.axis", self.axis_1))
+        a2 = np.array(v.unit_vector(f"{self.names[1]}.axis", self.axis_2))
         sigma = math.acos(float(np.clip(a1 @ a2, -1.0, 1.0)))
         if not 1e-3 < sigma < math.pi - 1e-3:
             raise v.ConfigError(
-                f"rotor axes {a1.round(4).tolist()} and {a2.round(4).tolist()} enclose "
-                f"{math.degrees(sigma):.2f} deg: two-rotor fusion needs an angle in (0, 180) deg")
-        object.__setattr__(self, "axis_1", tuple(a1))
-        object.__setattr__(self, "axis_2", tuple(a2))
+                f"the axes of {self.names[0]} {a1.round(4).tolist()} and {self.names[1]} "
+                f"{a2.round(4).tolist()} enclose {math.degrees(sigma):.2f} deg: the "
+                "two-rotor fusion needs an angle in (0, 180) deg")
+        object.__setattr__(self, "axis_1", tuple(a1.tolist()))
+        object.__setattr__(self, "axis_2", tuple(a2.tolist()))
 
     @property
     def sigma(self) -> float:
@@ -89,10 +108,19 @@ class TwoRotorGeometry:
         nu /= np.linalg.norm(nu)
         return b, np.cross(nu, b), nu
 
+    def angle_of(self, velocity) -> float:
+        """alpha of an air velocity (body frame) [rad]: the angle, in the rotors' plane,
+        from the bisector to the direction the air comes from (that is -velocity),
+        positive about nu; 0 for no airflow. The definition of WindEstimate.angle, for
+        the truth of a simulation."""
+        b, p, _ = self.frame()
+        u = -np.asarray(velocity, dtype=float)
+        return float(math.atan2(u @ p, u @ b)) if np.any(u) else 0.0
+
 
 @dataclass(frozen=True)
-class FusionConfig:
-    """Settings of the two-rotor RLS fusion.
+class PaperRlsConfig:
+    """Settings of the two-rotor RLS fusion (the paper's method).
 
     Attributes
     ----------
@@ -100,13 +128,13 @@ class FusionConfig:
     forgetting_factor : float
         lambda of eqs. 25-27 [-], in (0, 1). Default 0.995 (Table 1, 1 ms sampling).
     dead_zone : float
-        delta: the RLS skips samples with |eta| <= delta [m/s]; >= 0. Default 0.5.
+        delta: the RLS skips samples with |eta| <= delta [m/s]; in [0, 1000]. Default 0.5.
     sensitivity_gain : float
-        w of eq. 18 [-]; > 0. Default 1 (pure cosine).
+        w of eq. 18 [-]; in (0, 10]. Default 1 (pure cosine).
     sensitivity_phase : float
         psi of eq. 18 [rad]; in [-pi/2, pi/2]. Default 0.
     initial_covariance : float
-        P[0] of the RLS [-]; > 0. Default 100.
+        P[0] of the RLS [-]; in (0, 1e12]. Default 100.
     min_cosine : float
         A rotor whose cos(w a + psi) in eq. 29 is below this is left out of the
         speed [-]; in (0, 1). Default 0.1.
@@ -120,33 +148,23 @@ class FusionConfig:
     initial_covariance: float = 100.0
     min_cosine: float = 0.1
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "forgetting_factor": (v.OPEN_UNIT, ""),
+        "dead_zone": (v.Interval(0.0, 1e3), "m/s"),
+        "sensitivity_gain": (v.Interval(0.0, 10.0, low_open=True), ""),
+        "sensitivity_phase": (v.Interval(-math.pi / 2, math.pi / 2), "rad"),
+        "initial_covariance": (v.Interval(0.0, 1e12, low_open=True), ""),
+        "min_cosine": (v.OPEN_UNIT, ""),
+    }
+
     def __post_init__(self):
-        v.in_range("forgetting_factor", self.forgetting_factor, 0.0, 1.0,
-                   low_open=True, high_open=True)
-        v.non_negative("dead_zone", self.dead_zone, "m/s")
-        v.in_range("sensitivity_gain", self.sensitivity_gain, 0.0, 10.0, low_open=True)
-        v.in_range("sensitivity_phase", self.sensitivity_phase, -math.pi / 2, math.pi / 2,
-                   "rad")
-        v.positive("initial_covariance", self.initial_covariance)
-        v.in_range("min_cosine", self.min_cosine, 0.0, 1.0, low_open=True, high_open=True)
+        v.check_ranges(self, self.RANGES)
 
 
-class WindSample(NamedTuple):
-    """One fused estimate (the fields of wind_msgs/WindEstimate)."""
-
-    status: int
-    speed: float                       # V [m/s]
-    angle: float                       # alpha [rad]
-    velocity: tuple[float, float, float]  # air velocity, body frame [m/s]
-    velocity_covariance: tuple[float, ...]  # row-major 3x3 [m^2/s^2]
-    speed_variance: float              # [m^2/s^2]
-    angle_variance: float              # [rad^2]
-
-
-class TwoRotorFusion:
+class PaperRlsFusion:
     """RLS fusion, per sample (:meth:`update`) and over arrays (:meth:`update_batch`)."""
 
-    def __init__(self, config: FusionConfig):
+    def __init__(self, config: PaperRlsConfig):
         self.config = config
         g = config.geometry
         self.sigma = g.sigma
@@ -172,9 +190,7 @@ class TwoRotorFusion:
         self.theta = 0.0
         self.P = self.config.initial_covariance
         self.updated = False  # has the RLS accepted a sample yet (alpha defined)?
-        self.last = WindSample(int(WindStatus.INVALID), 0.0, 0.0, (0.0, 0.0, 0.0),
-                               tuple((UNOBSERVED_VARIANCE * np.eye(3)).ravel()),
-                               UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE)
+        self.last = EMPTY_SAMPLE
 
     # ----------------------------------------------------------- the air velocity
     def velocity(self, speed: float, alpha: float) -> tuple[float, float, float]:
@@ -191,15 +207,12 @@ class TwoRotorFusion:
     # ------------------------------------------------------------------ per sample
     def held(self, status: WindStatus) -> WindSample:
         """The last numbers with ``status`` and unobserved variances (not fresh)."""
-        return self.last._replace(
-            status=int(status), speed_variance=UNOBSERVED_VARIANCE,
-            angle_variance=UNOBSERVED_VARIANCE,
-            velocity_covariance=tuple((UNOBSERVED_VARIANCE * np.eye(3)).ravel()))
+        return held_sample(self.last, status)
 
     def update(self, inflow: tuple[float, float], variance: tuple[float, float],
                status: tuple[int, int]) -> WindSample:
         """Fuse one pair of rotor estimates (V_p [m/s], Var V_p [m^2/s^2], RotorStatus)."""
-        if status[0] in ROTOR_UNUSABLE or status[1] in ROTOR_UNUSABLE:
+        if status[0] in _UNUSABLE or status[1] in _UNUSABLE:
             self.last = self.held(WindStatus.INVALID)
             return self.last
         vp1, vp2 = inflow
@@ -207,6 +220,9 @@ class TwoRotorFusion:
         eta = (vp1 + vp2) * self._sin_b
         in_dead_zone = not abs(eta) > self.config.dead_zone
         if not in_dead_zone:
+            if status[0] not in _MEASURED or status[1] not in _MEASURED:
+                self.last = self.held(WindStatus.DEGRADED)
+                return self.last
             P, lam = self.P, self._lam
             eps = Y - eta * self.theta                                   # (25)
             self.theta = self.theta + P * eta * eps / (lam + P * eta * eta)  # (26)
@@ -218,8 +234,6 @@ class TwoRotorFusion:
             wind_status = WindStatus.INVALID
         elif in_dead_zone:
             wind_status = WindStatus.NO_AIRFLOW
-        elif status[0] != RotorStatus.OK or status[1] != RotorStatus.OK:
-            wind_status = WindStatus.DEGRADED
         else:
             wind_status = WindStatus.OK
         if not self.updated:
@@ -245,7 +259,7 @@ class TwoRotorFusion:
             speed, d1, d2, da = vp2 / c2, 0.0, 1.0 / c2, -w * vp2 * s2 / (c2 * c2)
         else:
             return 0.0, alpha, UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE, (0.0, 0.0, 0.0), \
-                tuple((UNOBSERVED_VARIANCE * np.eye(3)).ravel()), False
+                UNOBSERVED_COVARIANCE, False
         cb, sb = self._cos_b, self._sin_b
         var_e = (cb + theta * sb) ** 2 * var1 + (cb - theta * sb) ** 2 * var2
         var_theta = var_e * P / (1.0 - self._lam)
@@ -262,22 +276,23 @@ class TwoRotorFusion:
         return speed, alpha, var_v, var_a, vel, cov, True
 
     # ----------------------------------------------------------------------- batch
-    def update_batch(self, inflow_1, inflow_2, variance_1, variance_2, status_1, status_2
-                     ) -> dict[str, np.ndarray]:
+    def update_batch(self, inflow, variance, status) -> dict[str, np.ndarray]:
         """:meth:`update` over arrays (continuing from the current state).
 
+        ``inflow``, ``variance`` and ``status`` are pairs of arrays (rotor 1, rotor 2).
         Returns a dict of arrays named as :class:`WindSample`; ``velocity`` is (N, 3)
         and ``velocity_covariance`` (N, 9).
         """
-        vp1, vp2 = np.asarray(inflow_1, dtype=float), np.asarray(inflow_2, dtype=float)
-        var1, var2 = np.asarray(variance_1, dtype=float), np.asarray(variance_2, dtype=float)
-        st1, st2 = np.asarray(status_1), np.asarray(status_2)
+        vp1, vp2 = (np.asarray(x, dtype=float) for x in inflow)
+        var1, var2 = (np.asarray(x, dtype=float) for x in variance)
+        st1, st2 = (np.asarray(x) for x in status)
         n = len(vp1)
-        unusable = np.isin(st1, list(ROTOR_UNUSABLE)) | np.isin(st2, list(ROTOR_UNUSABLE))
+        unusable = np.isin(st1, _UNUSABLE) | np.isin(st2, _UNUSABLE)
         Y = (vp2 - vp1) * self._cos_b
         eta = (vp1 + vp2) * self._sin_b
         dead = ~(np.abs(eta) > self.config.dead_zone)
-        accept = ~unusable & ~dead
+        unmeasured = ~unusable & ~dead & ~(np.isin(st1, _MEASURED) & np.isin(st2, _MEASURED))
+        accept = ~unusable & ~dead & ~unmeasured
         # Information-form RLS over the accepted samples, held elsewhere.
         lam = self._lam
         R0 = 1.0 / self.P
@@ -295,14 +310,14 @@ class TwoRotorFusion:
         updated = self.updated | (pos >= 0)
         out = self._outputs_batch(vp1, vp2, var1, var2, theta, P)
         ok = out.pop("ok")
-        status = np.select(
-            [~ok, dead, (st1 != RotorStatus.OK) | (st2 != RotorStatus.OK)],
-            [WindStatus.INVALID, WindStatus.NO_AIRFLOW, WindStatus.DEGRADED], WindStatus.OK)
+        status_out = np.select([~ok, dead], [WindStatus.INVALID, WindStatus.NO_AIRFLOW],
+                               WindStatus.OK)
         out["angle_variance"] = np.where(updated, out["angle_variance"], UNOBSERVED_VARIANCE)
-        out["status"] = status.astype(np.uint8)
-        # Samples with an unusable rotor: the last numbers, held, INVALID.
-        if unusable.any():
-            self._hold_batch(out, unusable)
+        out["status"] = status_out.astype(np.uint8)
+        held = unusable | unmeasured
+        if held.any():  # the last numbers, INVALID or DEGRADED
+            hold_batch(out, held, np.where(unusable, WindStatus.INVALID,
+                                           WindStatus.DEGRADED).astype(np.uint8), self.last)
         if n:
             self.theta, self.P = float(theta[-1]), float(P[-1])
             self.updated = bool(updated[-1])
@@ -312,23 +327,6 @@ class TwoRotorFusion:
                                    float(out["speed_variance"][-1]),
                                    float(out["angle_variance"][-1]))
         return out
-
-    def _hold_batch(self, out: dict[str, np.ndarray], unusable: np.ndarray) -> None:
-        n = len(unusable)
-        idx = np.where(~unusable, np.arange(n), -1)
-        idx = np.maximum.accumulate(idx)
-        before = idx < 0
-        src = np.maximum(idx, 0)
-        last = self.last
-        for name in ("speed", "angle", "velocity"):
-            held = out[name][src]
-            if before.any():
-                held[before] = getattr(last, name)
-            out[name][unusable] = held[unusable]
-        out["status"][unusable] = WindStatus.INVALID
-        out["speed_variance"][unusable] = UNOBSERVED_VARIANCE
-        out["angle_variance"][unusable] = UNOBSERVED_VARIANCE
-        out["velocity_covariance"][unusable] = (UNOBSERVED_VARIANCE * np.eye(3)).ravel()
 
     def _outputs_batch(self, vp1, vp2, var1, var2, theta, P) -> dict[str, np.ndarray]:
         w, psi, half, cmin = self._w, self._psi, self._half, self.config.min_cosine
@@ -364,7 +362,7 @@ class TwoRotorFusion:
         c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
             var_v * sa * sa + k * ca * ca
         cov = np.column_stack((c_bb, c_bp, c_pp)) @ self._basis + self._unobserved
-        cov[~ok] = (UNOBSERVED_VARIANCE * np.eye(3)).ravel()
+        cov[~ok] = UNOBSERVED_COVARIANCE
         return {"speed": speed, "angle": alpha, "velocity": vel,
                 "velocity_covariance": cov,
                 "speed_variance": var_v, "angle_variance": var_a, "ok": ok}

@@ -1,114 +1,214 @@
-"""The fused wind estimate of two rotors: RLS fusion plus the optional speed notch.
+"""The fusion pipeline: rotor estimates in, wind samples out, in stamp order.
 
-This is what the fusion node runs per sample and ``wind_replay`` runs in batch; both
-give the same numbers.
+Pairs the fused rotors' estimates by stamp (:mod:`pairing`), restarts when the stamps
+jump back by more than ``restart_jump`` (a new run, e.g. a simulator restart), reports
+a silent rotor as STALE, runs the fusion method and the optional speed notch. The
+fusion node calls :meth:`WindPipeline.on_estimate` per rotor estimate; wind_replay
+calls :meth:`WindPipeline.run_batch` on a log's aligned rows. Both are the same rules
+and give the same numbers.
 """
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
-from wind_vector_estimator.core.fusion.paper_rls import TwoRotorFusion, WindSample
-from wind_vector_estimator.core.fusion.notch import TrackingNotch
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.fusion.base import WindSample, hold_batch
+from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
 from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
-from wind_vector_estimator.config.schema import FusionSetup
+from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, PaperRlsFusion
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.status import WindStatus
 
 TWO_PI = 2.0 * math.pi
+NS_PER_S = 1_000_000_000
+#: Wind statuses whose numbers are the last ones, held (not filtered again).
+HELD = frozenset({WindStatus.INVALID, WindStatus.DEGRADED, WindStatus.STALE})
 
 
-class WindEstimator:
-    """Fuses two rotors' :class:`RotorEstimate` streams (paired by stamp) into wind."""
+@dataclass(frozen=True)
+class PipelineConfig:
+    """Settings of the fusion pipeline.
 
-    def __init__(self, setup: FusionSetup):
-        self.setup = setup
-        self.fusion = TwoRotorFusion(setup.config)
-        self.notch = TrackingNotch(setup.notch, sources=2) if setup.notch else None
-
-    def reset(self) -> None:
-        self.fusion.reset()
-        if self.notch:
-            self.notch.reset()
-
-    def update(self, first: RotorEstimate, second: RotorEstimate) -> WindSample:
-        out = self.fusion.update((first.inflow_velocity, second.inflow_velocity),
-                                 (first.inflow_velocity_variance,
-                                  second.inflow_velocity_variance),
-                                 (first.status, second.status))
-        if self.notch is None or out.status == WindStatus.INVALID:
-            return out
-        speed = self.notch.step(out.speed, (first.angular_velocity / TWO_PI,
-                                            second.angular_velocity / TWO_PI))
-        out = out._replace(speed=speed, velocity=self.fusion.velocity(speed, out.angle))
-        self.fusion.last = out
-        return out
-
-    def held(self, status: WindStatus) -> WindSample:
-        """The last estimate, flagged (e.g. STALE when a rotor's samples are missing)."""
-        out = self.fusion.held(status)
-        self.fusion.last = out
-        return out
-
-    def update_batch(self, first: dict[str, np.ndarray], second: dict[str, np.ndarray]
-                     ) -> dict[str, np.ndarray]:
-        out = self.fusion.update_batch(
-            first["inflow_velocity"], second["inflow_velocity"],
-            first["inflow_velocity_variance"], second["inflow_velocity_variance"],
-            first["status"], second["status"])
-        if self.notch is not None:
-            fresh = out["status"] != WindStatus.INVALID
-            freqs = np.column_stack((first["angular_velocity"], second["angular_velocity"]))
-            speed = out["speed"].copy()
-            speed[fresh] = self.notch.run(speed[fresh], freqs[fresh] / TWO_PI)
-            # INVALID samples hold the last (filtered) numbers, as the per-sample path does.
-            idx = np.maximum.accumulate(np.where(fresh, np.arange(len(speed)), -1))
-            held = idx >= 0
-            speed[~fresh & held] = speed[idx[~fresh & held]]
-            vel = self.fusion.velocity_batch(speed, out["angle"])
-            out["velocity"] = np.where(fresh[:, None] | held[:, None], vel, out["velocity"])
-            out["speed"] = np.where(fresh | held, speed, out["speed"])
-            if len(speed):
-                last = self.fusion.last
-                self.fusion.last = last._replace(speed=float(out["speed"][-1]),
-                                                 velocity=tuple(out["velocity"][-1].tolist()))
-        return out
-
-
-class FusionCore:
-    """The fusion node's callback logic, pure: pairing, restarts, STALE, fusion.
-
-    :meth:`on_airflow` takes one rotor estimate (stamp [ns], arrival time [s] of any
-    monotonic clock) and returns what to publish, in stamp order: a list of
-    (stamp [ns], WindSample). A jump of the stamps back by more than ``restart_jump``
-    [s] (a simulator restart) restarts the pairing and the fusion.
+    Attributes
+    ----------
+    rotors : tuple of str
+        The fused rotors, in the order the method expects them.
+    method : PaperRlsConfig
+        The fusion method and its settings.
+    notch : NotchConfig or None
+        Band-stop of the speed at the rotation harmonics; None: off (default).
+    stale_timeout : float
+        A rotor behind the newest stamp by more than this and silent for as long
+        (arrival time) is reported missing [s]; in (0, 1000]. Default 0.25.
+    max_pending : int
+        Unpaired samples buffered per rotor [-]; >= 1. Default 1000.
+    restart_jump : float
+        Stamps jumping back by more than this start a new run [s]; in (0, 1e4].
+        Default 0.5.
     """
 
-    def __init__(self, setup: FusionSetup, restart_jump: float):
-        self.setup = setup
-        self.wind = WindEstimator(setup)
-        self.pairer = SamplePairer(setup.rotors, int(setup.stale_timeout * 1e9),
-                                   setup.max_pending)
-        self.restart_jump_ns = int(restart_jump * 1e9)
+    rotors: tuple[str, ...]
+    method: PaperRlsConfig
+    notch: NotchConfig | None = None
+    stale_timeout: float = 0.25
+    max_pending: int = 1000
+    restart_jump: float = 0.5
+
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "stale_timeout": (v.Interval(0.0, 1e3, low_open=True), "s"),
+        "max_pending": (v.Interval(1, 1e6), ""),
+        "restart_jump": InputLimits.RANGES["restart_jump"],
+    }
+
+    def __post_init__(self):
+        v.check_ranges(self, self.RANGES)
+        if len(self.rotors) != 2:
+            raise v.ConfigError(f"rotors = {list(self.rotors)}: the two-rotor RLS fuses "
+                                "exactly two rotors")
+
+
+class WindPipeline:
+    """Pairing, restarts, STALE, fusion method and notch (see the module docstring)."""
+
+    def __init__(self, config: PipelineConfig):
+        self.config = config
+        self.method = PaperRlsFusion(config.method)
+        self.notch = TrackingNotch(config.notch, sources=len(config.rotors)) \
+            if config.notch else None
+        self.pairer = SamplePairer(config.rotors, int(round(config.stale_timeout * NS_PER_S)),
+                                   config.max_pending)
+        self.restart_jump_ns = int(round(config.restart_jump * NS_PER_S))
         self.last_error = "none"
         self.restarts = 0
 
-    def on_airflow(self, rotor: str, stamp: int, estimate: RotorEstimate, now: float
-                   ) -> list[tuple[int, WindSample]]:
+    @property
+    def last(self) -> WindSample:
+        return self.method.last
+
+    def reset(self) -> None:
+        """Start a new run: forget the pairing buffers, the fusion and the notch."""
+        self.pairer.reset()
+        self.method.reset()
+        if self.notch:
+            self.notch.reset()
+
+    # ------------------------------------------------------------------ one stamp
+    def fuse(self, estimates: Sequence[RotorEstimate]) -> WindSample:
+        """The wind sample of the fused rotors' estimates at one stamp."""
+        out = self.method.update(tuple(e.inflow_velocity for e in estimates),
+                                 tuple(e.inflow_velocity_variance for e in estimates),
+                                 tuple(e.status for e in estimates))
+        if self.notch is None or out.status in HELD:
+            return out
+        speed = self.notch.step(out.speed, tuple(e.angular_velocity / TWO_PI
+                                                 for e in estimates))
+        out = out._replace(speed=speed, velocity=self.method.velocity(speed, out.angle))
+        self.method.last = out
+        return out
+
+    def held(self, status: WindStatus) -> WindSample:
+        """The last numbers, flagged (e.g. STALE when a rotor's samples are missing)."""
+        out = self.method.held(status)
+        self.method.last = out
+        return out
+
+    def _restart_if_jumped_back(self, stamp: int) -> bool:
         last = self.pairer.last_emitted
         if last is not None and last - stamp > self.restart_jump_ns:
             self.last_error = f"stamps jumped back by {(last - stamp) * 1e-9:.3f} s (restart)"
             self.restarts += 1
-            self.pairer.reset()
-            self.wind.reset()
+            self.reset()
+            return True
+        return False
+
+    def on_estimate(self, rotor: str, stamp: int, estimate: RotorEstimate, now: float
+                    ) -> list[tuple[int, WindSample]]:
+        """One rotor estimate (stamp [ns], arrival ``now`` [s] of any monotonic clock) in;
+        what to publish out, in stamp order: [(stamp [ns], WindSample)]."""
+        self._restart_if_jumped_back(stamp)
         out = []
         for event in self.pairer.add(rotor, stamp, estimate, now):
             if isinstance(event, Paired):
-                out.append((event.stamp, self.wind.update(*event.items)))
+                out.append((event.stamp, self.fuse(event.items)))
             elif isinstance(event, Missing):
                 self.last_error = f"no samples from {', '.join(event.rotors)} for more than " \
-                                  f"{self.setup.stale_timeout:g} s"
-                out.append((event.stamp, self.wind.held(WindStatus.STALE)))
+                                  f"{self.config.stale_timeout:g} s"
+                out.append((event.stamp, self.held(WindStatus.STALE)))
         return out
+
+    # ---------------------------------------------------------------------- batch
+    def run_batch(self, stamps: np.ndarray, estimates: Sequence[dict[str, np.ndarray]]
+                  ) -> dict[str, np.ndarray]:
+        """The wind of aligned rows: row k holds every fused rotor's estimate at
+        ``stamps[k]`` [ns] (``estimates``: one dict of arrays per fused rotor, named as
+        :class:`RotorEstimate`). As :meth:`on_estimate` would publish them, with one
+        output row per input row: a row at or before an already fused stamp (which the
+        node drops as late) gets the last numbers, held, INVALID; a jump back by more
+        than ``restart_jump`` starts a new run."""
+        stamps = np.asarray(stamps, dtype=np.int64)
+        n = len(stamps)
+        out = None
+        start = 0
+        while start < n:
+            self._restart_if_jumped_back(int(stamps[start]))
+            last = self.pairer.last_emitted
+            first = int(stamps[start]) - 1 if last is None else last
+            # The newest stamp before each row (the node's last emitted one).
+            before = np.maximum.accumulate(np.concatenate(([first], stamps[start:n - 1])))
+            jumps = np.flatnonzero(before - stamps[start:] > self.restart_jump_ns)
+            stop = start + int(jumps[0]) if len(jumps) else n
+            late = stamps[start:stop] <= before[:stop - start]
+            seg = self._run_segment(slice(start, stop), late, estimates)
+            if out is None:
+                out = {k: np.empty((n,) + a.shape[1:], dtype=a.dtype) for k, a in seg.items()}
+            for k, a in seg.items():
+                out[k][start:stop] = a
+            fresh = stamps[start:stop][~late]
+            if len(fresh):
+                self.pairer.last_emitted = int(fresh.max())
+            start = stop
+        if out is None:
+            out = self._run_segment(slice(0, 0), np.zeros(0, bool), estimates)
+        return out
+
+    def _run_segment(self, seg: slice, late: np.ndarray, estimates) -> dict[str, np.ndarray]:
+        before = self.method.last
+        rows = [{k: a[seg][~late] for k, a in e.items()} for e in estimates]
+        fused = self.method.update_batch([r["inflow_velocity"] for r in rows],
+                                         [r["inflow_velocity_variance"] for r in rows],
+                                         [r["status"] for r in rows])
+        if self.notch is not None:
+            self._notch_batch(fused, rows)
+        if not late.any():
+            return fused
+        out = {k: np.empty((len(late),) + a.shape[1:], dtype=a.dtype) for k, a in fused.items()}
+        for k, a in fused.items():
+            out[k][~late] = a
+        hold_batch(out, late, np.full(len(late), WindStatus.INVALID, dtype=np.uint8), before)
+        return out
+
+    def _notch_batch(self, fused: dict[str, np.ndarray], rows) -> None:
+        status = fused["status"]
+        fresh = ~np.isin(status, [int(s) for s in HELD])
+        freqs = np.column_stack([r["angular_velocity"] for r in rows]) / TWO_PI
+        speed = fused["speed"].copy()
+        speed[fresh] = [self.notch.step(x, f) for x, f in
+                        zip(speed[fresh].tolist(), freqs[fresh].tolist(), strict=True)]
+        # Held samples keep the last (filtered) numbers, as the per-sample path does.
+        idx = np.maximum.accumulate(np.where(fresh, np.arange(len(speed)), -1))
+        held = ~fresh & (idx >= 0)
+        speed[held] = speed[idx[held]]
+        vel = self.method.velocity_batch(speed, fused["angle"])
+        keep = fresh | held
+        fused["velocity"] = np.where(keep[:, None], vel, fused["velocity"])
+        fused["speed"] = np.where(keep, speed, fused["speed"])
+        if len(speed):
+            self.method.last = self.method.last._replace(
+                speed=float(fused["speed"][-1]), velocity=tuple(fused["velocity"][-1].tolist()))

@@ -23,10 +23,8 @@ Command line: ``python -m wind_vector_estimator.core.propeller.uiuc IN.csv OUT.c
 
 from __future__ import annotations
 
-import argparse
 import csv
 import math
-import sys
 from pathlib import Path
 
 import numpy as np
@@ -122,25 +120,3 @@ def write_maps_csv(path: str | Path, curves: list[tuple[float, np.ndarray]]) -> 
         for rpm, table in curves:
             for J, q, c in table:
                 writer.writerow([f"{rpm:.1f}", f"{J:.4f}", f"{q:.6g}", f"{c:.6g}"])
-
-
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(description="Convert a UIUC propeller table (C_T, C_P) "
-                                     "into the stack's rpm/J/C_Q/C_F table.")
-    parser.add_argument("input")
-    parser.add_argument("output")
-    args = parser.parse_args(argv)
-    try:
-        curves = uiuc_curves(read_uiuc(args.input))
-        write_maps_csv(args.output, curves)
-        load_uiuc(args.input)  # refuse output that the estimator could not use
-    except TableError as exc:
-        print(f"error: {exc}", file=sys.stderr)
-        return 2
-    print(f"wrote {sum(len(t) for _, t in curves)} points in {len(curves)} curves "
-          f"({', '.join(f'{r:.0f}' for r, _ in curves)} rpm) to {args.output}")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())

@@ -1,67 +1,24 @@
 """One rotor's estimator: observer (eqs. 13-15) + inflow (eqs. 16-17), driven by stamps.
 
-Samples are placed by their time stamp t [s], never by arrival time: with sample
-period T, a sample k = round((t - t_last) / T) periods after the previous one is
-preceded by k - 1 open-loop predictions (missing samples). A gap longer than
-``max_gap`` restarts the observer instead (an open-loop prediction over a long gap
-drifts, and its correction would be fused as if valid). A sample at or before the
-previous one is rejected (INVALID_INPUT, state unchanged, the last numbers held),
-unless the stamps jumped back by more than ``restart_jump``: that is a new run (e.g.
-a simulator restart) and restarts the observer. A sample with a non-finite or
-out-of-limit value, or whose speed (or, in angle mode, angle increment per period)
-differs from the observer's prediction by more than ``max_speed_jump`` (an encoder
-glitch: the rotor cannot do that in one sample), is not used to correct the
-observer: the estimate is the observer's prediction, flagged INVALID_INPUT. When no
-usable sample came for ``max_gap`` the observer restarts with the next usable one
-(so a real change of regime is accepted, flagged CONVERGING).
+The input gate (:mod:`gate`) places each sample by its stamp and decides whether it
+corrects the observer. Missing samples are predicted across; a rejected stamp (at or
+before the previous one) gives INVALID_INPUT with the last numbers held and the state
+unchanged; an unusable sample (non-finite, out of limits, or a jump against the
+prediction) gives the observer's prediction, flagged INVALID_INPUT. When no usable
+sample came for ``max_gap`` the observer restarts with the next usable one (so a real
+change of regime is accepted, flagged CONVERGING).
 """
 
 from __future__ import annotations
 
-import math
-from dataclasses import dataclass
 from typing import NamedTuple
 
 import numpy as np
 
-from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.rotor.gate import NEW_RUN, InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
 from wind_vector_estimator.core.rotor.observer import CounterTorqueObserver, ObserverConfig
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
-
-
-@dataclass(frozen=True)
-class InputLimits:
-    """Plausibility limits of a motor sample.
-
-    Attributes
-    ----------
-    max_current : float
-        |I| above this is invalid input [A]; > 0. Default 100.
-    max_speed : float
-        |omega| above this is invalid input [rad/s]; > 0. Default 5000.
-    max_gap : float
-        A gap in the stamps longer than this, or no usable sample for this long,
-        restarts the observer [s]; > 0. Default 0.02.
-    restart_jump : float
-        Stamps jumping back by more than this start a new run [s]; > 0. Default 0.5.
-    max_speed_jump : float
-        A measured speed this far from the observer's prediction is invalid input
-        [rad/s]; > 0. Default 100.
-    """
-
-    max_current: float = 100.0
-    max_speed: float = 5000.0
-    max_gap: float = 0.02
-    max_speed_jump: float = 100.0
-    restart_jump: float = 0.5
-
-    def __post_init__(self):
-        v.positive("max_current", self.max_current, "A")
-        v.positive("max_speed", self.max_speed, "rad/s")
-        v.positive("max_gap", self.max_gap, "s")
-        v.positive("max_speed_jump", self.max_speed_jump, "rad/s")
-        v.positive("restart_jump", self.restart_jump, "s")
 
 
 class RotorEstimate(NamedTuple):
@@ -102,25 +59,6 @@ class RotorEstimator:
         self.t_last = None
         self.last = EMPTY_ESTIMATE
 
-    def _usable(self, current: float, angular_velocity: float, angle: float) -> bool:
-        lim = self.limits
-        return (math.isfinite(current) and math.isfinite(angular_velocity)
-                and math.isfinite(angle) and abs(current) <= lim.max_current
-                and abs(angular_velocity) <= lim.max_speed)
-
-    def _place(self, t: float) -> int | None:
-        """Periods since the last sample (0 = first of a run); None = reject."""
-        if not math.isfinite(t):
-            return None
-        if self.t_last is None:
-            return 0
-        dt = t - self.t_last
-        if dt < -self.limits.restart_jump or dt > self.limits.max_gap:
-            self.reset()
-            return 0
-        steps = round(dt / self.period)
-        return steps if steps >= 1 else None
-
     def _finish(self, t: float, omega: float, q: float, invalid: bool) -> RotorEstimate:
         status, vp, var, J, c, slope = self.inflow.inflow(omega, q)
         if invalid:
@@ -138,16 +76,17 @@ class RotorEstimator:
         that corrected the observer, over the time since then."""
         if self._angle:
             measured_speed = (angle - self.observer.last_angle) / (t - self.t_good)
-        return not abs(measured_speed - self.observer.prior_speed()) <= self.limits.max_speed_jump
+        return self.limits.jumped(measured_speed, self.observer.prior_speed())
 
     def process(self, t: float, current: float, angular_velocity: float,
                 angle: float = 0.0) -> RotorEstimate:
         """Estimate for the sample stamped ``t`` [s] (current [A], omega [rad/s], angle [rad])."""
-        steps = self._place(t)
+        steps = self.limits.periods(t, self.t_last, self.period)
         if steps is None:
             return self.last._replace(status=int(RotorStatus.INVALID_INPUT))
-        usable = self._usable(current, angular_velocity, angle)
-        if steps == 0:
+        usable = self.limits.usable(current, angular_velocity, angle)
+        if steps == NEW_RUN:
+            self.reset()
             if not usable:
                 return EMPTY_ESTIMATE
             self.t_init = t
@@ -178,14 +117,9 @@ class RotorEstimator:
         n = len(t)
         out = {name: np.empty(n) for name in RotorEstimate._fields}
         out["status"] = np.empty(n, dtype=np.uint8)
-        lim = self.limits
-        with np.errstate(invalid="ignore"):
-            usable = (np.isfinite(t) & np.isfinite(current) & np.isfinite(angular_velocity)
-                      & np.isfinite(angle) & (np.abs(current) <= lim.max_current)
-                      & (np.abs(angular_velocity) <= lim.max_speed))
-            steps = np.rint(np.diff(t) / self.period)
-        regular = np.zeros(n, dtype=bool)
-        regular[1:] = usable[1:] & usable[:-1] & (steps == 1) & (np.diff(t) <= lim.max_gap)
+        usable = np.isfinite(t) & self.limits.usable_batch(current, angular_velocity, angle)
+        regular = self.limits.regular_batch(t, self.period)
+        regular[1:] &= usable[1:] & usable[:-1]
         k = 0
         while k < n:
             # A run starts with one sample through process() and continues while regular.
@@ -210,7 +144,7 @@ class RotorEstimator:
             with np.errstate(over="ignore", invalid="ignore"):
                 omega, q, prior = self.observer.run_batch_with_priors(
                     current[seg], angular_velocity[seg], angle[seg])
-                jumps = ~(np.abs(measured - prior) <= self.limits.max_speed_jump)
+                jumps = self.limits.jumped(measured, prior)
             if jumps.any():  # rewind; the samples up to the jump, then the jump per sample
                 stop = k + int(np.argmax(jumps))
                 self.observer.restore(saved)

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 
@@ -38,17 +39,17 @@ class InflowConfig:
     torque_coefficient : CoefficientMap
         C_Q(J[, rpm]) of the propeller (must be invertible).
     diameter : float
-        D_p, propeller diameter [m]; > 0. Default 0.2 (Table 1).
+        D_p, propeller diameter [m]; in (0, 10]. Default 0.2 (Table 1).
     air_density : float
-        rho [kg/m^3]; > 0. Default 1.2 (Table 1).
+        rho [kg/m^3]; in (0, 10]. Default 1.2 (Table 1).
     min_speed : float
         Below this rotor speed the rotor counts as stalled (V_p unobservable)
-        [rad/s]; >= 0. Default 30.
+        [rad/s]; in [0, 1e4]. Default 30.
     saturation_slope : float
-        |dC_Q/dJ| below this flags SATURATED [-]; >= 0. Default 0.002 (a C_Q error
+        |dC_Q/dJ| below this flags SATURATED [-]; in [0, 1]. Default 0.002 (a C_Q error
         of 1e-4 then moves J by 0.05).
     torque_coefficient_std : float
-        Standard deviation of the C_Q model [-]; >= 0. Default 1e-4.
+        Standard deviation of the C_Q model [-]; in [0, 1]. Default 1e-4.
     counter_torque_variance : float
         Var(Q_hat) of the observer [N^2 m^2]; >= 0. Default 0.
     """
@@ -61,16 +62,20 @@ class InflowConfig:
     torque_coefficient_std: float = 1e-4
     counter_torque_variance: float = 0.0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "diameter": (v.Interval(0.0, 10.0, low_open=True), "m"),
+        "air_density": (v.Interval(0.0, 10.0, low_open=True), "kg/m^3"),
+        "min_speed": (v.Interval(0.0, 1e4), "rad/s"),
+        "saturation_slope": (v.Interval(0.0, 1.0), ""),
+        "torque_coefficient_std": (v.Interval(0.0, 1.0), ""),
+        "counter_torque_variance": (v.NON_NEGATIVE, "N^2 m^2"),
+    }
+
     def __post_init__(self):
         if not isinstance(self.torque_coefficient, CoefficientMap) or \
                 not self.torque_coefficient.invertible:
             raise v.ConfigError("torque_coefficient: must be an invertible C_Q map")
-        v.in_range("diameter", self.diameter, 0.0, 10.0, "m", low_open=True)
-        v.in_range("air_density", self.air_density, 0.0, 10.0, "kg/m^3", low_open=True)
-        v.non_negative("min_speed", self.min_speed, "rad/s")
-        v.non_negative("saturation_slope", self.saturation_slope)
-        v.non_negative("torque_coefficient_std", self.torque_coefficient_std)
-        v.non_negative("counter_torque_variance", self.counter_torque_variance, "N^2 m^2")
+        v.check_ranges(self, self.RANGES)
 
 
 class InflowModel:

@@ -42,6 +42,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, field
+from typing import ClassVar
 
 import numpy as np
 from scipy.linalg import expm, solve_discrete_lyapunov
@@ -59,13 +60,13 @@ class MotorParameters:
     Attributes
     ----------
     inertia : float
-        J_w, propeller + rotor inertia [kg m^2]; > 0.
+        J_w, propeller + rotor inertia [kg m^2]; in [1e-8, 1].
     viscous_friction : float
-        B_w [N m s/rad]; >= 0.
+        B_w [N m s/rad]; in [0, 1].
     coulomb_friction : float
-        T_c [N m], acting against the rotation; >= 0.
+        T_c [N m], acting against the rotation; in [0, 10].
     torque_constant : float
-        K, motor torque per current (T* = K I) [N m/A]; > 0.
+        K, motor torque per current (T* = K I) [N m/A]; in (0, 10].
     """
 
     inertia: float
@@ -73,11 +74,20 @@ class MotorParameters:
     coulomb_friction: float
     torque_constant: float
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "inertia": (v.Interval(1e-8, 1.0), "kg m^2"),
+        "viscous_friction": (v.Interval(0.0, 1.0), "N m s/rad"),
+        "coulomb_friction": (v.Interval(0.0, 10.0), "N m"),
+        "torque_constant": (v.Interval(0.0, 10.0, low_open=True), "N m/A"),
+    }
+
     def __post_init__(self):
-        v.positive("inertia", self.inertia, "kg m^2")
-        v.non_negative("viscous_friction", self.viscous_friction, "N m s/rad")
-        v.non_negative("coulomb_friction", self.coulomb_friction, "N m")
-        v.positive("torque_constant", self.torque_constant, "N m/A")
+        v.check_ranges(self, self.RANGES)
+
+
+#: Default continuous observer poles [rad/s] per measurement (the paper's 12 and 105;
+#: the angle measurement adds a state and a third pole).
+DEFAULT_POLES = {"speed": (12.0, 105.0), "angle": (12.0, 105.0, 400.0)}
 
 
 @dataclass(frozen=True)
@@ -90,9 +100,9 @@ class ObserverConfig:
     sample_period : float
         T [s], default 1e-3 (the paper's 1 ms); in (0, 1].
     poles : tuple of float
-        Continuous observer poles p_i [rad/s] (placed at -p_i), distinct and > 0;
-        two for ``measurement="speed"`` (default 12, 105), three for ``"angle"``
-        (default 12, 105, 400).
+        Continuous observer poles p_i [rad/s] (placed at -p_i), each in (0, pi/(2 T));
+        repeated or close poles are allowed. Two for ``measurement="speed"``, three for
+        ``"angle"``; default :data:`DEFAULT_POLES`.
     measurement : str
         ``"speed"`` (the paper: y = omega from the driver) or ``"angle"`` (y = the
         accumulated encoder angle).
@@ -100,7 +110,7 @@ class ObserverConfig:
         Standard deviation of the measurement [rad/s for speed, rad for angle];
         sets the variance reported for Q_hat. >= 0.
     current_noise_std : float
-        Standard deviation of the current measurement [A]; >= 0.
+        Standard deviation of the current measurement [A]; in [0, 100].
     """
 
     motor: MotorParameters
@@ -110,29 +120,26 @@ class ObserverConfig:
     measurement_noise_std: float = 0.0
     current_noise_std: float = 0.0
 
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "sample_period": (v.Interval(0.0, 1.0, low_open=True), "s"),
+        "measurement_noise_std": (v.NON_NEGATIVE, ""),
+        "current_noise_std": (v.Interval(0.0, 100.0), "A"),
+    }
+
     def __post_init__(self):
-        v.in_range("sample_period", self.sample_period, 0.0, 1.0, "s", low_open=True)
+        v.check_ranges(self, self.RANGES)
         v.one_of("measurement", self.measurement, MEASUREMENTS)
         if self.poles is None:
-            default = (12.0, 105.0) if self.measurement == "speed" else (12.0, 105.0, 400.0)
-            object.__setattr__(self, "poles", default)
+            object.__setattr__(self, "poles", DEFAULT_POLES[self.measurement])
         poles = tuple(self.poles)
-        order = 2 if self.measurement == "speed" else 3
+        order = len(DEFAULT_POLES[self.measurement])
         if len(poles) != order:
             raise v.ConfigError(f"poles = {list(poles)}: measurement '{self.measurement}' "
                                 f"needs {order} poles [rad/s]")
-        for i, p in enumerate(poles):
-            v.in_range(f"poles[{i}]", p, 0.0, 0.5 * math.pi / self.sample_period, "rad/s",
-                       low_open=True)
-        if len(set(poles)) != len(poles):
-            raise v.ConfigError(f"poles = {list(poles)}: must be distinct [rad/s]")
-        object.__setattr__(self, "poles", tuple(float(p) for p in poles))
-        v.non_negative("measurement_noise_std", self.measurement_noise_std)
-        v.non_negative("current_noise_std", self.current_noise_std, "A")
-
-    @property
-    def order(self) -> int:
-        return len(self.poles)
+        nyquist = v.Interval(0.0, 0.5 * math.pi / self.sample_period, low_open=True,
+                             high_open=True)
+        poles = tuple(nyquist.check(f"poles[{i}]", p, "rad/s") for i, p in enumerate(poles))
+        object.__setattr__(self, "poles", poles)
 
     @property
     def settling_time(self) -> float:
@@ -156,24 +163,35 @@ def encoder_noise_std(counts_per_revolution: int, sample_period: float,
 
 @dataclass(frozen=True)
 class ObserverModel:
-    """Discrete matrices of the observer (derived from an ObserverConfig)."""
+    """Discrete matrices of the observer (derived from an ObserverConfig).
+
+    The design runs in scaled coordinates, where the torque state is Q / J_w (an angular
+    acceleration) and the input u / J_w: all entries are then of order one or of the
+    poles, whatever the inertia (in physical units they span 1/J_w, ~1e4 to 1e7, which
+    made pole placement and the variance ill-conditioned for small rotors). ``scale``
+    maps them back: x = diag(scale) x_scaled. The physical matrices are properties.
+    """
 
     config: ObserverConfig
-    Ad: np.ndarray = field(repr=False)
-    Bd: np.ndarray = field(repr=False)
-    L: np.ndarray = field(repr=False)  # prediction-form gain, eig(Ad - L C) = exp(-p T)
-    M: np.ndarray = field(repr=False)  # current-estimator gain, L = Ad M
+    Ad_scaled: np.ndarray = field(repr=False)
+    Bd_scaled: np.ndarray = field(repr=False)  # for the input u / J_w
+    L_scaled: np.ndarray = field(repr=False)   # eig(Ad - L C) = exp(-p T)
+    M_scaled: np.ndarray = field(repr=False)   # current-estimator gain, L = Ad M
+    scale: np.ndarray = field(repr=False)
 
     @classmethod
     def from_config(cls, config: ObserverConfig) -> ObserverModel:
         m, T = config.motor, config.sample_period
-        a, b = -m.viscous_friction / m.inertia, -1.0 / m.inertia
+        J = m.inertia
+        a = -m.viscous_friction / J
         if config.measurement == "speed":
-            A = np.array([[a, b], [0.0, 0.0]])
-            B = np.array([1.0 / m.inertia, 0.0])
+            A = np.array([[a, -1.0], [0.0, 0.0]])
+            B = np.array([1.0, 0.0])
+            scale = np.array([1.0, J])
         else:
-            A = np.array([[0.0, 1.0, 0.0], [0.0, a, b], [0.0, 0.0, 0.0]])
-            B = np.array([0.0, 1.0 / m.inertia, 0.0])
+            A = np.array([[0.0, 1.0, 0.0], [0.0, a, -1.0], [0.0, 0.0, 0.0]])
+            B = np.array([0.0, 1.0, 0.0])
+            scale = np.array([1.0, 1.0, J])
         n = len(B)
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n] = A * T
@@ -185,13 +203,35 @@ class ObserverModel:
             Ad[0, 0] = 1.0
         L = _ackermann_observer_gain(Ad, np.exp(-np.array(config.poles) * T))
         M = np.linalg.solve(Ad, L)
-        return cls(config, Ad, Bd, L, M)
+        return cls(config, Ad, Bd, L, M, scale)
+
+    # ---------------------------------------------------------- physical matrices
+    @property
+    def Ad(self) -> np.ndarray:  # noqa: N802 - the method's symbol
+        return self.Ad_scaled * self.scale[:, None] / self.scale[None, :]
+
+    @property
+    def Bd(self) -> np.ndarray:  # noqa: N802 - the method's symbol
+        """For the input u = K I - T_c sign(omega) [N m]."""
+        return self.Bd_scaled * self.scale / self.config.motor.inertia
+
+    @property
+    def L(self) -> np.ndarray:  # noqa: N802 - the method's symbol
+        return self.L_scaled * self.scale
+
+    @property
+    def M(self) -> np.ndarray:  # noqa: N802 - the method's symbol
+        return self.M_scaled * self.scale
 
     @property
     def error_dynamics(self) -> np.ndarray:
         """F = Ad - L C: the prior's error dynamics."""
-        F = self.Ad.copy()
-        F[:, 0] -= self.L
+        return self.scaled_error_dynamics * self.scale[:, None] / self.scale[None, :]
+
+    @property
+    def scaled_error_dynamics(self) -> np.ndarray:
+        F = self.Ad_scaled.copy()
+        F[:, 0] -= self.L_scaled
         return F
 
     def counter_torque_variance(self) -> float:
@@ -202,13 +242,14 @@ class ObserverModel:
         """
         cfg = self.config
         R = cfg.measurement_noise_std ** 2
-        W = (cfg.motor.torque_constant * cfg.current_noise_std) ** 2
-        Qn = R * np.outer(self.L, self.L) + W * np.outer(self.Bd, self.Bd)
-        P = solve_discrete_lyapunov(self.error_dynamics, Qn)
-        IMC = np.eye(len(self.M))
-        IMC[:, 0] -= self.M
-        P_post = IMC @ P @ IMC.T + R * np.outer(self.M, self.M)
-        return float(P_post[-1, -1])
+        W = (cfg.motor.torque_constant * cfg.current_noise_std / cfg.motor.inertia) ** 2
+        L, M, Bd = self.L_scaled, self.M_scaled, self.Bd_scaled
+        Qn = R * np.outer(L, L) + W * np.outer(Bd, Bd)
+        P = solve_discrete_lyapunov(self.scaled_error_dynamics, Qn)
+        IMC = np.eye(len(M))
+        IMC[:, 0] -= M
+        P_post = IMC @ P @ IMC.T + R * np.outer(M, M)
+        return float(P_post[-1, -1]) * self.scale[-1] ** 2
 
 
 def _ackermann_observer_gain(Ad: np.ndarray, z: np.ndarray) -> np.ndarray:
@@ -224,74 +265,112 @@ def _ackermann_observer_gain(Ad: np.ndarray, z: np.ndarray) -> np.ndarray:
     return phi @ np.linalg.solve(O, e_n)
 
 
+def triangular_form(F: np.ndarray, eigenvalues) -> tuple[np.ndarray, np.ndarray]:
+    """(U, T) with U orthogonal, T = U^T F U upper triangular, T_ii ~ ``eigenvalues``.
+
+    A real Schur form for a matrix whose eigenvalues are known and real (the placed
+    observer poles): each step takes the eigenvector of the next eigenvalue (the
+    smallest right singular vector of F' - z I, well defined also for repeated,
+    defective eigenvalues) and deflates with a Householder reflection. U is orthogonal,
+    so the coordinates are as well conditioned as the physical ones however close the
+    poles are (a modal form V diag V^-1 is not).
+    """
+    n = F.shape[0]
+    U = np.eye(n)
+    A = F.copy()
+    for k, z in enumerate(eigenvalues[:-1]):
+        sub = A[k:, k:]
+        vec = np.linalg.svd(sub - z * np.eye(n - k))[2][-1]
+        H = np.eye(n - k)
+        e = np.zeros(n - k)
+        e[0] = 1.0
+        w = vec + math.copysign(1.0, vec[0] if vec[0] != 0.0 else 1.0) * e
+        H -= 2.0 * np.outer(w, w) / (w @ w)
+        Q = np.eye(n)
+        Q[k:, k:] = H
+        A = Q.T @ A @ Q
+        U = U @ Q
+    T = U.T @ F @ U
+    return U, np.triu(T)
+
+
 class CounterTorqueObserver:
     """Per-sample observer (plain floats) and a vectorised batch path, identical in numbers.
 
-    Both run the prior recursion in modal coordinates: with
-    F = Ad - L C = V diag(lambda) V^-1, the modes z = V^-1 r evolve independently,
-    z[k+1] = lambda z[k] + g_u u[k] + g_y y[k] (g_u = V^-1 Bd, g_y = V^-1 L, or
-    V^-1 (L - e_1) on the angle increments in angle mode), and the prior is r = V z.
-    :meth:`update` performs exactly the floating-point operations of a first-order
-    ``lfilter`` step, so the batch path gives the same numbers bit for bit.
+    Both run the prior recursion in triangular coordinates: with the scaled error
+    dynamics F_s = U T U^T (U orthogonal, T upper triangular, :func:`triangular_form`)
+    and r = W s, W = diag(scale) U, the coordinates evolve as
+    s[k+1] = T s[k] + h_u u[k] + h_y y[k] (h_u = W^-1 Bd, h_y = W^-1 L, or
+    W^-1 (L - e_1) on the angle increments in angle mode). Component i depends only on
+    components j > i, so the last one is a
+    first-order filter, and each one above it a first-order filter driven by the ones
+    below: the batch path runs them as ``lfilter`` steps from the last up, and
+    :meth:`update` performs exactly the same floating-point operations per sample, so
+    the two paths give the same numbers bit for bit.
     """
 
     def __init__(self, config: ObserverConfig):
         self.config = config
         self.model = m = ObserverModel.from_config(config)
-        lam, V = np.linalg.eig(m.error_dynamics)
-        if np.max(np.abs(lam.imag)) > 0 or np.max(np.abs(V.imag)) > 0:
-            raise v.ConfigError(f"poles = {list(config.poles)}: the observer has no real "
-                                "modal form; give distinct real poles [rad/s]")
-        self._lam_arr, self._V = lam.real, V.real
-        self._Vinv = np.linalg.inv(self._V)
+        poles = np.exp(-np.array(config.poles) * config.sample_period)
+        # Triangular coordinates of the scaled model: r = W s with W = diag(scale) U.
+        U, T = triangular_form(m.scaled_error_dynamics, np.sort(poles))
+        self._W = m.scale[:, None] * U
+        self._W_inv = U.T / m.scale[None, :]
+        self._diag_arr = np.diag(T).copy()
+        self._coupling_arr = T
+        gain_y = m.L_scaled.copy()
         self._angle = config.measurement == "angle"
-        gain_y = m.L.copy()
         if self._angle:
             gain_y[0] -= 1.0
-        self._gu_arr, self._gy_arr = self._Vinv @ m.Bd, self._Vinv @ gain_y
-        self._lam = self._lam_arr.tolist()
-        self._gu, self._gy = self._gu_arr.tolist(), self._gy_arr.tolist()
-        self._Vl = self._V.tolist()
-        self._open_loop = (self._Vinv @ m.Ad @ self._V).tolist()  # modal Ad for predict()
+        self._hu_arr = U.T @ m.Bd_scaled / config.motor.inertia
+        self._hy_arr = U.T @ gain_y
+        n = len(poles)
+        self._order = range(n - 1, -1, -1)
+        self._diag = self._diag_arr.tolist()
+        self._coupling = [T[i, i + 1:].tolist() for i in range(n)]
+        self._hu, self._hy = self._hu_arr.tolist(), self._hy_arr.tolist()
+        self._Wl = self._W.tolist()
+        self._open_loop = (U.T @ m.Ad_scaled @ U).tolist()  # Ad in these coordinates
         self._M = m.M.tolist()
         self._K = config.motor.torque_constant
         self._Tc = config.motor.coulomb_friction
         self._B = config.motor.viscous_friction
-        self.z: list[float] | None = None
+        self.s: list[float] | None = None
         self.last_angle = 0.0  # angle mode: the angle the prior's theta is relative to
         self.last_input = 0.0
 
     @property
     def initialized(self) -> bool:
-        return self.z is not None
+        return self.s is not None
 
     @property
     def prior(self) -> list[float] | None:
-        """The prior state r = V z (theta relative to ``last_angle`` in angle mode)."""
-        return None if self.z is None else [self._row(j, self.z)
-                                            for j in range(len(self.z))]
+        """The prior state r = W s (theta relative to ``last_angle`` in angle mode)."""
+        return None if self.s is None else [self._row(j, self.s)
+                                            for j in range(len(self.s))]
 
     @prior.setter
     def prior(self, r: list[float]) -> None:
-        self.z = (self._Vinv @ np.asarray(r, dtype=float)).tolist()
+        self.s = (self._W_inv @ np.asarray(r, dtype=float)).tolist()
 
-    def _row(self, j: int, z: list[float]) -> float:
-        row = self._Vl[j]
-        value = row[0] * z[0]
-        for i in range(1, len(z)):
-            value = value + row[i] * z[i]
+    def _row(self, j: int, s: list[float]) -> float:
+        row = self._Wl[j]
+        value = row[0] * s[0]
+        for i in range(1, len(s)):
+            value = value + row[i] * s[i]
         return value
 
     def prior_speed(self) -> float:
         """The predicted angular velocity at the coming sample [rad/s]."""
-        return self._row(len(self.z) - 2, self.z)
+        return self._row(len(self.s) - 2, self.s)
 
     def snapshot(self) -> tuple:
-        return (None if self.z is None else list(self.z), self.last_angle, self.last_input)
+        return (None if self.s is None else list(self.s), self.last_angle, self.last_input)
 
     def restore(self, state: tuple) -> None:
-        z, self.last_angle, self.last_input = state
-        self.z = None if z is None else list(z)
+        s, self.last_angle, self.last_input = state
+        self.s = None if s is None else list(s)
 
     def input_torque(self, current: float, angular_velocity: float) -> float:
         """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input)."""
@@ -307,36 +386,41 @@ class CounterTorqueObserver:
 
     def reset(self) -> None:
         """Forget the state; the next sample initialises it again."""
-        self.z = None
+        self.s = None
 
     def update(self, current: float, angular_velocity: float,
                angle: float = 0.0) -> tuple[float, float]:
         """Correct with sample k and predict k + 1; returns (omega_hat, Q_hat) at k."""
-        if self.z is None:
+        if self.s is None:
             self._initialize(current, angular_velocity, angle)
-        z, n = self.z, len(self.z)
+        s, n = self.s, len(self.s)
         if self._angle:
             y = angle - self.last_angle
             self.last_angle = angle
         else:
             y = angular_velocity
-        innovation = y - self._row(0, z)
-        omega = self._row(n - 2, z) + self._M[-2] * innovation
-        q = self._row(n - 1, z) + self._M[-1] * innovation
+        innovation = y - self._row(0, s)
+        omega = self._row(n - 2, s) + self._M[-2] * innovation
+        q = self._row(n - 1, s) + self._M[-1] * innovation
         u = self.input_torque(current, angular_velocity)
         self.last_input = u
-        self.z = [gu * u + gy * y + lam * zi for gu, gy, lam, zi in
-                  zip(self._gu, self._gy, self._lam, z, strict=True)]
+        new = [0.0] * n
+        for i in self._order:
+            drive = self._hu[i] * u + self._hy[i] * y
+            for j, t in enumerate(self._coupling[i], start=i + 1):
+                drive = drive + t * s[j]
+            new[i] = drive + self._diag[i] * s[i]
+        self.s = new
         return omega, q
 
     def predict(self) -> tuple[float, float]:
         """Skip a sample (missing or invalid): no correction, the last input held.
 
         Returns the prior at this sample as the estimate and advances to the next."""
-        z, n, u = self.z, len(self.z), self.last_input
-        estimate = self._row(n - 2, z), self._row(n - 1, z)
-        self.z = [sum(a * zi for a, zi in zip(row, z, strict=True)) + b * u
-                  for row, b in zip(self._open_loop, self._gu, strict=True)]
+        s, n, u = self.s, len(self.s), self.last_input
+        estimate = self._row(n - 2, s), self._row(n - 1, s)
+        self.s = [sum(a * si for a, si in zip(row, s, strict=True)) + b * u
+                  for row, b in zip(self._open_loop, self._hu, strict=True)]
         return estimate
 
     # ----------------------------------------------------------------------- batch
@@ -360,7 +444,7 @@ class CounterTorqueObserver:
         angle = np.zeros(n) if angle is None else np.asarray(angle, dtype=float)
         if n == 0:
             return np.zeros(0), np.zeros(0), np.zeros(0)
-        if self.z is None:
+        if self.s is None:
             self._initialize(float(current[0]), float(angular_velocity[0]), float(angle[0]))
         u = self._K * current - self._Tc * np.sign(angular_velocity)
         if self._angle:
@@ -368,25 +452,27 @@ class CounterTorqueObserver:
             self.last_angle = float(angle[-1])
         else:
             y = angular_velocity
-        modes = len(self._lam)
-        z = np.empty((modes, n + 1))
-        for i in range(modes):
-            z[i, 0] = self.z[i]
-            z[i, 1:] = lfilter([1.0], [1.0, -self._lam[i]],
-                               self._gu_arr[i] * u + self._gy_arr[i] * y,
-                               zi=[self._lam[i] * self.z[i]])[0]
-        body = z[:, :n]
+        order = len(self._diag)
+        s = np.empty((order, n + 1))
+        for i in self._order:
+            drive = self._hu_arr[i] * u + self._hy_arr[i] * y
+            for j in range(i + 1, order):
+                drive = drive + self._coupling_arr[i, j] * s[j, :n]
+            s[i, 0] = self.s[i]
+            s[i, 1:] = lfilter([1.0], [1.0, -self._diag[i]], drive,
+                               zi=[self._diag[i] * self.s[i]])[0]
+        body = s[:, :n]
 
         def row(j):
-            value = self._V[j, 0] * body[0]
-            for i in range(1, modes):
-                value = value + self._V[j, i] * body[i]
+            value = self._W[j, 0] * body[0]
+            for i in range(1, order):
+                value = value + self._W[j, i] * body[i]
             return value
 
         innovation = y - row(0)
-        prior_speed = row(modes - 2)
+        prior_speed = row(order - 2)
         omega = prior_speed + self._M[-2] * innovation
-        q = row(modes - 1) + self._M[-1] * innovation
-        self.z = z[:, n].tolist()
+        q = row(order - 1) + self._M[-1] * innovation
+        self.s = s[:, n].tolist()
         self.last_input = float(u[-1])
         return omega, q, prior_speed

@@ -27,29 +27,15 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_vector_estimator.config.build import pipeline_config, rig_values
+from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
+from wind_vector_estimator.core.fusion.pipeline import WindPipeline
+from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.ros.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
 from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
-from wind_vector_estimator.ros.runtime.runner import run
-from wind_vector_estimator.config.schema import (
-    FUSION,
-    OBSERVER,
-    RIG,
-    ROTOR,
-    ParamSpec,
-    fusion_setup,
-    spec_table,
-)
 from wind_vector_estimator.ros.parameters import declare
-from wind_vector_estimator.core.status import WindStatus
-from wind_vector_estimator.core.fusion.pipeline import FusionCore
 from wind_vector_estimator.ros.runtime.outlet import Outlet
-
-NODE = spec_table(
-    ParamSpec("publish_twist", True, "also publish wind/twist "
-              "(geometry_msgs/TwistWithCovarianceStamped)"),
-    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
-              1_000_000),
-)
+from wind_vector_estimator.ros.runtime.runner import run
 
 
 class FusionNode(Node):
@@ -58,16 +44,14 @@ class FusionNode(Node):
 
     def __init__(self, direct: bool = False, **kwargs):
         super().__init__("fusion", **kwargs)
-        node = declare(self, NODE)
-        values = declare(self, RIG)
-        values.update(declare(self, FUSION))
-        values.update(declare(self, {"restart_jump": OBSERVER["restart_jump"]}))
-        for name in values["rotors"]:
-            if name in values["rotor_names"]:
-                values.update(declare(self, {"axis": ROTOR["axis"]}, prefix=f"{name}."))
-        self.setup = fusion_setup(values)
+        node = declare(self, FUSION_NODE)
+        values = declare(self, {**RIG, **FUSION})
+        names = rig_values(values)["rotor_names"]
+        values.update(declare(self, fusion_parameters(
+            names, [r for r in values["rotors"] if r in names])))
+        self.config = pipeline_config(values)
         self.frame = values["body_frame"]
-        self.core = FusionCore(self.setup, values["restart_jump"])
+        self.core = WindPipeline(self.config)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -76,20 +60,20 @@ class FusionNode(Node):
             if node["publish_twist"] else None
         self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
-            for name in self.setup.rotors]
-        self.received = {name: 0 for name in self.setup.rotors}
+            for name in self.config.rotors]
+        self.received = {name: 0 for name in self.config.rotors}
         self.published = 0
         self.counts = {s: 0 for s in WindStatus}
         self._rate_window = (time.monotonic(), dict(self.received))
         self.diagnostics = DiagnosticsPublisher(self, self.get_fully_qualified_name(),
                                                 self.report)
-        self.get_logger().info(f"fusing {self.setup.rotors[0]} and {self.setup.rotors[1]}: "
-                               f"sigma {self.core.wind.fusion.sigma * 57.29578:.2f} deg")
+        self.get_logger().info(f"fusing {' and '.join(self.config.rotors)}: sigma "
+                               f"{self.core.method.sigma * 57.29578:.2f} deg")
 
     def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
         self.received[rotor] += 1
         restarts = self.core.restarts
-        for stamp, sample in self.core.on_airflow(rotor, stamp_ns(msg.header),
+        for stamp, sample in self.core.on_estimate(rotor, stamp_ns(msg.header),
                                                   rotor_estimate(msg), time.monotonic()):
             self.publish(sample, stamp)
         if self.core.restarts != restarts:
@@ -117,7 +101,7 @@ class FusionNode(Node):
         rates = {r: (self.received[r] - before[r]) / max(now - then, 1e-9)
                  for r in self.received}
         self._rate_window = (now, dict(self.received))
-        last = WindStatus(self.core.wind.fusion.last.status) if self.published else None
+        last = WindStatus(self.core.last.status) if self.published else None
         stale = pairer.stale_rotors(now) if self.published else ()
         values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
         values.update({f"received {r}": str(n) for r, n in self.received.items()})

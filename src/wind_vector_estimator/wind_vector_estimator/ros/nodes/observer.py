@@ -4,7 +4,7 @@ Runs in the rotor's namespace (e.g. ``/rotor1``); subscribes ``motor_state``
 (wind_msgs/MotorState), publishes ``airflow`` (wind_msgs/RotorAirflow), one per
 sample, with the sample's stamp, frame and sequence. The rotor is the last token
 of the namespace unless parameter ``rotor`` names it. Parameters: the rig and the
-rotor's (``<rotor>.*``), and the observer's (see README / ``params.py``).
+rotor's (``<rotor>.*``), and the observer's (see README / ``config.schema``).
 """
 
 from __future__ import annotations
@@ -15,22 +15,16 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import MotorState, RotorAirflow
-from wind_vector_estimator.ros.conversions import airflow_msg
-from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
-from wind_vector_estimator.ros.runtime.runner import run
-from wind_vector_estimator.config.schema import OBSERVER, RIG, ROTOR, ParamSpec, rotor_setup, spec_table
-from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.config.build import rotor_setup
+from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
+from wind_vector_estimator.ros.conversions import airflow_msg
+from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
-
-NODE = spec_table(
-    ParamSpec("rotor", "", "rotor this observer estimates (empty: the namespace's last "
-              "token)"),
-    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
-              1_000_000),
-)
+from wind_vector_estimator.ros.runtime.runner import run
 
 
 class ObserverNode(Node):
@@ -39,11 +33,12 @@ class ObserverNode(Node):
 
     def __init__(self, direct: bool = False, **kwargs):
         super().__init__("observer", **kwargs)
-        node = declare(self, NODE)
+        node = declare(self, OBSERVER_NODE)
         rotor = node["rotor"] or self.get_namespace().rstrip("/").split("/")[-1]
-        values = declare(self, RIG)
-        values.update(declare(self, OBSERVER))
-        values.update(declare(self, ROTOR, prefix=f"{rotor}."))
+        #: The vehicle's namespace (this node's, without the rotor's token).
+        self.vehicle_namespace = self.get_namespace().rstrip("/").rsplit("/", 1)[0] \
+            if not node["rotor"] else self.get_namespace()
+        values = declare(self, observer_parameters(None, rotor))
         setup = rotor_setup(values, rotor)
         self.rotor = rotor
         self.estimator = RotorEstimator(setup.observer, setup.inflow, setup.limits)

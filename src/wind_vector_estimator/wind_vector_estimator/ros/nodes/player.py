@@ -11,6 +11,7 @@ counted. Exits 0 after the last row once subscribers acknowledged everything.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from pathlib import Path
@@ -20,37 +21,27 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import MotorState
-from wind_vector_estimator.ros.conversions import set_stamp
-from wind_vector_estimator.ros.runtime.runner import run
-from wind_vector_estimator.ros.runtime.pacing import Pacer
-from wind_vector_estimator.config.schema import RIG, ParamSpec, rig_values, spec_table
-from wind_vector_estimator.cli.replay import ReplayError, read_log
-from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.config.build import rig_values
+from wind_vector_estimator.config.schema import player_parameters
 from wind_vector_estimator.core.validation import ConfigError
-
-NODE = spec_table(
-    ParamSpec("input", "", "log CSV to play (wind_replay's input format)"),
-    ParamSpec("rate_factor", 1.0, "logged seconds per wall-clock second", "-", 0.01, 1000.0),
-    ParamSpec("wait_for_subscribers", 0, "subscribers each motor_state topic needs before "
-              "the first row", "-", 0, 1000),
-    ParamSpec("max_burst", 200, "most rows published per timer callback when behind",
-              "rows", 1, 100000),
-    ParamSpec("qos_depth", 2000, "history depth of the reliable topics", "messages", 10,
-              1_000_000),
-)
+from wind_vector_estimator.io.motor_log import LogError, read_motor_log
+from wind_vector_estimator.ros.conversions import set_stamp
+from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.ros.runtime.pacing import Pacer
+from wind_vector_estimator.ros.runtime.runner import run
 
 
 class PlayerNode(Node):
     def __init__(self, **kwargs):
         super().__init__("wind_player", **kwargs)
-        values = declare(self, RIG)
-        values.update(declare(self, NODE))
+        values = declare(self, player_parameters(None))
         self.names = rig_values(values)["rotor_names"]
         if not values["input"]:
             raise ConfigError("parameter 'input' is empty: give the log CSV to play")
         try:
-            columns, bad = read_log(Path(values["input"]), len(self.names), need_angle=False)
-        except ReplayError as exc:
+            columns, bad = read_motor_log(Path(values["input"]), len(self.names),
+                                          need_angle=False)
+        except LogError as exc:
             raise ConfigError(f"parameter 'input': {exc}") from None
         self.rows = self._rows(columns)
         self.skipped = len(columns["time"]) - len(self.rows)
@@ -70,7 +61,6 @@ class PlayerNode(Node):
                                   if self.skipped else ""))
 
     def _rows(self, columns):
-        import math
         n = len(self.names)
         rows = []
         for k, t in enumerate(columns["time"]):

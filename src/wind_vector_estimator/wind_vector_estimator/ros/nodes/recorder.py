@@ -25,8 +25,8 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.ros.conversions import stamp_ns
 from wind_vector_estimator.core.timebase import seconds_from_ns
+from wind_vector_estimator.ros.conversions import stamp_ns
 
 
 class Columns:

@@ -14,15 +14,67 @@ of other waitables) is served by the standard executor at least every
 
 Callbacks run in the order: subscriptions (each drained, in its arrival order), then
 ready timers. Message order within a topic is preserved.
+
+The fast path uses rclpy internals (the C extension's WaitSet, the executor's guard
+conditions and context, a subscription's handle and callback type). They are checked
+against the rclpy version it was tested with: :func:`make_executor` returns a
+BatchExecutor only where they are there, else rclpy's SingleThreadedExecutor with a
+logged warning (same callbacks, more CPU per message).
 """
 
 from __future__ import annotations
 
 import time
+from pathlib import Path
 
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
+
+#: rclpy release series the fast path was written and tested against.
+TESTED_RCLPY = ("7.1",)
+#: The private attributes the fast path relies on.
+_EXECUTOR_INTERNALS = ("_guard", "_sigint_gc", "_context")
+_SUBSCRIPTION_INTERNALS = ("handle", "msg_type", "raw", "callback", "_callback_type")
+
+
+def rclpy_version() -> str | None:
+    """The installed rclpy's version (from its package.xml), or None if not found."""
+    try:
+        from ament_index_python.packages import get_package_share_directory
+        text = (Path(get_package_share_directory("rclpy")) / "package.xml").read_text()
+    except (ImportError, LookupError, OSError):
+        return None
+    start = text.find("<version>")
+    return text[start + 9:text.find("</version>", start)].strip() if start >= 0 else None
+
+
+def unsupported_reason(version: str | None = None) -> str | None:
+    """Why the fast path cannot be used here (None: it can)."""
+    version = rclpy_version() if version is None else version
+    if version is None or not any(version == s or version.startswith(s + ".")
+                                  for s in TESTED_RCLPY):
+        return f"rclpy {version or '(unknown version)'} is not a release the batch executor " \
+               f"was tested with ({', '.join(TESTED_RCLPY)}.x)"
+    if not hasattr(_rclpy, "WaitSet") or not hasattr(Subscription, "CallbackType"):
+        return "rclpy has no WaitSet or Subscription.CallbackType"
+    return None
+
+
+def make_executor(logger=None, version: str | None = None) -> Executor:
+    """A :class:`BatchExecutor` where rclpy's internals are as expected, else rclpy's
+    SingleThreadedExecutor and a warning through ``logger``."""
+    reason = unsupported_reason(version)
+    if reason is None:
+        executor = BatchExecutor()
+        missing = [a for a in _EXECUTOR_INTERNALS if not hasattr(executor, a)]
+        if not missing:
+            return executor
+        executor.shutdown()
+        reason = f"rclpy's executor has no {', '.join(missing)}"
+    if logger is not None:
+        logger.warning(f"{reason}: using rclpy's SingleThreadedExecutor (more CPU per message)")
+    return SingleThreadedExecutor()
 
 
 class BatchExecutor(SingleThreadedExecutor):
@@ -50,6 +102,10 @@ class BatchExecutor(SingleThreadedExecutor):
         self._signature = signature
         self._subs = subs
         self._timers = timers
+        missing = sorted({a for s in subs for a in _SUBSCRIPTION_INTERNALS if not hasattr(s, a)})
+        if missing:
+            raise RuntimeError(f"rclpy subscriptions have no {', '.join(missing)}: use "
+                               "make_executor(), which falls back to SingleThreadedExecutor")
         self._timer_by_ptr = {t.handle.pointer: t for t in timers}
         self._message_only = {s.handle.pointer: s._callback_type is
                               Subscription.CallbackType.MessageOnly for s in subs}

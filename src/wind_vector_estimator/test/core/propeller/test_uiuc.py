@@ -2,7 +2,7 @@ import math
 
 import pytest
 
-from wind_vector_estimator.core.propeller.uiuc import load_uiuc, main, read_uiuc, uiuc_curves
+from wind_vector_estimator.core.propeller.uiuc import read_uiuc, uiuc_curves
 
 
 def test_shipped_apce_9x75_converts_to_four_speed_curves(apce_9x75):
@@ -29,23 +29,3 @@ def test_overlapping_sweeps_merge_and_static_point_is_interpolated(tmp_path):
     assert table[:, 0].tolist() == pytest.approx([0.0, 0.301, 0.60, 0.80])
     assert table[0, 1] == pytest.approx(0.085125 / (2 * math.pi))  # static C_P at 3025 rpm
     assert table[1, 1] == pytest.approx(0.071 / (2 * math.pi))      # merged pair
-
-
-def test_command_line_writes_a_loadable_table(tmp_path, capsys):
-    from pathlib import Path
-
-    from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
-    src = Path(__file__).resolve().parents[1] / "data" / "apce_9x7.5_uiuc.csv"
-    out = tmp_path / "maps.csv"
-    assert main([str(src), str(out)]) == 0
-    assert "4 curves" in capsys.readouterr().out
-    cq = CoefficientMap.from_csv(out)
-    assert cq.evaluate_scalar(0.5, 3013.0)[0] == pytest.approx(
-        load_uiuc(src)[0].evaluate_scalar(0.5, 3013.0)[0], rel=1e-4)
-
-
-def test_bad_uiuc_file_is_refused(tmp_path, capsys):
-    path = tmp_path / "bad.csv"
-    path.write_text("rpm,advance_ratio\n3000,0.1\n")
-    assert main([str(path), str(tmp_path / "out.csv")]) == 2
-    assert "missing UIUC column" in capsys.readouterr().err

@@ -3,7 +3,10 @@ import math
 import numpy as np
 import pytest
 
-from wind_vector_estimator.core.calibration.fits import fit_angular_sensitivity, fit_torque_coefficient
+from wind_vector_estimator.core.calibration.fits import (
+    fit_angular_sensitivity,
+    fit_torque_coefficient,
+)
 
 D, RHO = 0.2, 1.2
 KNOTS = np.array([0.0, 0.2, 0.4, 0.5, 0.6, 0.8, 1.0])

@@ -68,3 +68,24 @@ def test_buffers_are_bounded():
     for k in range(500):
         p.add("a", k * MS, k, now=0.0)  # b never comes, no time passes
     assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 400
+
+
+def test_samples_reordered_within_one_rotor_pair_in_stamp_order():
+    """Defect: the out-of-order branch was dead (a new key is always last in the buffer)."""
+    p = pairer()
+    out = []
+    for k in (3, 1, 2, 0):  # rotor a's samples arrive reordered
+        out += p.add("a", k * MS, f"a{k}", now=0.0)
+    assert list(p.pending["a"]) == [0, MS, 2 * MS, 3 * MS]
+    for k in range(4):
+        out += p.add("b", k * MS, f"b{k}", now=0.0)
+    assert [e.items for e in out] == [(f"a{k}", f"b{k}") for k in range(4)]
+
+
+def test_a_full_buffer_drops_its_oldest_sample_not_the_newest():
+    """Defect: after a reordered arrival the max_pending trim dropped the newest sample."""
+    p = SamplePairer(("a", "b"), 50 * MS, max_pending=3)
+    for k in (5, 2, 4, 3):
+        p.add("a", k * MS, f"a{k}", now=0.0)
+    assert list(p.pending["a"]) == [3 * MS, 4 * MS, 5 * MS] and p.unpaired["a"] == 1
+    assert p.add("b", 5 * MS, "b5", now=0.0)[0].items == ("a5", "b5")

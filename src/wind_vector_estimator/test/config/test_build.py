@@ -1,24 +1,15 @@
 import math
-from pathlib import Path
 
 import pytest
 import yaml
 
-from wind_vector_estimator.config.schema import (
-    FUSION,
-    OBSERVER,
-    RIG,
-    ROTOR,
-    check_value,
-    fusion_setup,
-    load_params_file,
-    rotor_setup,
-    with_defaults,
-)
+from wind_vector_estimator.config.build import pipeline_config, rotor_setup
+from wind_vector_estimator.config.loading import load_params_file
+from wind_vector_estimator.config.schema import RIG, with_defaults
 from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.testing.rigs import PAPER_PARAMS
 
-PAPER_FILE = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
-PAPER = PAPER_FILE.read_text() + """
+PAPER = PAPER_PARAMS + """
 /**/observer:
   ros__parameters: {poles: [12.0, 105.0]}
 /rotor2/observer:
@@ -55,27 +46,27 @@ def test_paper_configuration_builds(paper):
     assert setup.inflow.torque_coefficient.speed_dependent
     assert setup.observer.measurement_noise_std == pytest.approx(
         math.sqrt(2) * 2 * math.pi / 4096 / math.sqrt(12) / 1e-3)
-    fusion = fusion_setup(load_params_file(paper, "/fusion"))
-    assert fusion.config.geometry.sigma == pytest.approx(math.radians(51.3))
-    assert fusion.config.forgetting_factor == 0.99
+    fusion = pipeline_config(load_params_file(paper, "/fusion"))
+    assert fusion.method.geometry.sigma == pytest.approx(math.radians(51.3))
+    assert fusion.method.forgetting_factor == 0.99
 
 
-def test_a_rotor_without_its_physical_description_is_refused(tmp_path):
-    only_axis = tmp_path / "p.yaml"
+def test_a_rotor_without_its_physical_description_is_refused(tmp_path, paper):
+    only_axis = tmp_path / "front.yaml"
     only_axis.write_text(yaml.safe_dump({"/**": {"ros__parameters": {
         "rotor_names": ["front"], "front": {"axis": [1.0, 0.0, 0.0]}}}}))
     with pytest.raises(ConfigError, match=r"parameter 'front.inertia' is missing \(required, "
                                           r"no default\): J_w, propeller \+ rotor inertia"):
         rotor_setup(load_params_file(only_axis, "/front/observer"), "front")
     with pytest.raises(ConfigError, match=r"'rotor3.axis' is missing"):
-        fusion_setup({**load_params_file(PAPER_FILE, "/fusion"),
+        pipeline_config({**load_params_file(paper, "/fusion"),
                       "rotor_names": ["rotor1", "rotor2", "rotor3"],
                       "rotors": ["rotor1", "rotor3"]})
 
 
 @pytest.mark.parametrize("name,value,match", [
     ("sample_period", 1, r"'sample_period' = 1 has the wrong type: expected double"),
-    ("air_density", -1.0, r"'air_density' = -1.0: air density rho .* in \[0.01, 10\]"),
+    ("air_density", -1.0, r"'air_density' = -1.0: air density rho .* in \(0, 10\]"),
     ("rotor_names", "rotor1", r"'rotor_names' = 'rotor1' has the wrong type"),
 ])
 def test_rig_values_are_checked_by_name(name, value, match):
@@ -108,29 +99,29 @@ def test_a_bad_table_file_is_refused_with_its_reason(paper, tmp_path):
 def test_fusion_errors(paper):
     values = load_params_file(paper, "/fusion")
     with pytest.raises(ConfigError, match=r"'rotors' = \['rotor1'\]: the two-rotor fusion"):
-        fusion_setup({**values, "rotors": ["rotor1"]})
+        pipeline_config({**values, "rotors": ["rotor1"]})
     with pytest.raises(ConfigError, match=r"'rotors': 'rotor9' is not in 'rotor_names'"):
-        fusion_setup({**values, "rotors": ["rotor1", "rotor9"]})
-    with pytest.raises(ConfigError, match=r"enclose 0.00 deg"):
-        fusion_setup({**values, "rotor2.axis": values["rotor1.axis"]})
+        pipeline_config({**values, "rotors": ["rotor1", "rotor9"]})
+    with pytest.raises(ConfigError, match=r"the axes of rotor1 .* and rotor2 .* enclose 0.00 deg"):
+        pipeline_config({**values, "rotor2.axis": values["rotor1.axis"]})
 
 
-def test_params_file_errors(tmp_path):
-    with pytest.raises(ConfigError, match="params file not found"):
-        load_params_file(tmp_path / "none.yaml", "/fusion")
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("fusion: {forgetting_factor: 0.9}\n")
-    with pytest.raises(ConfigError, match="'fusion' has no ros__parameters"):
-        load_params_file(bad, "/fusion")
-    bad.write_text("fusion: [\n")
-    with pytest.raises(ConfigError, match="not valid YAML"):
-        load_params_file(bad, "/fusion")
+def test_axis_errors_name_the_rotor(paper):
+    """Defect: errors about axes named rotors[1].axis instead of rotor2.axis."""
+    values = load_params_file(paper, "/fusion")
+    with pytest.raises(ConfigError, match=r"parameter 'rotor2.axis' = \[0.0, 0.0, 0.0\]: must be "
+                                          r"a non-zero vector"):
+        pipeline_config({**values, "rotor2.axis": [0.0, 0.0, 0.0]})
+    with pytest.raises(ConfigError, match=r"parameter 'rotor1.axis' = \[1.0, 0.0\]: must have 3"):
+        rotor_setup({**load_params_file(paper, "/rotor1/observer"), "rotor1.axis": [1.0, 0.0]},
+                    "rotor1")
 
 
-def test_every_parameter_is_documented_with_unit_and_default():
-    for table in (RIG, ROTOR, OBSERVER, FUSION):
-        for spec in table.values():
-            assert spec.description and "[" in spec.doc()
-            check_value(spec, spec.name, spec.default)  # defaults pass their own checks
-    assert [s.name for s in ROTOR.values() if s.required] == [
-        "axis", "inertia", "viscous_friction", "coulomb_friction", "torque_constant", "diameter"]
+def test_restart_jump_is_one_rig_parameter_for_observers_and_fusion(paper, tmp_path):
+    """Defect: restart_jump was documented under /**/observer, but the fusion read its own
+    copy (and replay ignored it)."""
+    more = tmp_path / "more.yaml"
+    more.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"restart_jump": 2.0}}}))
+    rotor = rotor_setup(load_params_file([paper, more], "/rotor1/observer"), "rotor1")
+    fusion = pipeline_config(load_params_file([paper, more], "/fusion"))
+    assert rotor.limits.restart_jump == fusion.restart_jump == 2.0

@@ -3,9 +3,10 @@ import math
 import numpy as np
 import pytest
 
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
+from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import ObserverConfig
-from wind_vector_estimator.core.rotor.estimator import InputLimits, RotorEstimate, RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
 
 T = 1e-3
@@ -34,19 +35,20 @@ def test_converging_then_ok(make):
 
 
 def test_a_missing_sample_is_predicted_over(make):
-    a, b = make(), make()
-    t, i, w, ang = steady(100)
-    keep = np.ones(100, dtype=bool)
-    keep[50] = False
-    for x in zip(t[keep], i[keep], w[keep], ang[keep], strict=True):
-        out_a = a.process(*x)
-    for k in range(100):
-        if keep[k]:
-            out_b = b.process(t[k], i[k], w[k], ang[k])
-        else:
-            b.observer.predict()
-            b.t_last = t[k]
-    assert out_a == out_b
+    """A sample that never came is predicted across exactly as an unusable one: the
+    estimates after it are those of a run where that sample was invalid, and close to
+    those of the complete run."""
+    t, i, w, ang = steady(1000)
+    complete, missing, invalid = make(), make(), make()
+    out_complete = [complete.process(*x) for x in zip(t, i, w, ang, strict=True)]
+    out_missing = [missing.process(*x) for k, x in enumerate(zip(t, i, w, ang, strict=True))
+                   if k != 700]
+    out_invalid = [invalid.process(t[k], i[k], math.nan if k == 700 else w[k], ang[k])
+                   for k in range(1000)]
+    assert out_invalid[700].status == RotorStatus.INVALID_INPUT
+    assert out_missing[700:] == out_invalid[701:]
+    assert out_missing[-1].counter_torque == pytest.approx(out_complete[-1].counter_torque,
+                                                           rel=1e-6)
 
 
 def test_out_of_order_and_duplicate_samples_are_rejected_without_changing_state(make):
@@ -68,7 +70,13 @@ def test_a_jump_back_in_time_restarts(make):
     for x in zip(t, i, w, a, strict=True):
         est.process(*x)
     out = est.process(1.0, 0.85, 261.8, 0.0)  # simulator restarted
-    assert out.status == RotorStatus.CONVERGING and est.t_init == 1.0
+    assert out.status == RotorStatus.CONVERGING
+    # a new run: converging for five time constants of the slowest pole from t = 1 s
+    statuses = [est.process(1.0 + k * T, 0.85, 261.8, 261.8 * k * T).status
+                for k in range(1, 500)]
+    settle = int(round(5 / 12 / T))
+    assert set(statuses[:settle - 1]) == {RotorStatus.CONVERGING}
+    assert RotorStatus.CONVERGING not in statuses[settle:]
 
 
 @pytest.mark.parametrize("bad", [dict(current=math.nan), dict(current=50.0),
@@ -154,3 +162,27 @@ def test_a_gap_longer_than_max_gap_restarts_instead_of_predicting(make):
         est.process(*x)
     assert est.process(1.005, 0.85, 261.8, 0.0).status != RotorStatus.CONVERGING  # 5 ms
     assert est.process(1.100, 0.85, 261.8, 0.0).status == RotorStatus.CONVERGING  # 95 ms
+
+
+def test_status_priority_is_the_documented_one(make, apce_9x75):
+    """When several conditions hold, the first of INVALID_INPUT, STALLED, CONVERGING,
+    REVERSE_FLOW, OUT_OF_RANGE, SATURATED is reported (README, RotorAirflow.msg)."""
+    est = make()
+    # converging and reverse flow (a current below the static torque's): CONVERGING
+    t, i, w, a = steady(50, current=0.3)
+    assert est.inflow.inflow(261.8, 0.03)[0] == RotorStatus.REVERSE_FLOW
+    assert {est.process(*x).status for x in zip(t, i, w, a, strict=True)} == \
+        {RotorStatus.CONVERGING}
+    # invalid input while stalled: INVALID_INPUT
+    stalled = make()
+    t, i, w, a = steady(600, omega=10.0, current=0.05)
+    for x in zip(t, i, w, a, strict=True):
+        last = stalled.process(*x)
+    assert last.status == RotorStatus.STALLED
+    assert stalled.process(0.6, math.nan, 10.0, 6.0).status == RotorStatus.INVALID_INPUT
+    # stalled and young: STALLED, not CONVERGING
+    young = make()
+    assert young.process(0.0, 0.05, 10.0, 0.0).status == RotorStatus.STALLED
+    # out of range and flat at once (a C_Q below the branch end): OUT_OF_RANGE
+    status = est.inflow.inflow(261.8, -0.05)[0]
+    assert status == RotorStatus.OUT_OF_RANGE

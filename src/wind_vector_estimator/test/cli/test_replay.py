@@ -1,35 +1,37 @@
 import csv
 import math
-from pathlib import Path
 
 import numpy as np
 import pytest
 
-from wind_vector_estimator.config.schema import fusion_setup, load_params_file, rotor_setup
 from wind_vector_estimator.cli.replay import main, replay
+from wind_vector_estimator.config.build import pipeline_config, rotor_setup
+from wind_vector_estimator.config.loading import load_params_file
+from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
-from wind_vector_estimator.core.fusion.pipeline import WindEstimator
-
-PAPER = Path(__file__).resolve().parents[3] / "config" / "paper.yaml"
-PARAMS = PAPER.read_text()
+from wind_vector_estimator.testing.rigs import PAPER_PARAMS as PARAMS
 
 
 @pytest.fixture
-def params(tmp_path):
-    path = tmp_path / "params.yaml"
-    path.write_text(PARAMS)
-    return path
+def params(paper_params):
+    return paper_params
 
 
-def write_log(path, n=3000, seed=0, angle=True):
-    """A plausible motor log: 2500 rpm, currents for inflows of ~4 and ~4.8 m/s."""
+def write_log(path, n=3000, seed=0, angle=True, restart_at=None):
+    """A plausible motor log: 2500 rpm, currents for inflows of ~4 and ~4.8 m/s; with
+    ``restart_at`` the clock starts again from 0 there (a simulator restart) and the
+    inflows change (the angle of the second run differs)."""
     rng = np.random.default_rng(seed)
     t = np.arange(n) * 1e-3
+    if restart_at is not None:
+        t[restart_at:] -= t[restart_at]
     omega = 2 * math.pi * 2500 / 60
     cols = {"time": t}
     for i, current in ((1, 0.33), (2, 0.31)):
         cols[f"current_{i}"] = current + rng.normal(0, 0.005, n)
+        if restart_at is not None:
+            cols[f"current_{i}"][restart_at:] += 0.02 if i == 1 else -0.02
         cols[f"omega_{i}"] = omega + rng.normal(0, 0.5, n)
         if angle:
             cols[f"angle_{i}"] = omega * t
@@ -47,13 +49,8 @@ def read(path):
     return {k: np.array([float(r[k]) for r in rows]) for k in rows[0]}
 
 
-def test_output_equals_the_per_sample_core(params, tmp_path):
-    cols = write_log(tmp_path / "log.csv")
-    assert main(["--params-file", str(params), "--input", str(tmp_path / "log.csv"),
-                 "--output", str(tmp_path / "est.csv")]) == 0
-    out = read(tmp_path / "est.csv")
-    assert list(out)[:8] == ["time", "counter_torque_1", "inflow_velocity_1", "status_1",
-                             "counter_torque_2", "inflow_velocity_2", "status_2", "wind_speed"]
+def node_path(params, cols):
+    """What the observer and fusion nodes publish for the log's samples."""
     ests = []
     for name, i in (("rotor1", 1), ("rotor2", 2)):
         s = rotor_setup(load_params_file(params, f"/{name}/observer"), name)
@@ -61,8 +58,29 @@ def test_output_equals_the_per_sample_core(params, tmp_path):
         ests.append([e.process(*x) for x in zip(cols["time"], cols[f"current_{i}"],
                                                 cols[f"omega_{i}"], cols[f"angle_{i}"],
                                                 strict=True)])
-    wind = WindEstimator(fusion_setup(load_params_file(params, "/fusion")))
-    ref = [wind.update(a, b) for a, b in zip(*ests, strict=True)]
+    pipeline = WindPipeline(pipeline_config(load_params_file(params, "/fusion")))
+    published = {}
+    for k, (t, a, b) in enumerate(zip(cols["time"], *ests, strict=True)):
+        stamp = int(round(t * 1e9))
+        for rotor, est in (("rotor1", a), ("rotor2", b)):
+            for _, sample in pipeline.on_estimate(rotor, stamp, est, 0.0):
+                published[k] = sample
+    return ests, published
+
+
+@pytest.mark.parametrize("restart", [False, True])
+def test_output_equals_the_nodes(params, tmp_path, restart):
+    """Also across a restart (defect: replay did not restart its fusion when the stamps
+    jumped back, the nodes did; it then differed from them by up to 20 deg)."""
+    cols = write_log(tmp_path / "log.csv", n=4000, restart_at=2500 if restart else None)
+    assert main(["--params-file", str(params), "--input", str(tmp_path / "log.csv"),
+                 "--output", str(tmp_path / "est.csv")]) == 0
+    out = read(tmp_path / "est.csv")
+    assert list(out)[:8] == ["time", "counter_torque_1", "inflow_velocity_1", "status_1",
+                             "counter_torque_2", "inflow_velocity_2", "status_2", "wind_speed"]
+    ests, published = node_path(params, cols)
+    assert list(published) == list(range(4000))
+    ref = list(published.values())
     np.testing.assert_allclose(out["wind_speed"], [r.speed for r in ref], rtol=1e-9, atol=1e-9)
     np.testing.assert_allclose(out["airflow_angle"], [r.angle for r in ref], atol=1e-9)
     np.testing.assert_array_equal(out["status"], [r.status for r in ref])
@@ -110,6 +128,10 @@ def test_missing_input_and_bad_params_are_clear_errors(params, tmp_path, capsys)
     assert main(["--params-file", str(bad), "--input", str(tmp_path / "log.csv"),
                  "--output", str(tmp_path / "est.csv")]) == 2
     assert "'forgetting_factor' = 1 has the wrong type" in capsys.readouterr().err
+    bad.write_text(PARAMS + "/**/fusion:\n  ros__parameters: {forgeting_factor: 0.99}\n")
+    assert main(["--params-file", str(bad), "--input", str(tmp_path / "log.csv"),
+                 "--output", str(tmp_path / "est.csv")]) == 2
+    assert "unknown parameter 'forgeting_factor'" in capsys.readouterr().err
 
 
 def test_cq_table_overrides_every_rotor(params, tmp_path):

@@ -1,7 +1,7 @@
 """Property-based fuzzing of the nodes' callback cores: no exception, finite outputs.
 
 The observer node's callback is RotorEstimator.process plus a message conversion; the
-fusion node's is FusionCore.on_airflow. Random sample sequences (NaN, inf, absurd
+fusion node's is WindPipeline.on_estimate. Random sample sequences (NaN, inf, absurd
 values, stopped or reversed rotors, duplicated, late, out-of-order and missing stamps,
 clock jumps) must never raise and never produce a non-finite number, and the batch
 path (wind_replay) must give the per-sample numbers.
@@ -13,13 +13,13 @@ import numpy as np
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.core.fusion.paper_rls import FusionConfig, TwoRotorGeometry
+from wind_vector_estimator.core.fusion.notch import NotchConfig
+from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
+from wind_vector_estimator.core.fusion.pipeline import PipelineConfig, WindPipeline
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import MotorParameters, ObserverConfig
-from wind_vector_estimator.config.schema import FusionSetup
-from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
-from wind_vector_estimator.core.fusion.pipeline import FusionCore
 
 MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
 S = math.radians(51.3)
@@ -51,7 +51,7 @@ def as_arrays(seq):
 
 @given(samples, st.sampled_from(["speed", "angle"]))
 @settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-def test_rotor_core_never_raises_and_stays_finite(apce_9x75, seq, measurement):
+def test_rotor_core_never_raises_and_stays_finite(apce_9x75, twins, seq, measurement):
     t, i, w, a = as_arrays(seq)
     est = estimator(apce_9x75, measurement)
     ref = [est.process(*x) for x in zip(t.tolist(), i.tolist(), w.tolist(), a.tolist(),
@@ -60,9 +60,7 @@ def test_rotor_core_never_raises_and_stays_finite(apce_9x75, seq, measurement):
         assert all(math.isfinite(x) for x in r), r
         assert r.status in set(RotorStatus)
     batch = estimator(apce_9x75, measurement).process_batch(t, i, w, a)
-    for name in RotorEstimate._fields:
-        col = np.array([getattr(r, name) for r in ref])
-        np.testing.assert_allclose(batch[name], col, rtol=1e-9, atol=1e-12, err_msg=name)
+    twins(ref, batch, RotorEstimate._fields, rtol=1e-9)
 
 
 rotor_estimate = st.builds(
@@ -77,17 +75,14 @@ events = st.lists(st.tuples(st.sampled_from(["rotor1", "rotor2"]),
 @given(events, st.booleans())
 @settings(max_examples=150, deadline=None)
 def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq, notch):
-    from wind_vector_estimator.core.fusion.notch import NotchConfig
-
     geometry = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
                                 (math.cos(S / 2), math.sin(S / 2), 0.0))
-    setup = FusionSetup(("rotor1", "rotor2"), FusionConfig(geometry),
-                        NotchConfig(1e-3) if notch else None, 0.05, 50)
-    core = FusionCore(setup, restart_jump=0.5)
+    core = WindPipeline(PipelineConfig(("rotor1", "rotor2"), PaperRlsConfig(geometry),
+                                       NotchConfig(1e-3) if notch else None, 0.05, 50, 0.5))
     now, published = 0.0, []
     for rotor, stamp_ms, est, dt in seq:
         now += dt
-        for stamp, sample in core.on_airflow(rotor, stamp_ms * 1_000_000, est, now):
+        for stamp, sample in core.on_estimate(rotor, stamp_ms * 1_000_000, est, now):
             published.append((core.restarts, stamp))
             values = [sample.speed, sample.angle, sample.speed_variance, sample.angle_variance,
                       *sample.velocity, *sample.velocity_covariance]

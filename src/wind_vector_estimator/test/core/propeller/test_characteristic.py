@@ -5,7 +5,11 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion, TableError
+from wind_vector_estimator.core.propeller.characteristic import (
+    CoefficientMap,
+    Inversion,
+    TableError,
+)
 
 J_1D = [0.0, 0.2, 0.3, 0.4, 0.5, 0.6, 0.7, 0.8]
 CQ_1D = [0.0130, 0.0125, 0.0121, 0.0115, 0.0104, 0.0090, 0.0075, 0.0058]

@@ -97,7 +97,7 @@ def test_batch_and_per_sample_paths_are_identical(table1_motor, measurement):
     w = np.concatenate([w1, w2])
     # Same floating-point operations in the same order: equal bit for bit (1e-12 asked).
     assert np.array_equal(q, ref[:, 1]) and np.array_equal(w, ref[:, 0])
-    assert batch.z == scalar.z
+    assert batch.s == scalar.s
 
 
 def test_predict_skips_the_correction(table1_motor):
@@ -131,17 +131,54 @@ def test_reported_variance_matches_monte_carlo(table1_motor, measurement):
 
 @given(st.floats(1.0, 300.0), st.floats(1.0, 300.0))
 @settings(max_examples=50, deadline=None)
-def test_any_distinct_pole_pair_is_placed(table1_motor, p1, p2):
-    if abs(p1 - p2) < 0.5:
-        return
+def test_any_pole_pair_is_placed_even_repeated_or_close(table1_motor, p1, p2):
     model = ObserverModel.from_config(ObserverConfig(table1_motor, T, (p1, p2)))
     eig = np.sort(np.linalg.eigvals(model.error_dynamics).real)
-    np.testing.assert_allclose(eig, np.sort(np.exp(-np.array([p1, p2]) * T)), atol=1e-10)
+    # A repeated (defective) eigenvalue is sensitive to rounding: sqrt(eps) ~ 1e-8.
+    np.testing.assert_allclose(eig, np.sort(np.exp(-np.array([p1, p2]) * T)), atol=1e-7)
+
+
+def plain_state_space(obs, current, omega, angle):
+    """Reference: the current-estimator recursion in physical coordinates (numpy)."""
+    m, cfg = obs.model, obs.config
+    angle_mode = cfg.measurement == "angle"
+    x = None
+    out = []
+    for i, w, a in zip(current, omega, angle, strict=True):
+        u = cfg.motor.torque_constant * i - cfg.motor.coulomb_friction * np.sign(w)
+        y = a if angle_mode else w
+        if x is None:
+            q0 = u - cfg.motor.viscous_friction * w
+            x = np.array([a, w, q0] if angle_mode else [w, q0])
+        post = x + m.M * (y - x[0])
+        out.append((post[-2], post[-1]))
+        x = m.Ad @ post + m.Bd * u
+    return np.array(out)
+
+
+@pytest.mark.parametrize("measurement,poles", [
+    ("speed", (12.0, 12.0)), ("speed", (12.0, 12.000001)), ("angle", (12.0, 12.0, 12.0)),
+    ("angle", (12.0, 105.0, 105.0)), ("angle", (30.0, 30.0 + 1e-9, 400.0))])
+def test_repeated_and_close_poles_run_like_the_plain_state_space_form(table1_motor,
+                                                                      measurement, poles):
+    """Defect: close or repeated poles were refused ("no real modal form")."""
+    cfg = ObserverConfig(table1_motor, T, poles, measurement)
+    rng = np.random.default_rng(1)
+    n = 3000
+    current = 0.85 + rng.normal(0, 0.005, n)
+    omega = 261.8 + rng.normal(0, 0.6, n)
+    angle = np.cumsum(omega) * T
+    obs = CounterTorqueObserver(cfg)
+    got = np.array([obs.update(i, w, a) for i, w, a in zip(current, omega, angle, strict=True)])
+    want = plain_state_space(CounterTorqueObserver(cfg), current, omega, angle)
+    np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10)
+    batch = CounterTorqueObserver(cfg)
+    w, q = batch.run_batch(current, omega, angle)
+    assert np.array_equal(w, got[:, 0]) and np.array_equal(q, got[:, 1])
 
 
 @pytest.mark.parametrize("kwargs,match", [
     ({"poles": (12.0,)}, r"needs 2 poles"),
-    ({"poles": (12.0, 12.0)}, r"must be distinct"),
     ({"poles": (-12.0, 105.0)}, r"poles\[0\] = -12: allowed range \(0, "),
     ({"poles": (12.0, 5000.0)}, r"poles\[1\] = 5000"),
     ({"sample_period": 0.0}, r"sample_period = 0: allowed range \(0, 1\] \[s\]"),
@@ -155,7 +192,23 @@ def test_invalid_settings_are_refused_by_name(table1_motor, kwargs, match):
 
 def test_invalid_motor_parameters_are_refused_by_name():
     from wind_vector_estimator.core.rotor.observer import MotorParameters
-    with pytest.raises(ConfigError, match=r"inertia = 0: allowed range \(0, inf\) \[kg m\^2\]"):
+    with pytest.raises(ConfigError, match=r"inertia = 0: allowed range \[1e-08, 1\] \[kg m\^2\]"):
         MotorParameters(0.0, 1e-6, 1e-3, 0.03)
     with pytest.raises(ConfigError, match=r"torque_constant = nan: must be finite"):
         MotorParameters(1e-4, 1e-6, 1e-3, float("nan"))
+
+
+@pytest.mark.parametrize("inertia", [1e-8, 2e-7, 1e-5, 1.0])
+@pytest.mark.parametrize("measurement", ["speed", "angle"])
+def test_small_and_large_rotors_are_designed_without_ill_conditioning(inertia, measurement):
+    """The design runs in scaled coordinates (torque / inertia): no LinAlgWarning (an
+    error in this test suite) and the poles placed, from 1e-8 to 1 kg m^2."""
+    from wind_vector_estimator.core.rotor.observer import MotorParameters
+
+    cfg = ObserverConfig(MotorParameters(inertia, 1e-6, 1e-3, 0.01), T, measurement=measurement,
+                         measurement_noise_std=1e-3, current_noise_std=0.005)
+    model = ObserverModel.from_config(cfg)
+    eig = np.sort(np.linalg.eigvals(model.scaled_error_dynamics).real)
+    np.testing.assert_allclose(eig, np.sort(np.exp(-np.array(cfg.poles) * T)), atol=1e-9)
+    assert model.counter_torque_variance() > 0.0
+    CounterTorqueObserver(cfg).update(0.5, 300.0, 0.0)

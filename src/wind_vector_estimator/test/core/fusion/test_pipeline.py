@@ -1,0 +1,113 @@
+import math
+
+import numpy as np
+import pytest
+
+from wind_vector_estimator.core.fusion.notch import NotchConfig
+from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
+from wind_vector_estimator.core.fusion.pipeline import PipelineConfig, WindPipeline
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
+
+S = math.radians(51.3)
+GEOMETRY = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
+                            (math.cos(S / 2), math.sin(S / 2), 0.0))
+MS = 1_000_000
+FIELDS = ("status", "speed", "angle", "speed_variance", "angle_variance", "velocity",
+          "velocity_covariance")
+
+
+def config(notch: bool) -> PipelineConfig:
+    return PipelineConfig(("rotor1", "rotor2"), PaperRlsConfig(GEOMETRY),
+                          NotchConfig(1e-3) if notch else None, stale_timeout=0.1)
+
+
+def rotor_streams(n=6000, seed=0):
+    rng = np.random.default_rng(seed)
+    k = np.arange(n)
+    omega = 2 * math.pi * 2500 / 60 * np.ones(n)
+    ripple = 0.2 * np.sin(2 * math.pi * 2500 / 60 * k * 1e-3)  # rotation harmonic
+    out = []
+    for angle in (S / 2 + 0.17, S / 2 - 0.17):
+        vp = 5 * math.cos(angle) + ripple + rng.normal(0, 0.02, n)
+        status = np.full(n, RotorStatus.OK, dtype=np.uint8)
+        status[3000:3005] = RotorStatus.INVALID_INPUT
+        status[3500:3520] = RotorStatus.SATURATED
+        out.append({"status": status, "counter_torque": np.zeros(n), "angular_velocity": omega,
+                    "inflow_velocity": vp, "inflow_velocity_variance": np.full(n, 4e-4),
+                    "advance_ratio": np.zeros(n), "torque_coefficient": np.zeros(n),
+                    "torque_coefficient_slope": np.zeros(n)})
+    return out
+
+
+def estimate(stream, k) -> RotorEstimate:
+    return RotorEstimate(*(stream[f][k].item() for f in RotorEstimate._fields))
+
+
+def as_published(pipeline, stamps, streams):
+    """What the fusion node publishes: the rotors' estimates arrive one by one."""
+    out = {}
+    for k, stamp in enumerate(stamps.tolist()):
+        for name, stream in zip(("rotor1", "rotor2"), streams, strict=True):
+            for s, sample in pipeline.on_estimate(name, stamp, estimate(stream, k), now=0.0):
+                out[(k, s)] = sample
+    return out
+
+
+@pytest.mark.parametrize("notch", [False, True])
+def test_batch_equals_the_node_path(notch, twins):
+    streams = rotor_streams()
+    stamps = np.arange(len(streams[0]["status"])) * MS
+    published = as_published(WindPipeline(config(notch)), stamps, streams)
+    assert [k for k, _ in published] == list(range(len(stamps)))
+    out = WindPipeline(config(notch)).run_batch(stamps, streams)
+    twins(list(published.values()), out, FIELDS)
+
+
+def test_replay_restarts_where_the_node_restarts_and_holds_late_rows(twins):
+    """Defect: wind_replay did not restart its fusion when the stamps jumped back; after
+    a restart inside a log it differed from the nodes by 20 deg."""
+    streams = rotor_streams(8000)
+    stamps = np.arange(8000) * MS
+    stamps[4000:] -= 3000 * MS              # jumps back by 3 s: a new run
+    stamps[6000] = stamps[5990]             # one row late (the node drops it)
+    node = WindPipeline(config(False))
+    published = as_published(node, stamps, streams)
+    assert node.restarts == 1
+    assert [k for k, _ in published] == [k for k in range(8000) if k != 6000]
+    replay = WindPipeline(config(False))
+    out = replay.run_batch(stamps, streams)
+    assert replay.restarts == 1
+    keep = np.array([k != 6000 for k in range(8000)])
+    twins(list(published.values()), {k: v[keep] for k, v in out.items()}, FIELDS)
+    assert out["status"][6000] == WindStatus.INVALID
+    assert out["speed"][6000] == out["speed"][5999]
+    # the restarted run forgot the first: its first fused sample is the RLS's first
+    fresh = WindPipeline(config(False)).run_batch(stamps[4000:] - stamps[4000],
+                                                  [{k: v[4000:] for k, v in s.items()}
+                                                   for s in streams])
+    np.testing.assert_allclose(out["angle"][4000:6000], fresh["angle"][:2000], atol=1e-12)
+
+
+def test_notch_removes_the_rotation_ripple_from_the_speed():
+    streams = rotor_streams()
+    stamps = np.arange(6000) * MS
+    raw = WindPipeline(config(False)).run_batch(stamps, streams)["speed"][1000:3000]
+    filtered = WindPipeline(config(True)).run_batch(stamps, streams)["speed"][1000:3000]
+    assert np.std(filtered) < 0.5 * np.std(raw)
+    assert abs(np.mean(filtered) - 5.0) < 0.02
+
+
+def test_a_silent_rotor_is_reported_stale_with_held_numbers():
+    streams = rotor_streams(1000)
+    pipeline = WindPipeline(config(False))
+    out = []
+    for k in range(1000):
+        now = k * 1e-3
+        out += pipeline.on_estimate("rotor1", k * MS, estimate(streams[0], k), now)
+        if k < 600:
+            out += pipeline.on_estimate("rotor2", k * MS, estimate(streams[1], k), now)
+    stale = [s for _, s in out if s.status == WindStatus.STALE]
+    assert stale and stale[0].speed_variance == 1e6
+    assert abs(stale[-1].speed - 5.0) < 0.2
+    assert "rotor2" in pipeline.last_error

@@ -1,0 +1,42 @@
+import math
+
+import numpy as np
+import pytest
+
+from wind_vector_estimator.io.motor_log import LogError, read_motor_log
+from wind_vector_estimator.io.tables import read_table, write_table
+
+
+def test_clean_and_dirty_logs_read_the_same_columns(tmp_path):
+    clean = tmp_path / "clean.csv"
+    clean.write_text("time,current_1,omega_1,angle_1,true_x\n0.0,0.3,261.8,0.0,9\n"
+                     "0.001,0.31,261.9,0.26,9\n")
+    cols, bad = read_motor_log(clean, 1, need_angle=True)
+    assert bad == 0 and cols["omega_1"].tolist() == [261.8, 261.9] and "true_x" not in cols
+    dirty = tmp_path / "dirty.csv"
+    dirty.write_text("time,current_1,omega_1\n0.0,oops,261.8\n0.001,,261.9\n\n")
+    cols, bad = read_motor_log(dirty, 1, need_angle=False)
+    assert bad == 2 and math.isnan(cols["current_1"][0]) and len(cols["time"]) == 2
+
+
+@pytest.mark.parametrize("content,need_angle,match", [
+    ("time,current_1\n0,1\n", False, r"missing column\(s\) omega_1"),
+    ("time,current_1,omega_1\n0,1,2\n", True, r"missing column\(s\) angle_1"),
+    ("", False, "empty file"),
+])
+def test_unusable_logs_are_clear_errors(tmp_path, content, need_angle, match):
+    path = tmp_path / "log.csv"
+    path.write_text(content)
+    with pytest.raises(LogError, match=match):
+        read_motor_log(path, 1, need_angle)
+    with pytest.raises(LogError, match="not found"):
+        read_motor_log(tmp_path / "none.csv", 1, False)
+
+
+def test_tables_round_trip_every_double_exactly(tmp_path):
+    rng = np.random.default_rng(0)
+    x = rng.normal(size=100) * 10.0 ** rng.integers(-300, 300, 100)
+    status = rng.integers(0, 7, 100)
+    write_table(tmp_path / "t.csv", ["x", "status"], [x, status], integer=["status"])
+    back = read_table(tmp_path / "t.csv")
+    assert np.array_equal(back["x"], x) and np.array_equal(back["status"], status)

@@ -1,0 +1,156 @@
+"""Core configurations built from parameter values (validated, errors name the parameter).
+
+The nodes, wind_replay and wind_stack all build the estimator from parameter values
+with these functions, so they cannot disagree on what a parameter means.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+from wind_vector_estimator.config.loading import resolve_path
+from wind_vector_estimator.config.schema import (
+    FUSION,
+    OBSERVER,
+    RIG,
+    ROTOR,
+    with_defaults,
+)
+from wind_vector_estimator.core.fusion.notch import NotchConfig
+from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
+from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, TableError
+from wind_vector_estimator.core.propeller.uiuc import load_uiuc
+from wind_vector_estimator.core.rotor.gate import InputLimits
+from wind_vector_estimator.core.rotor.inflow import InflowConfig
+from wind_vector_estimator.core.rotor.observer import (
+    MotorParameters,
+    ObserverConfig,
+    ObserverModel,
+    encoder_noise_std,
+)
+from wind_vector_estimator.core.validation import ConfigError, unit_vector
+
+
+@dataclass(frozen=True)
+class PropellerTables:
+    """The propeller's coefficient maps: C_Q (invertible) and C_F (None if the table has
+    no thrust coefficient)."""
+
+    torque_coefficient: CoefficientMap
+    thrust_coefficient: CoefficientMap | None
+
+
+_TABLE_CACHE: dict[tuple[str, float], PropellerTables] = {}
+
+
+def load_propeller_tables(value: str, parameter: str) -> PropellerTables:
+    """The maps of a table parameter (UIUC or stack columns, detected from the header)."""
+    path = resolve_path(value, parameter)
+    key = (str(path.resolve()), path.stat().st_mtime)
+    if key not in _TABLE_CACHE:
+        with path.open(newline="") as f:
+            header = [h.strip() for h in next(csv.reader(f), [])]
+        try:
+            if "power_coefficient" in header:
+                cq, cf = load_uiuc(path)
+            else:
+                cq = CoefficientMap.from_csv(path)
+                cf = CoefficientMap.from_csv(path, "thrust_coefficient", invertible=False) \
+                    if "thrust_coefficient" in header else None
+        except TableError as exc:
+            raise ConfigError(f"parameter '{parameter}' = {value!r}: {exc}") from None
+        _TABLE_CACHE[key] = PropellerTables(cq, cf)
+    return _TABLE_CACHE[key]
+
+
+def load_torque_coefficient(value: str, parameter: str) -> CoefficientMap:
+    """The C_Q map named by a table parameter."""
+    return load_propeller_tables(value, parameter).torque_coefficient
+
+
+@dataclass(frozen=True)
+class RotorSetup:
+    """Everything the estimator needs for one rotor."""
+
+    name: str
+    axis: tuple[float, float, float]
+    observer: ObserverConfig
+    inflow: InflowConfig
+    limits: InputLimits
+
+
+def rig_values(values: Mapping[str, Any]) -> dict[str, Any]:
+    """The rig parameters (checked), from the values a node got."""
+    rig = with_defaults(RIG, values)
+    names = rig["rotor_names"]
+    if not names or len(set(names)) != len(names):
+        raise ConfigError(f"parameter 'rotor_names' = {names!r}: give one or more distinct names")
+    for name in names:
+        if not re.fullmatch(r"[A-Za-z][A-Za-z0-9_]*", name):
+            raise ConfigError(f"parameter 'rotor_names': '{name}' is not a valid ROS name token")
+    return rig
+
+
+def motor_parameters(r: Mapping[str, Any]) -> MotorParameters:
+    """The motor constants of one rotor's (checked) parameter values."""
+    return MotorParameters(r["inertia"], r["viscous_friction"], r["coulomb_friction"],
+                           r["torque_constant"])
+
+
+def rotor_axis(values: Mapping[str, Any], name: str) -> tuple[float, float, float]:
+    """A rotor's thrust axis, normalised (ConfigError names ``<rotor>.axis``)."""
+    axis = with_defaults({"axis": ROTOR["axis"]}, values, prefix=f"{name}.")["axis"]
+    return unit_vector(f"parameter '{name}.axis'", axis)
+
+
+def rotor_setup(values: Mapping[str, Any], name: str,
+                cq_override: CoefficientMap | None = None) -> RotorSetup:
+    """One rotor's configuration from the values an observer node gets."""
+    rig = rig_values(values)
+    if name not in rig["rotor_names"]:
+        raise ConfigError(f"rotor '{name}' is not in parameter 'rotor_names' "
+                          f"{rig['rotor_names']}")
+    r = with_defaults(ROTOR, values, prefix=f"{name}.")
+    o = with_defaults(OBSERVER, values)
+    measurement = o["measurement"]
+    noise = encoder_noise_std(r["encoder_counts_per_revolution"], rig["sample_period"],
+                              measurement)
+    observer = ObserverConfig(motor_parameters(r), rig["sample_period"],
+                              tuple(o["poles"]) or None, measurement, noise,
+                              r["current_noise_std"])
+    cq = cq_override or load_torque_coefficient(r["torque_coefficient_table"],
+                                                f"{name}.torque_coefficient_table")
+    inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
+                          o["saturation_slope"], o["torque_coefficient_std"],
+                          ObserverModel.from_config(observer).counter_torque_variance())
+    limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"], o["max_speed_jump"],
+                         rig["restart_jump"])
+    return RotorSetup(name, rotor_axis(values, name), observer, inflow, limits)
+
+
+def pipeline_config(values: Mapping[str, Any]) -> PipelineConfig:
+    """The fusion's configuration from the values the fusion node gets."""
+    rig = rig_values(values)
+    f = with_defaults(FUSION, values)
+    rotors = tuple(f["rotors"])
+    if len(rotors) != 2:
+        raise ConfigError(f"parameter 'rotors' = {list(rotors)!r}: the two-rotor fusion needs "
+                          "exactly two rotor names")
+    for name in rotors:
+        if name not in rig["rotor_names"]:
+            raise ConfigError(f"parameter 'rotors': '{name}' is not in 'rotor_names' "
+                              f"{rig['rotor_names']}")
+    geometry = TwoRotorGeometry(rotor_axis(values, rotors[0]), rotor_axis(values, rotors[1]),
+                                (rotors[0], rotors[1]))
+    method = PaperRlsConfig(geometry, f["forgetting_factor"], f["dead_zone"],
+                            f["sensitivity_gain"], f["sensitivity_phase"],
+                            f["initial_covariance"], f["min_cosine"])
+    notch = NotchConfig(rig["sample_period"], tuple(f["notch_harmonics"]),
+                        f["notch_bandwidth"]) if f["notch_enabled"] else None
+    return PipelineConfig(rotors, method, notch, f["stale_timeout"], f["max_pending"],
+                          rig["restart_jump"])
