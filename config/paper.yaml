@@ -5,8 +5,9 @@
 #   wind_stack --params-file config/paper.yaml               (simulate + estimate)
 #   wind_replay --params-file config/paper.yaml --input LOG.csv --output EST.csv
 #
-# The observer here is the paper's exact form (measurement: speed, poles 12 and 105
-# rad/s). config/angle.yaml switches to the encoder-angle measurement (lower noise).
+# The observer is the stack's default (the encoder angle as its measurement, see README
+# "Accuracy"); config/paper_observer.yaml is the paper's exact form (the driver's speed,
+# poles 12 and 105 rad/s), to reproduce the paper.
 
 /**:
   ros__parameters:
@@ -38,14 +39,6 @@
       torque_coefficient_table: "package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv"
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
-
-/**/observer:
-  ros__parameters:
-    measurement: "speed"            # the paper: the driver's speed is the observer output
-    poles: [12.0, 105.0]            # [rad/s], the paper's
-    min_speed: 30.0                 # [rad/s]
-    saturation_slope: 0.002         # |dC_Q/dJ| below this: SATURATED
-    torque_coefficient_std: 1.0e-4
 
 /**/fusion:
   ros__parameters:

@@ -22,10 +22,11 @@ from propeller_sim.simulator import Simulator
 from wind_vector_estimator.config.build import pipeline_config, rotor_setup
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
-from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus, WindStatus
 
 PAPER = Path(__file__).resolve().parents[1] / "config" / "paper.yaml"
+#: The paper's speed measurement, for the faults of the speed field.
+SPEED = (PAPER, PAPER.parent / "paper_observer.yaml")
 ROTORS = ("rotor1", "rotor2")
 MS = 1_000_000
 ALPHA = math.radians(10)
@@ -53,12 +54,12 @@ class Graph:
     wind: list = field(default_factory=list)  # (stamp [ns], WindSample)
 
     @classmethod
-    def build(cls):
+    def build(cls, files=(PAPER,)):
         g = cls()
         for r in ROTORS:
-            s = rotor_setup(load_params_file(PAPER, f"/{r}/observer"), r)
-            g.rotors[r] = RotorEstimator(s.observer, s.inflow, s.limits)
-        g.fusion = WindPipeline(pipeline_config(load_params_file(PAPER, "/fusion")))
+            s = rotor_setup(load_params_file(files, f"/{r}/observer"), r)
+            g.rotors[r] = s.estimator()
+        g.fusion = WindPipeline(pipeline_config(load_params_file(files, "/fusion")))
         return g
 
     def feed(self, rotor: str, stamp_ns: int, current, omega, angle, now: float):
@@ -75,10 +76,10 @@ class Graph:
         return [(s * 1e-9, w) for s, w in self.wind if t0 <= s * 1e-9 < t1]
 
 
-def run(samples, inject=None):
+def run(samples, inject=None, files=(PAPER,)):
     """Feed ``samples``; ``inject(k, rotor, row)`` may return a list of
     (stamp_ns, current, omega, angle, now) to send instead (empty list: drop)."""
-    g = Graph.build()
+    g = Graph.build(files)
     for k, s in enumerate(samples):
         for i, r in enumerate(ROTORS):
             x = s.rotors[i]
@@ -115,7 +116,7 @@ def test_nan_and_absurd_values_are_flagged_and_the_estimate_recovers(clean):
         if rotor == "rotor2" and k == 1700:
             om = om + 500.0                           # speed jump (encoder glitch)
         return [(stamp, cur, om, ang, now)]
-    g = run(clean, inject)
+    g = run(clean, inject, SPEED)
     status1 = {k: e.status for k, (_, e) in enumerate(g.rotor_out["rotor1"])}
     assert all(status1[k] == RotorStatus.INVALID_INPUT for k in range(1500, 1600))
     assert g.rotor_out["rotor2"][1700][1].status == RotorStatus.INVALID_INPUT
@@ -124,12 +125,32 @@ def test_nan_and_absurd_values_are_flagged_and_the_estimate_recovers(clean):
     assert_good(g, 1.6 + 0.7, 3.0)  # 0.1 s of bad input restarted the observer: 0.7 s
 
 
+def test_angle_faults_are_flagged_in_the_angle_measurement(clean):
+    """The default observer measures the encoder angle: a NaN angle or an angle glitch
+    is invalid input there; a glitch in the (unused) speed field changes nothing."""
+    def inject(k, rotor, row):
+        stamp, cur, om, ang, now = row
+        if rotor == "rotor1" and 1500 <= k < 1510:
+            ang = math.nan
+        if rotor == "rotor2" and k == 1700:
+            ang = ang + 2.0                           # 2 rad in 1 ms: a glitch
+        if rotor == "rotor2" and 1800 <= k < 1810:
+            om = om + 500.0                           # the speed field is not used
+        return [(stamp, cur, om, ang, now)]
+    g = run(clean, inject)
+    status1 = {k: e.status for k, (_, e) in enumerate(g.rotor_out["rotor1"])}
+    assert all(status1[k] == RotorStatus.INVALID_INPUT for k in range(1500, 1510))
+    assert g.rotor_out["rotor2"][1700][1].status == RotorStatus.INVALID_INPUT
+    assert all(g.rotor_out["rotor2"][k][1].status == RotorStatus.OK for k in range(1800, 1810))
+    assert_good(g, 1.9, 3.0)
+
+
 def test_a_zero_speed_rotor_is_stalled_and_invalidates_the_wind(clean):
     def inject(k, rotor, row):
         stamp, cur, om, ang, now = row
         return [(stamp, cur, 0.0 if (rotor == "rotor2" and 1200 <= k < 1300) else om, ang,
                  now)]
-    g = run(clean, inject)
+    g = run(clean, inject, SPEED)
     stalled = [e.status for s, e in g.rotor_out["rotor2"] if 1.2 <= s * 1e-9 < 1.3]
     assert all(s in (RotorStatus.STALLED, RotorStatus.INVALID_INPUT) for s in stalled)
     assert RotorStatus.STALLED in stalled or RotorStatus.INVALID_INPUT in stalled
@@ -206,8 +227,10 @@ def test_the_paper_saturation_case_is_flagged(clean):
                         "speed_command.times": [0.0, 0.7, 1.2],
                         "speed_command.values": [2500.0, 2500.0, 4800.0],
                         "speed_command.interpolation": "linear"}))
-    late = [e.status for s, e in g.rotor_out["rotor1"] if s * 1e-9 > 2.0]
-    assert late.count(RotorStatus.SATURATED) > 0.5 * len(late)
+    late = [(a.status, b.status) for (s, a), (_, b) in zip(g.rotor_out["rotor1"],
+                                                            g.rotor_out["rotor2"], strict=True)
+            if s * 1e-9 > 2.0]
+    assert sum(RotorStatus.SATURATED in pair for pair in late) > 0.9 * len(late)
     assert all(w.status != WindStatus.OK for s, w in g.wind if s * 1e-9 > 2.0)
 
 

@@ -167,7 +167,8 @@ def test_an_invalid_params_file_stops_the_observer_with_one_clear_message(graph,
 
 def test_a_non_invertible_table_and_an_inconsistent_rotor_count_are_refused(graph, tmp_path):
     table = tmp_path / "cq.csv"
-    table.write_text("advance_ratio,torque_coefficient\n0.0,0.010\n0.5,0.012\n")
+    table.write_text("advance_ratio,torque_coefficient\n" + "".join(
+        f"{0.1 * k:.1f},{0.010 + 0.0005 * k:.4f}\n" for k in range(8)))  # never decreases
     flat = tmp_path / "flat.yaml"
     flat.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"rotor1": {
         "torque_coefficient_table": str(table)}}}}))

@@ -80,7 +80,7 @@ def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
     from wind_vector_estimator.config.build import pipeline_config, rotor_setup
     from wind_vector_estimator.config.loading import load_params_file
     from wind_vector_estimator.core.fusion.pipeline import WindPipeline
-    from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
+    from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 
     files = params_files(rotors)
     log = work / f"log_{rotors}.csv"
@@ -94,14 +94,14 @@ def offline(rotors: int, seconds: float, work: Path) -> dict[str, float]:
     best = math.inf
     for _ in range(3):
         start = time.perf_counter()
-        outs = [RotorEstimator(s.observer, s.inflow, s.limits).process_batch(
+        outs = [s.estimator().process_batch(
             cols["time"], cols[f"current_{i}"], cols[f"omega_{i}"], cols[f"angle_{i}"])
             for i, s in enumerate(setups, start=1)]
         WindPipeline(fusion).run_batch(stamps, [outs[k] for k in fused])
         best = min(best, time.perf_counter() - start)
     # per-sample path, as the nodes run it (observers, then the fusion), on 20 s
     m = min(n, 20000)
-    ests = [RotorEstimator(s.observer, s.inflow, s.limits) for s in setups]
+    ests = [s.estimator() for s in setups]
     wind = WindPipeline(fusion)
     rows = [list(zip(cols["time"][:m].tolist(), cols[f"current_{i}"][:m].tolist(),
                      cols[f"omega_{i}"][:m].tolist(), cols[f"angle_{i}"][:m].tolist(),

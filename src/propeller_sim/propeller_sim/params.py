@@ -76,6 +76,10 @@ SIMULATOR = spec_table(
                  name="plant.sensitivity_phase"),
     ParamSpec("plant.torque_coefficient_table", "", "the plant's true C_Q table (empty: "
               "each rotor's torque_coefficient_table)"),
+    ParamSpec("plant.torque_coefficient_smoothing", "none", "the plant's C_Q: 'none' follows "
+              "the measured points (a real propeller, as measured), 'monotone' the smoothed "
+              "curve the estimator uses (a model-matched plant)",
+              choices=("none", "monotone")),
     ParamSpec("clock_period", 0.01, "period of /clock messages in simulated time", "s",
               Interval(0.0001, 10.0)),
     ParamSpec("publish_truth", True, "publish the ground truth topics"),
@@ -131,7 +135,8 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
         table_param = "plant.torque_coefficient_table" if s["plant.torque_coefficient_table"] \
             else f"{name}.torque_coefficient_table"
         tables = load_propeller_tables(s["plant.torque_coefficient_table"]
-                                       or r["torque_coefficient_table"], table_param)
+                                       or r["torque_coefficient_table"], table_param,
+                                       s["plant.torque_coefficient_smoothing"])
         rotors.append(SimRotor(name, rotor_axis(values, name), motor_parameters(r),
                                PropellerModel(r["diameter"], rig["air_density"],
                                               tables.torque_coefficient,

@@ -6,10 +6,11 @@
 integrated by classical Runge-Kutta with a fixed step finer than the sample period,
 the current held constant over a sample (zero-order hold, as a motor driver does).
 
-Outside the table's advance-ratio range the coefficients are clamped to the edge
-(airflow from behind, V_p < 0, or a windmilling rotor); with n -> 0 the loads go to
-0, so a stopped rotor is no special case. A stopped rotor whose drive torque does
-not overcome the Coulomb friction stays stopped (stiction), without chattering.
+Outside the table's advance-ratio range the coefficients are continued linearly
+(airflow from behind, V_p < 0: torque and thrust rise; a windmilling rotor: they fall
+further); with n -> 0 the loads go to 0, so a stopped rotor is no special case. A
+stopped rotor whose drive torque does not overcome the Coulomb friction stays stopped
+(stiction), without chattering.
 """
 
 from __future__ import annotations
@@ -23,6 +24,28 @@ from wind_vector_estimator.core.rotor.observer import MotorParameters
 TWO_PI = 2.0 * math.pi
 
 
+#: Beyond the low-J end of a table (air from behind) the coefficient is continued with
+#: the mean slope over this width of J above it [-].
+REVERSE_SECANT = 0.3
+
+
+def extended(cmap: CoefficientMap, J: float, rpm: float) -> float:
+    """The coefficient at (J, rpm), continued linearly beyond the table's J range: below
+    it (air from behind the propeller, J < 0) with the mean slope of the first
+    ``REVERSE_SECANT`` of the curve, so torque and thrust rise as on a real propeller;
+    above it (windmilling) with the slope at the end. A plant that clamped J to the table
+    would present the estimator with in-range values for out-of-range inflows."""
+    lo, hi = cmap.domain(rpm)
+    if J < lo:
+        ref = min(lo + REVERSE_SECANT, hi)
+        c_lo, c_ref = cmap.evaluate_scalar(lo, rpm)[0], cmap.evaluate_scalar(ref, rpm)[0]
+        return c_lo + min((c_ref - c_lo) / (ref - lo), 0.0) * (J - lo)
+    if J > hi:
+        c_hi, s_hi = cmap.evaluate_scalar(hi, rpm)
+        return c_hi + min(s_hi, 0.0) * (J - hi)
+    return cmap.evaluate_scalar(J, rpm)[0]
+
+
 @dataclass(frozen=True)
 class PropellerModel:
     """Propeller of the plant: diameter D [m], air density rho [kg/m^3], C_Q and C_F maps."""
@@ -33,14 +56,13 @@ class PropellerModel:
     thrust_coefficient: CoefficientMap | None = None
 
     def torque(self, omega: float, inflow_velocity: float) -> float:
-        """Aerodynamic counter-torque Q [N m] (eq. 3), coefficient clamped to the table."""
+        """Aerodynamic counter-torque Q [N m] (eq. 3), coefficient continued beyond the
+        table (:func:`extended`)."""
         n = omega / TWO_PI
         if n == 0.0:
             return 0.0
-        rpm = 60.0 * abs(n)
-        lo, hi = self.torque_coefficient.domain(rpm)
-        J = min(max(inflow_velocity / (abs(n) * self.diameter), lo), hi)
-        return self.torque_coefficient.evaluate_scalar(J, rpm)[0] * self.air_density * n \
+        J = inflow_velocity / (abs(n) * self.diameter)
+        return extended(self.torque_coefficient, J, 60.0 * abs(n)) * self.air_density * n \
             * abs(n) * self.diameter ** 5
 
     def loads(self, omega: float, inflow_velocity: float) -> tuple[float, float, float]:
@@ -50,16 +72,12 @@ class PropellerModel:
         if n == 0.0:
             return 0.0, 0.0, 0.0
         rpm = 60.0 * abs(n)
-        lo, hi = self.torque_coefficient.domain(rpm)
-        J = min(max(inflow_velocity / (abs(n) * D), lo), hi)
-        q_coef = self.torque_coefficient.evaluate_scalar(J, rpm)[0]
+        J = inflow_velocity / (abs(n) * D)
         dyn = self.air_density * n * abs(n)
         thrust = 0.0
         if self.thrust_coefficient is not None:
-            flo, fhi = self.thrust_coefficient.domain(rpm)
-            thrust = self.thrust_coefficient.evaluate_scalar(min(max(J, flo), fhi), rpm)[0] \
-                * dyn * D ** 4
-        return q_coef * dyn * D ** 5, thrust, J
+            thrust = extended(self.thrust_coefficient, J, rpm) * dyn * D ** 4
+        return extended(self.torque_coefficient, J, rpm) * dyn * D ** 5, thrust, J
 
 
 class RotorPlant:

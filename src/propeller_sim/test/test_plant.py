@@ -44,18 +44,33 @@ def test_airflow_from_behind_and_a_stopped_rotor_do_not_break_the_plant(propelle
         plant.step(0.3, lambda s: -6.0, 1e-3)  # reverse flow
     assert math.isfinite(plant.omega) and plant.omega > 0
     for _ in range(20000):
-        plant.step(0.0, lambda s: 5.0, 1e-3)   # power off: spins down and stops
+        plant.step(0.0, lambda s: 0.0, 1e-3)   # power off in still air: spins down, stops
     assert plant.omega == 0.0
     for _ in range(100):
-        plant.step(0.04, lambda s: 5.0, 1e-3)  # 1.2 mN m < T_c: stiction holds it
+        plant.step(0.04, lambda s: 0.0, 1e-3)  # 1.2 mN m < T_c: stiction holds it
     assert plant.omega == 0.0
     q, f, J = propeller.loads(0.0, 5.0)
     assert (q, f, J) == (0.0, 0.0, 0.0)
 
 
-def test_coefficients_are_clamped_outside_the_table(propeller):
+def test_coefficients_continue_beyond_the_table(propeller):
+    """Air from behind raises the torque above the static one; beyond the table's end the
+    torque keeps falling (windmilling drives the rotor): never a clamped in-range value."""
     lo, hi = propeller.torque_coefficient.domain(2500.0)
     omega = 2500 * 2 * math.pi / 60
     nD = omega / (2 * math.pi) * 0.2
-    assert propeller.torque(omega, -10.0) == pytest.approx(propeller.torque(omega, lo * nD))
-    assert propeller.torque(omega, 100.0) == pytest.approx(propeller.torque(omega, hi * nD))
+    static = propeller.torque(omega, lo * nD)
+    assert propeller.torque(omega, -2.0) > static
+    assert propeller.torque(omega, -4.0) > propeller.torque(omega, -2.0)
+    end = propeller.torque(omega, hi * nD)
+    assert propeller.torque(omega, 1.2 * hi * nD) < end
+    # continuous at both ends
+    assert propeller.torque(omega, lo * nD - 1e-9) == pytest.approx(static, rel=1e-6)
+    assert propeller.torque(omega, hi * nD + 1e-9) == pytest.approx(end, rel=1e-6)
+
+
+def test_a_rotor_without_power_windmills_in_the_wind(propeller):
+    plant = RotorPlant(MOTOR, propeller, 261.8)
+    for _ in range(20000):
+        plant.step(0.0, lambda s: 8.0, 1e-3)
+    assert plant.omega > 10.0  # driven by the air, held up against its friction

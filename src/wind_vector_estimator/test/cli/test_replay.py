@@ -8,7 +8,6 @@ from wind_vector_estimator.cli.replay import main, replay
 from wind_vector_estimator.config.build import pipeline_config, rotor_setup
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
-from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.testing.rigs import PAPER_PARAMS as PARAMS
 
@@ -54,7 +53,7 @@ def node_path(params, cols):
     ests = []
     for name, i in (("rotor1", 1), ("rotor2", 2)):
         s = rotor_setup(load_params_file(params, f"/{name}/observer"), name)
-        e = RotorEstimator(s.observer, s.inflow, s.limits)
+        e = s.estimator()
         ests.append([e.process(*x) for x in zip(cols["time"], cols[f"current_{i}"],
                                                 cols[f"omega_{i}"], cols[f"angle_{i}"],
                                                 strict=True)])
@@ -137,8 +136,8 @@ def test_missing_input_and_bad_params_are_clear_errors(params, tmp_path, capsys)
 def test_cq_table_overrides_every_rotor(params, tmp_path):
     write_log(tmp_path / "log.csv", n=1500)
     table = tmp_path / "cq.csv"
-    table.write_text("advance_ratio,torque_coefficient\n0.0,0.0140\n0.3,0.0125\n"
-                     "0.6,0.0095\n0.9,0.0040\n")
+    table.write_text("advance_ratio,torque_coefficient\n0.0,0.0140\n0.15,0.0135\n0.3,0.0125\n"
+                     "0.45,0.0112\n0.6,0.0095\n0.75,0.0070\n0.9,0.0040\n")
     replay([str(params)], str(tmp_path / "log.csv"), str(tmp_path / "a.csv"))
     replay([str(params)], str(tmp_path / "log.csv"), str(tmp_path / "b.csv"), str(table))
     a, b = read(tmp_path / "a.csv"), read(tmp_path / "b.csv")

@@ -31,7 +31,9 @@ def test_a_table_the_estimator_cannot_invert_leaves_no_file_behind(tmp_path, cap
     """Defect: the converter wrote its output before validating it."""
     path = tmp_path / "flat.csv"
     path.write_text("rpm,advance_ratio,thrust_coefficient,power_coefficient\n"
-                    "3000,0.000,0.110,0.060\n3000,0.30,0.100,0.061\n3000,0.60,0.060,0.062\n")
+                    "3000,0.000,0.110,0.060\n" + "".join(
+                        f"3000,{0.1 * k:.2f},0.100,{0.060 + 0.001 * k:.4f}\n"
+                        for k in range(1, 8)))
     out = tmp_path / "out.csv"
     assert main([str(path), str(out)]) == 2
     assert "no invertible branch" in capsys.readouterr().err

@@ -41,11 +41,16 @@ def test_resolution_follows_rcl_wildcards_and_order(paper, tmp_path):
 
 def test_paper_configuration_builds(paper):
     setup = rotor_setup(load_params_file(paper, "/rotor2/observer"), "rotor2")
-    assert setup.observer.poles == (20.0, 100.0)
-    assert setup.observer.motor.inertia == 1.0e-4
-    assert setup.inflow.torque_coefficient.speed_dependent
-    assert setup.observer.measurement_noise_std == pytest.approx(
+    assert setup.measurement == "auto" and set(setup.models) == {"angle", "speed"}
+    speed, inflow = setup.models["speed"]
+    assert speed.poles == (20.0, 100.0) and setup.models["angle"][0].poles == (12.0, 105.0,
+                                                                             400.0)
+    assert speed.motor.inertia == 1.0e-4
+    assert inflow.torque_coefficient.speed_dependent
+    assert speed.measurement_noise_std == pytest.approx(
         math.sqrt(2) * 2 * math.pi / 4096 / math.sqrt(12) / 1e-3)
+    # the C_Q model's standard deviation defaults to the scatter measured in the table
+    assert inflow.torque_coefficient_std == inflow.torque_coefficient.scatter > 0
     fusion = pipeline_config(load_params_file(paper, "/fusion"))
     assert fusion.method.geometry.sigma == pytest.approx(math.radians(51.3))
     assert fusion.method.forgetting_factor == 0.99
@@ -78,9 +83,9 @@ def test_rotor_and_observer_errors_name_the_parameter(paper):
     values = load_params_file(paper, "/rotor1/observer")
     with pytest.raises(ConfigError, match=r"parameter 'rotor1.inertia' = 0.0"):
         rotor_setup({**values, "rotor1.inertia": 0.0}, "rotor1")
-    with pytest.raises(ConfigError, match=r"poles = \[12.0, 105.0\]: measurement 'angle' "
-                                          r"needs 3 poles"):
-        rotor_setup({**values, "measurement": "angle"}, "rotor1")
+    with pytest.raises(ConfigError, match=r"parameter 'angle_poles' = \[12.0, 105.0\]: .*"
+                                          r"measurement 'angle' needs 3 poles"):
+        rotor_setup({**values, "angle_poles": [12.0, 105.0]}, "rotor1")
     with pytest.raises(ConfigError, match=r"'rotor1.torque_coefficient_table' = '/nope.csv': "
                                           r"file not found"):
         rotor_setup({**values, "rotor1.torque_coefficient_table": "/nope.csv"}, "rotor1")
@@ -91,9 +96,17 @@ def test_rotor_and_observer_errors_name_the_parameter(paper):
 def test_a_bad_table_file_is_refused_with_its_reason(paper, tmp_path):
     bad = tmp_path / "cq.csv"
     bad.write_text("advance_ratio,torque_coefficient\n0.0,0.010\n0.5,0.011\n")
-    values = load_params_file(paper, "/rotor1/observer")
+    values = {**load_params_file(paper, "/rotor1/observer"),
+              "rotor1.torque_coefficient_table": str(bad)}
+    with pytest.raises(ConfigError, match=r"has 2 points: a measured curve needs 6 .* set "
+                                          r"torque_coefficient_smoothing: none"):
+        rotor_setup(values, "rotor1")
     with pytest.raises(ConfigError, match=r"no invertible branch"):
-        rotor_setup({**values, "rotor1.torque_coefficient_table": str(bad)}, "rotor1")
+        rotor_setup({**values, "rotor1.torque_coefficient_smoothing": "none"}, "rotor1")
+    bad.write_text("advance_ratio,torque_coefficient\n" + "".join(
+        f"{0.1 * k:.1f},{0.010 + 0.001 * k:.3f}\n" for k in range(8)))
+    with pytest.raises(ConfigError, match=r"never decreases: no invertible branch"):
+        rotor_setup(values, "rotor1")
 
 
 def test_fusion_errors(paper):

@@ -67,8 +67,10 @@ def test_what_the_schema_allows_the_core_accepts_and_the_reverse(paper_params, s
             values = {**base, prefix + name: float(value)}
             if allowed:
                 check_value(spec, prefix + name, float(value))
-                if name != "sample_period" or value >= 1e-4:  # tiny periods: poles refuse
+                try:
                     build(values, node)
+                except ConfigError as exc:  # only a relation between parameters may refuse
+                    assert "time constant" in str(exc) or "poles" in str(exc), exc
             else:
                 with pytest.raises(ConfigError, match=rf"parameter '{prefix}{name}' = "):
                     build(values, node)

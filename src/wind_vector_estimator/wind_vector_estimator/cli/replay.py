@@ -14,9 +14,10 @@ frame ``velocity_x``, ``velocity_y``, ``velocity_z`` [m/s].
 Parameters are read from the params files as the nodes would read them (node
 ``/<rotor>/observer`` for each rotor, ``/fusion`` for the fusion). ``--cq-table``
 replaces every rotor's C_Q with a CSV (``[rpm,] advance_ratio, torque_coefficient``,
-or UIUC columns). Rows with non-numeric or empty cells are kept and flagged
-(status INVALID_INPUT); rows whose time goes backwards are flagged the same way (the
-estimator rejects them); a missing column or file is an error (exit code 2).
+or UIUC columns), read as each rotor's ``torque_coefficient_smoothing`` says. Rows
+with non-numeric or empty cells are kept and flagged (status INVALID_INPUT); rows
+whose time goes backwards are flagged the same way (the estimator rejects them); a
+missing column or file is an error (exit code 2).
 """
 
 from __future__ import annotations
@@ -27,15 +28,9 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.config.build import (
-    load_torque_coefficient,
-    pipeline_config,
-    rig_values,
-    rotor_setup,
-)
+from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
-from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
@@ -61,16 +56,15 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     fusion_values = merged(blocks, "/fusion")
     names = rig_values(fusion_values)["rotor_names"]
     check_keys(blocks, stack_nodes("", names))
-    cq = load_torque_coefficient(cq_table, "--cq-table") if cq_table else None
-    setups = [rotor_setup(merged(blocks, f"/{n}/observer"), n, cq_override=cq) for n in names]
+    setups = [rotor_setup(merged(blocks, f"/{n}/observer"), n, cq_table) for n in names]
     config = pipeline_config(fusion_values)
-    need_angle = any(s.observer.measurement == "angle" for s in setups)
+    need_angle = any(s.measurement == "angle" for s in setups)
     columns, bad = read_motor_log(Path(input_path), len(names), need_angle)
     t = columns["time"]
     rotor_out = {}
     for i, setup in enumerate(setups, start=1):
-        est = RotorEstimator(setup.observer, setup.inflow, setup.limits)
-        rotor_out[setup.name] = est.process_batch(
+        # No angle column: no encoder angle (NaN), so "auto" uses the speed measurement.
+        rotor_out[setup.name] = setup.estimator().process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"))
     wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
     header = ["time"]

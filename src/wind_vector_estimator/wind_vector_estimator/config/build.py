@@ -25,6 +25,7 @@ from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotor
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, TableError
 from wind_vector_estimator.core.propeller.uiuc import load_uiuc
+from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import (
@@ -45,21 +46,23 @@ class PropellerTables:
     thrust_coefficient: CoefficientMap | None
 
 
-_TABLE_CACHE: dict[tuple[str, float], PropellerTables] = {}
+_TABLE_CACHE: dict[tuple[str, float, str], PropellerTables] = {}
 
 
-def load_propeller_tables(value: str, parameter: str) -> PropellerTables:
-    """The maps of a table parameter (UIUC or stack columns, detected from the header)."""
+def load_propeller_tables(value: str, parameter: str,
+                          smoothing: str = "monotone") -> PropellerTables:
+    """The maps of a table parameter (UIUC or stack columns, detected from the header);
+    the C_Q map smoothed as ``smoothing`` says."""
     path = resolve_path(value, parameter)
-    key = (str(path.resolve()), path.stat().st_mtime)
+    key = (str(path.resolve()), path.stat().st_mtime, smoothing)
     if key not in _TABLE_CACHE:
         with path.open(newline="") as f:
             header = [h.strip() for h in next(csv.reader(f), [])]
         try:
             if "power_coefficient" in header:
-                cq, cf = load_uiuc(path)
+                cq, cf = load_uiuc(path, smoothing=smoothing)
             else:
-                cq = CoefficientMap.from_csv(path)
+                cq = CoefficientMap.from_csv(path, smoothing=smoothing)
                 cf = CoefficientMap.from_csv(path, "thrust_coefficient", invertible=False) \
                     if "thrust_coefficient" in header else None
         except TableError as exc:
@@ -68,20 +71,38 @@ def load_propeller_tables(value: str, parameter: str) -> PropellerTables:
     return _TABLE_CACHE[key]
 
 
-def load_torque_coefficient(value: str, parameter: str) -> CoefficientMap:
+def load_torque_coefficient(value: str, parameter: str,
+                            smoothing: str = "monotone") -> CoefficientMap:
     """The C_Q map named by a table parameter."""
-    return load_propeller_tables(value, parameter).torque_coefficient
+    return load_propeller_tables(value, parameter, smoothing).torque_coefficient
 
 
 @dataclass(frozen=True)
 class RotorSetup:
-    """Everything the estimator needs for one rotor."""
+    """Everything the estimator needs for one rotor: observer and inflow configuration
+    per measurement it may use (both for ``measurement: auto``), and the input limits."""
 
     name: str
     axis: tuple[float, float, float]
-    observer: ObserverConfig
-    inflow: InflowConfig
+    models: dict[str, tuple[ObserverConfig, InflowConfig]]
     limits: InputLimits
+    measurement: str
+
+    @property
+    def observer(self) -> ObserverConfig:
+        """The observer of the measurement used (the angle's for auto)."""
+        return self.models["angle" if self.measurement == "auto" else self.measurement][0]
+
+    @property
+    def inflow(self) -> InflowConfig:
+        return self.models["angle" if self.measurement == "auto" else self.measurement][1]
+
+    def estimator(self) -> RotorEstimator:
+        """A new estimator of this rotor."""
+        if self.measurement == "auto":
+            return RotorEstimator(*self.models["angle"], self.limits,
+                                  alternative=self.models["speed"])
+        return RotorEstimator(*self.models[self.measurement], self.limits)
 
 
 def rig_values(values: Mapping[str, Any]) -> dict[str, Any]:
@@ -109,28 +130,38 @@ def rotor_axis(values: Mapping[str, Any], name: str) -> tuple[float, float, floa
 
 
 def rotor_setup(values: Mapping[str, Any], name: str,
-                cq_override: CoefficientMap | None = None) -> RotorSetup:
-    """One rotor's configuration from the values an observer node gets."""
+                table_override: str | None = None) -> RotorSetup:
+    """One rotor's configuration from the values an observer node gets; ``table_override``
+    (a path) replaces its ``torque_coefficient_table``."""
     rig = rig_values(values)
     if name not in rig["rotor_names"]:
         raise ConfigError(f"rotor '{name}' is not in parameter 'rotor_names' "
                           f"{rig['rotor_names']}")
     r = with_defaults(ROTOR, values, prefix=f"{name}.")
     o = with_defaults(OBSERVER, values)
+    cq = load_torque_coefficient(table_override or r["torque_coefficient_table"],
+                                 "--cq-table" if table_override else
+                                 f"{name}.torque_coefficient_table",
+                                 r["torque_coefficient_smoothing"])
+    cq_std = o["torque_coefficient_std"] if o["torque_coefficient_std"] >= 0.0 else cq.scatter
     measurement = o["measurement"]
-    noise = encoder_noise_std(r["encoder_counts_per_revolution"], rig["sample_period"],
-                              measurement)
-    observer = ObserverConfig(motor_parameters(r), rig["sample_period"],
-                              tuple(o["poles"]) or None, measurement, noise,
-                              r["current_noise_std"])
-    cq = cq_override or load_torque_coefficient(r["torque_coefficient_table"],
-                                                f"{name}.torque_coefficient_table")
-    inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
-                          o["saturation_slope"], o["torque_coefficient_std"],
-                          ObserverModel.from_config(observer).counter_torque_variance())
+    models = {}
+    for m in (("angle", "speed") if measurement == "auto" else (measurement,)):
+        poles = tuple(o["poles" if m == "speed" else "angle_poles"])
+        noise = encoder_noise_std(r["encoder_counts_per_revolution"], rig["sample_period"], m)
+        try:
+            observer = ObserverConfig(motor_parameters(r), rig["sample_period"], poles, m,
+                                      noise, r["current_noise_std"])
+        except ConfigError as exc:
+            which = "poles" if m == "speed" else "angle_poles"
+            raise ConfigError(f"parameter '{which}' = {list(poles)}: {exc}") from None
+        inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
+                              o["saturation_slope"], cq_std,
+                              ObserverModel.from_config(observer).counter_torque_variance())
+        models[m] = (observer, inflow)
     limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"], o["max_speed_jump"],
                          rig["restart_jump"])
-    return RotorSetup(name, rotor_axis(values, name), observer, inflow, limits)
+    return RotorSetup(name, rotor_axis(values, name), models, limits, measurement)
 
 
 def pipeline_config(values: Mapping[str, Any]) -> PipelineConfig:

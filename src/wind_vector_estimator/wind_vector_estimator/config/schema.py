@@ -32,7 +32,11 @@ from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
 from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
-from wind_vector_estimator.core.rotor.observer import MotorParameters, ObserverConfig
+from wind_vector_estimator.core.rotor.observer import (
+    DEFAULT_POLES,
+    MotorParameters,
+    ObserverConfig,
+)
 from wind_vector_estimator.core.validation import ConfigError, Interval
 
 DEFAULT_TABLE = "package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv"
@@ -131,6 +135,10 @@ ROTOR = spec_table(
               "C_Q CSV: UIUC columns (rpm, advance_ratio, thrust_coefficient, "
               "power_coefficient) or [rpm,] advance_ratio, torque_coefficient; a path, or "
               "package://<package>/<path>"),
+    ParamSpec("torque_coefficient_smoothing", "monotone", "how the C_Q table becomes a "
+              "curve: 'monotone' (a measured table: monotone least-squares fit per speed, "
+              "its scatter estimated from the data) or 'none' (through the points, exactly: "
+              "a hand-written or analytic table)", choices=("monotone", "none")),
     ParamSpec("encoder_counts_per_revolution", 4096, "encoder resolution (sets the speed/"
               "angle measurement noise the observer assumes)", "counts",
               Interval(1, 10_000_000)),
@@ -144,16 +152,22 @@ ROTOR = spec_table(
 
 #: Observer node parameters (also read by wind_replay).
 OBSERVER = spec_table(
-    ParamSpec("poles", [], "observer poles p_i, placed at -p_i, each in (0, pi/(2 T)), "
-              "repeats allowed; empty: 12, 105 (speed) or 12, 105, 400 (angle)", "rad/s",
-              element=float),
-    ParamSpec("measurement", "speed", "observer output: 'speed' (the paper: driver speed) or "
-              "'angle' (accumulated encoder angle)", choices=("speed", "angle")),
+    ParamSpec("measurement", "auto", "observer output: 'angle' (the accumulated encoder "
+              "angle), 'speed' (the paper: the driver's speed), or 'auto': the angle when "
+              "the samples carry one (a finite MotorState.angle, an angle_i column in a "
+              "log), else the speed, decided at the start of each run",
+              choices=("auto", "angle", "speed")),
+    ParamSpec("poles", list(DEFAULT_POLES["speed"]), "observer poles p_i of the speed "
+              "measurement, placed at -p_i, each in (0, pi/(2 T)), repeats allowed (the "
+              "paper's 12 and 105)", "rad/s"),
+    ParamSpec("angle_poles", list(DEFAULT_POLES["angle"]), "observer poles of the angle "
+              "measurement (three: angle, speed, torque states)", "rad/s"),
     ParamSpec.of(InflowConfig, "min_speed", 30.0, "below this the rotor counts as stalled"),
     ParamSpec.of(InflowConfig, "saturation_slope", 0.002, "a slope magnitude dC_Q/dJ below "
                  "this flags SATURATED"),
-    ParamSpec.of(InflowConfig, "torque_coefficient_std", 1e-4, "standard deviation of the "
-                 "C_Q model (enters the V_p variance)"),
+    ParamSpec("torque_coefficient_std", -1.0, "standard deviation of the C_Q model (enters "
+              "the V_p variance); negative: the scatter the smoothing measured in the table "
+              "(0 for a table used as given)", "-", Interval(-1.0, 1.0)),
     ParamSpec.of(InputLimits, "max_gap", 0.02, "a stamp gap longer than this, or no usable "
                  "sample for this long, restarts the observer (CONVERGING) instead of "
                  "predicting across it"),

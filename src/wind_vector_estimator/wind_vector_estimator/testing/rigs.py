@@ -38,14 +38,6 @@ PAPER_PARAMS = """\
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
 
-/**/observer:
-  ros__parameters:
-    measurement: "speed"
-    poles: [12.0, 105.0]
-    min_speed: 30.0
-    saturation_slope: 0.002
-    torque_coefficient_std: 1.0e-4
-
 /**/fusion:
   ros__parameters:
     rotors: ["rotor1", "rotor2"]

@@ -79,10 +79,12 @@ def test_a_jump_back_in_time_restarts(make):
     assert RotorStatus.CONVERGING not in statuses[settle:]
 
 
-@pytest.mark.parametrize("bad", [dict(current=math.nan), dict(current=50.0),
-                                 dict(angular_velocity=math.inf), dict(angle=math.nan)])
-def test_invalid_values_are_flagged_and_not_used(make, bad):
-    est = make()
+@pytest.mark.parametrize("measurement,bad", [
+    ("speed", dict(current=math.nan)), ("speed", dict(current=50.0)),
+    ("speed", dict(angular_velocity=math.inf)), ("angle", dict(angle=math.nan)),
+    ("angle", dict(current=math.nan))])
+def test_invalid_values_are_flagged_and_not_used(make, measurement, bad):
+    est = make(measurement)
     t, i, w, a = steady(600)
     for x in zip(t, i, w, a, strict=True):
         est.process(*x)
@@ -186,3 +188,27 @@ def test_status_priority_is_the_documented_one(make, apce_9x75):
     # out of range and flat at once (a C_Q below the branch end): OUT_OF_RANGE
     status = est.inflow.inflow(261.8, -0.05)[0]
     assert status == RotorStatus.OUT_OF_RANGE
+
+
+def test_the_speed_measurement_needs_no_angle(make):
+    est = make("speed")
+    t, i, w, _ = steady(600)
+    outs = [est.process(*x, math.nan) for x in zip(t, i, w, strict=True)]
+    assert outs[-1].status != RotorStatus.INVALID_INPUT
+
+
+def test_auto_measures_the_angle_when_the_samples_carry_one(table1_motor, apce_9x75):
+    angle_cfg = ObserverConfig(table1_motor, T, measurement="angle")
+    speed_cfg = ObserverConfig(table1_motor, T, measurement="speed")
+    inflow = InflowConfig(apce_9x75[0])
+    est = RotorEstimator(angle_cfg, inflow, InputLimits(max_current=20.0),
+                         alternative=(speed_cfg, inflow))
+    t, i, w, a = steady(100)
+    est.process_batch(t, i, w, a)
+    assert est.measurement == "angle"
+    est.process_batch(t + 10.0, i, w, np.full(100, np.nan))  # a new run without angles
+    assert est.measurement == "speed"
+    single = RotorEstimator(speed_cfg, inflow, InputLimits(max_current=20.0))
+    ref = single.process_batch(t, i, w)
+    again = est.process_batch(t, i, w)  # jumped back: new run, no angle column
+    np.testing.assert_array_equal(again["counter_torque"], ref["counter_torque"])

@@ -9,10 +9,21 @@ between speeds the two neighbouring curves are blended linearly in rpm, and
 outside the table's speeds the nearest two are used with the weight clamped.
 
 The inverse (method eq. 17, J = C_Q^{-1}(c)) is taken on the *invertible branch*
-of each curve: the longest run of table points along which the coefficient
-strictly decreases. Where the curve is flat ("saturation of C_Q") the inverse is
+of each curve. Where the curve is flat ("saturation of C_Q") the inverse is
 ill-conditioned; :meth:`CoefficientMap.evaluate` gives the local sensitivity
-dC/dJ so callers can flag it.
+dC/dJ so callers can flag it. Two ways to build a curve from table points:
+
+* ``smoothing="monotone"`` (for measured tables; the loaders' default): sweeps at
+  speeds within ``speed_tolerance`` are one curve; its points (averaged within 0.01 in
+  J) are made strictly decreasing with the least change (:mod:`smoothing`) and the cubic
+  goes through them, so the map reproduces the measurement and its branch is the whole
+  curve: one noisy point cannot cut it. A monotone least-squares fit of the same points
+  estimates their scatter and decides where the curve is flat (:meth:`flatness`: its
+  slope and the slope's standard deviation). A value above the table top by less than
+  :data:`ABOVE_MARGIN` scatters is FLAT (noise), not ABOVE.
+* ``smoothing="none"`` (hand-written or analytic tables): the cubic goes through the
+  points, the branch is the longest run of points along which the coefficient
+  strictly decreases, and a blend's branch is the intersection of the two.
 """
 
 from __future__ import annotations
@@ -27,6 +38,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wind_vector_estimator.core.propeller import smoothing as sm
 from wind_vector_estimator.core.propeller.hermite import MonotoneCubic, SegmentTracker
 
 #: Newton iterations stop when the step in J is below this [-].
@@ -35,6 +47,13 @@ INVERSE_TOLERANCE = 1e-13
 INVERSE_MAX_ITERATIONS = 60
 #: A value this close (relative) to a branch end counts as on the branch (rounding).
 EDGE_TOLERANCE = 1e-12
+#: Above the table's top by more than this many scatters: ABOVE (else FLAT, noise).
+ABOVE_MARGIN = 3.0
+#: How a map is built from its points (see the module docstring).
+SMOOTHINGS = ("monotone", "none")
+#: A measured curve's slope is unknown farther than this from its nearest measured
+#: point [-] (e.g. between a static test at J = 0 and the first point of the sweep).
+DATA_GAP = 0.05
 
 
 class TableError(ValueError):
@@ -62,22 +81,41 @@ class Point:
 
 
 class Curve:
-    """One speed's curve: cubic in J, its invertible branch and a linear inverse guess."""
+    """One speed's curve: cubic in J, its invertible branch and a linear inverse guess.
 
-    def __init__(self, rpm: float, points: Sequence[Point], name: str, invertible: bool):
+    From the points as given (``fit`` None): the cubic goes through them, the branch is
+    the longest strictly decreasing run. For a measured curve (``fit`` a
+    :class:`~smoothing.CurveFit` of the points): the cubic goes through the points made
+    strictly decreasing (``points`` already are), so the branch is the whole curve, and
+    the fit tells where it is flat and how uncertain its slope is.
+    """
+
+    def __init__(self, rpm: float, points: Sequence[Point], name: str, invertible: bool,
+                 fit: sm.CurveFit | None = None, measured: Sequence[float] = ()):
         self.rpm = rpm
+        self.fit = fit
+        self._measured = np.unique(np.asarray(measured, dtype=float))
         J = np.array([p.advance_ratio for p in points])
         c = np.array([p.value for p in points])
         self.cubic = MonotoneCubic(J, c)
-        self.domain = (float(J[0]), float(J[-1]))
-        start, stop = _longest_decreasing_run(c) if invertible else (0, len(c))
-        if invertible and stop - start < 2:
-            speed = "" if math.isnan(rpm) else f" at {rpm:g} rpm"
-            raise TableError(
-                f"{name} table{speed} ({points[0].where} .. {points[-1].where}) has no "
-                f"invertible branch: {name} never strictly decreases between two "
-                "consecutive advance ratios")
+        if fit is None:
+            start, stop = _longest_decreasing_run(c) if invertible else (0, len(c))
+            if invertible and stop - start < 2:
+                speed = "" if math.isnan(rpm) else f" at {rpm:g} rpm"
+                raise TableError(
+                    f"{name} table{speed} ({points[0].where} .. {points[-1].where}) has no "
+                    f"invertible branch: {name} never strictly decreases between two "
+                    "consecutive advance ratios")
+            self.scatter = 0.0
+            self.smooth = self.cubic
+        else:
+            start, stop = 0, len(c)
+            self.scatter = fit.scatter
+            self.smooth = MonotoneCubic(fit.nodes, fit.values, fit.slopes)
+            self._var, self._cov = fit.slope_variance.tolist(), fit.slope_covariance.tolist()
+            self._xs = fit.nodes.tolist()
         self.branch = (float(J[start]), float(J[stop - 1]))
+        self.domain = (float(J[0]), float(J[-1]))
         # Branch knots in increasing coefficient order for the piecewise-linear guess.
         self._guess_c = c[start:stop][::-1].copy()
         self._guess_j = J[start:stop][::-1].copy()
@@ -97,9 +135,44 @@ class Curve:
         frac = min(max((value - gc[k]) / (gc[k + 1] - gc[k]), 0.0), 1.0)
         return gj[k] + frac * (gj[k + 1] - gj[k])
 
+    def slope_variance_scalar(self, J: float) -> float:
+        """Var of dC/dJ at J [-] (0 for a curve through raw points; inf in a gap of the
+        measured points wider than :data:`DATA_GAP`)."""
+        if self.fit is None:
+            return 0.0
+        m = self._measured
+        k = int(np.searchsorted(m, J))
+        near = min(abs(J - m[k]) if k < len(m) else math.inf,
+                   abs(J - m[k - 1]) if k > 0 else math.inf)
+        if near > DATA_GAP:
+            return math.inf
+        xs = self._xs
+        k = min(max(bisect_right(xs, J) - 1, 0), len(xs) - 2)
+        f = min(max((J - xs[k]) / (xs[k + 1] - xs[k]), 0.0), 1.0)
+        return (1.0 - f) ** 2 * self._var[k] + 2.0 * f * (1.0 - f) * self._cov[k] \
+            + f * f * self._var[k + 1]
+
+    def slope_variance(self, J: np.ndarray) -> np.ndarray:
+        """:meth:`slope_variance_scalar`, vectorised."""
+        if self.fit is None:
+            return np.zeros(np.shape(J))
+        x = self.fit.nodes
+        k = np.clip(np.searchsorted(x, J, side="right") - 1, 0, len(x) - 2)
+        f = np.clip((J - x[k]) / (x[k + 1] - x[k]), 0.0, 1.0)
+        var, cov = self.fit.slope_variance, self.fit.slope_covariance
+        out = (1.0 - f) ** 2 * var[k] + 2.0 * f * (1.0 - f) * cov[k] + f * f * var[k + 1]
+        m = self._measured
+        i = np.clip(np.searchsorted(m, J), 1, len(m) - 1)
+        near = np.minimum(np.abs(J - m[i]), np.abs(J - m[i - 1]))
+        return np.where(near > DATA_GAP, np.inf, out)
+
 
 def _values_and_slopes(curve: Curve, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return curve.cubic.evaluate(J)
+
+
+def _smooth_slope(curve: Curve, J: np.ndarray) -> tuple[np.ndarray]:
+    return (curve.smooth.evaluate(J)[1],)
 
 
 def _guess(curve: Curve, value: np.ndarray) -> tuple[np.ndarray]:
@@ -139,9 +212,14 @@ class CoefficientMap:
         with no invertible (strictly decreasing) branch.
     """
 
-    def __init__(self, name: str, points: Sequence[Point], invertible: bool = True):
+    def __init__(self, name: str, points: Sequence[Point], invertible: bool = True,
+                 smoothing: str = "none", speed_tolerance: float = 0.05,
+                 static_weight: float = sm.STATIC_WEIGHT):
         self.name = name
         self.invertible = invertible
+        if smoothing not in SMOOTHINGS:
+            raise TableError(f"smoothing = {smoothing!r}: must be one of {', '.join(SMOOTHINGS)}")
+        self.smoothing = smoothing if invertible else "none"  # C_F is evaluated only
         if not points:
             raise TableError(f"{name} table is empty")
         one_d = all(math.isnan(p.rpm) for p in points)
@@ -157,7 +235,6 @@ class CoefficientMap:
         groups: dict[float, list[Point]] = {}
         for p in points:
             groups.setdefault(p.rpm, []).append(p)
-        curves = []
         for rpm in sorted(groups):
             rows = groups[rpm]
             if len(rows) < 2:
@@ -171,34 +248,100 @@ class CoefficientMap:
                     raise TableError(f"{name} table, {cur.where}: advance_ratio "
                                      f"{cur.advance_ratio:g} after {prev.advance_ratio:g}; "
                                      "advance ratios must increase within a curve")
-            curves.append(Curve(rpm, rows, name, invertible))
+        if self.smoothing == "monotone":
+            curves = self._smoothed_curves(groups, one_d, speed_tolerance, static_weight)
+        else:
+            curves = [Curve(rpm, groups[rpm], name, invertible) for rpm in sorted(groups)]
         self.curves = curves
         self.speed_dependent = not math.isnan(curves[0].rpm)
         self.rpm_levels = np.array([c.rpm for c in curves]) if self.speed_dependent else None
         self._levels = self.rpm_levels.tolist() if self.speed_dependent else []
-        # Row k: (J_min, branch_lo, branch_hi, J_max) of the pair (curve k, curve k+1).
+        # Row k: (J_min, branch_lo, branch_hi, J_max, margin) of the pair (curve k, k+1);
+        # a value above the top by less than the margin (ABOVE_MARGIN scatters) is FLAT.
         pairs = [(c, c) for c in curves] if len(curves) == 1 else list(
             zip(curves, curves[1:], strict=False))
-        self._limits = np.array([
-            (max(a.domain[0], b.domain[0]), max(a.branch[0], b.branch[0]),
-             min(a.branch[1], b.branch[1]), min(a.domain[1], b.domain[1]))
-            for a, b in pairs])
+        self._limits = np.array([(*self._pair_limits(a, b),
+                                  ABOVE_MARGIN * max(a.scatter, b.scatter)) for a, b in pairs])
         self._limits_list = self._limits.tolist()
         # At blend weight t = 0 only curve k counts: its own limits apply, not the pair's.
-        self._own = np.array([(c.domain[0], c.branch[0], c.branch[1], c.domain[1])
-                              for c in curves])
+        self._own = np.array([(c.domain[0], c.branch[0], c.branch[1], c.domain[1],
+                               ABOVE_MARGIN * c.scatter) for c in curves])
         self._own_list = self._own.tolist()
-        for k, (_jmin, lo, hi, _jmax) in enumerate(self._limits_list):
+        for k, (_jmin, lo, hi, _jmax, _margin) in enumerate(self._limits_list):
             if invertible and hi <= lo:
+                a, b = pairs[k]
+                fix = ("merge sweeps at nearly the same speed into one curve (speed_tolerance) "
+                       "or measure overlapping advance ratios") if self.smoothing == "monotone" \
+                    else "use torque_coefficient_smoothing: monotone for a measured table, or " \
+                    "give curves whose decreasing parts overlap"
                 raise TableError(
-                    f"{name} table: the invertible branches of the curves at "
-                    f"{pairs[k][0].rpm:g} and {pairs[k][1].rpm:g} rpm do not overlap in "
-                    f"advance ratio ({pairs[k][0].branch} and {pairs[k][1].branch})")
+                    f"{name} table: the invertible branches of the curves at {a.rpm:g} and "
+                    f"{b.rpm:g} rpm do not overlap in advance ratio ({a.branch} and "
+                    f"{b.branch}; common J {max(a.domain[0], b.domain[0]):g}.."
+                    f"{min(a.domain[1], b.domain[1]):g}): {fix}")
+
+    def _smoothed_curves(self, groups, one_d, speed_tolerance, static_weight) -> list[Curve]:
+        """Measured curves: speeds within ``speed_tolerance`` merged, points within 0.01 in
+        J averaged and made strictly decreasing; a monotone fit of each for its flatness
+        and scatter (:mod:`smoothing`)."""
+        speeds = sorted(groups)
+        merged = [[speeds[0]]] if one_d else [[speeds[i] for i in g] for g in
+                                              sm.group_speeds(speeds, speed_tolerance)]
+        data = []
+        for group in merged:
+            rows = [p for r in group for p in groups[r]]
+            J = np.array([p.advance_ratio for p in rows])
+            c = np.array([p.value for p in rows])
+            rpm = math.nan if one_d else float(np.mean([p.rpm for p in rows]))
+            if len(J) < sm.MIN_POINTS:
+                speed = "" if one_d else f" at {rpm:g} rpm"
+                raise TableError(
+                    f"{self.name} table{speed} ({rows[0].where} .. {rows[-1].where}) has "
+                    f"{len(J)} points: a measured curve needs {sm.MIN_POINTS} or more to "
+                    "estimate its scatter; for an exact (hand-written) table set "
+                    "torque_coefficient_smoothing: none")
+            data.append((rpm, rows, J, c, np.where(J == 0.0, static_weight, 1.0)))
+        penalty = sm.choose_penalty([(J, c, w) for _, _, J, c, w in data])
+        curves = []
+        for rpm, rows, J, c, w in data:
+            speed = "" if one_d else f" at {rpm:g} rpm"
+            try:
+                fit = sm.fit_curve(J, c, w, penalty)
+            except ValueError as exc:
+                raise TableError(f"{self.name} table{speed} ({rows[0].where} .. "
+                                 f"{rows[-1].where}): {exc}") from None
+            Jm, cm, wm = sm.merge_close(J, c, w)
+            if len(Jm) < 2:
+                raise TableError(f"{self.name} table{speed}: all points within 0.01 in J")
+            values = sm.strictly_decreasing(Jm, cm, wm)
+            where = f"{rows[0].where} .. {rows[-1].where}"
+            curves.append(Curve(rpm, [Point(rpm, float(x), float(y), where) for x, y in
+                                      zip(Jm, values, strict=True)], self.name, True, fit, J))
+        return curves
+
+    def _pair_limits(self, a: Curve, b: Curve) -> tuple[float, float, float, float]:
+        """(J_min, branch_lo, branch_hi, J_max) of the blend of curves a and b: on their
+        common range; the branch is the intersection of theirs (for measured curves, each
+        strictly decreasing over its whole range, it is the common range)."""
+        return (max(a.domain[0], b.domain[0]), max(a.branch[0], b.branch[0]),
+                min(a.branch[1], b.branch[1]), min(a.domain[1], b.domain[1]))
+
+    @property
+    def scatter(self) -> float:
+        """Measurement scatter of the table's points about its smoothed curves [-],
+        pooled over the curves (0 for a table used as given)."""
+        fits = [c.fit for c in self.curves if c.fit is not None]
+        if not fits:
+            return 0.0
+        dof = np.array([f.dof for f in fits])
+        return float(np.sqrt(np.sum(dof * np.array([f.scatter ** 2 for f in fits]))
+                             / np.sum(dof)))
 
     # ----------------------------------------------------------------- construction
     @classmethod
     def from_arrays(cls, name: str, advance_ratio, value, rpm=None,
-                    source: str = "parameters", invertible: bool = True) -> CoefficientMap:
+                    source: str = "parameters", invertible: bool = True,
+                    smoothing: str = "none") -> CoefficientMap:
         """Build from arrays (e.g. ROS parameters); ``rpm`` None or empty for a 1D table."""
         advance_ratio = list(advance_ratio)
         value = list(value)
@@ -210,12 +353,13 @@ class CoefficientMap:
                              + " must have the same length")
         points = [Point(float(rpm[i]) if rpm else math.nan, float(advance_ratio[i]),
                         float(value[i]), f"{source} index {i}") for i in range(len(value))]
-        return cls(name, points, invertible)
+        return cls(name, points, invertible, smoothing)
 
     @classmethod
     def from_csv(cls, path: str | Path, name: str = "torque_coefficient",
-                 invertible: bool = True) -> CoefficientMap:
-        """Load a CSV with columns ``[rpm,] advance_ratio, <name>`` (header row required)."""
+                 invertible: bool = True, smoothing: str = "monotone") -> CoefficientMap:
+        """Load a CSV with columns ``[rpm,] advance_ratio, <name>`` (header row required);
+        a measured table, smoothed by default (``smoothing="none"``: as given)."""
         path = Path(path)
         if not path.is_file():
             raise TableError(f"{name} table file not found: {path}")
@@ -239,7 +383,7 @@ class CoefficientMap:
                 if not has_rpm:
                     vals.insert(0, math.nan)
                 points.append(Point(vals[0], vals[1], vals[2], where))
-        return cls(name, points, invertible)
+        return cls(name, points, invertible, smoothing)
 
     # ------------------------------------------------------------------- brackets
     def _bracket(self, rpm: np.ndarray):
@@ -265,7 +409,7 @@ class CoefficientMap:
         return i, i + 1, t
 
     def _limit_row(self, k: int, t: float) -> list[float]:
-        """(J_min, branch_lo, branch_hi, J_max) of curve pair k at blend weight t."""
+        """(J_min, branch_lo, branch_hi, J_max, margin) of curve pair k at blend weight t."""
         return self._own_list[k] if t == 0.0 else self._limits_list[k]
 
     def _per_element(self, groups, t, shape, column: int) -> np.ndarray:
@@ -402,6 +546,46 @@ class CoefficientMap:
         row = self._limit_row(i, t)
         return row[1], row[2]
 
+    def flatness_scalar(self, advance_ratio: float, rpm: float = 0.0) -> tuple[float, float]:
+        """(slope, standard deviation of the slope) that decide whether the curve is flat
+        at (J, rpm): for a measured table the smoothing fit's (not the cubic's through
+        the noisy points), else the cubic's slope with deviation 0. Between speeds the
+        two curves' are blended, their variances as independent: (1-t)^2 va + t^2 vb."""
+        i, j, t = self._bracket_scalar(rpm)
+        a = self.curves[i]
+        slope = a.smooth.evaluate_scalar(advance_ratio)[1]
+        var = a.slope_variance_scalar(advance_ratio) if t != 1.0 else 0.0
+        if i != j and t != 0.0:
+            b = self.curves[j]
+            slope = slope + t * (b.smooth.evaluate_scalar(advance_ratio)[1] - slope)
+            var = (1.0 - t) ** 2 * var + t * t * b.slope_variance_scalar(advance_ratio)
+        return slope, math.sqrt(var)
+
+    def flatness(self, advance_ratio, rpm=0.0) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`flatness_scalar`, vectorised."""
+        J, rpm = np.broadcast_arrays(np.asarray(advance_ratio, dtype=float),
+                                     np.asarray(rpm, dtype=float))
+        J = np.ascontiguousarray(J)
+        groups, t = self._bracket(rpm)
+        slope = self._blend(groups, t, J, _smooth_slope)[0]
+        if self.smoothing == "none":
+            return slope, np.zeros(J.shape)
+        if len(self.curves) == 1:
+            return slope, np.sqrt(self.curves[0].slope_variance(J))
+        var = np.empty(J.shape)
+        flat_J, flat_t = J.reshape(-1), np.broadcast_to(t, J.shape).reshape(-1)
+        for k, idx in groups:
+            x, ts = (flat_J, flat_t) if idx is None else (flat_J[idx], flat_t[idx])
+            v = np.zeros(x.shape)
+            for weight, curve in ((1.0 - ts, self.curves[k]), (ts, self.curves[k + 1])):
+                weight = np.broadcast_to(weight, x.shape)
+                # a curve with weight 0 does not count (its variance may be inf: a gap)
+                with np.errstate(invalid="ignore"):
+                    term = weight ** 2 * curve.slope_variance(x)
+                np.add(v, term, out=v, where=weight > 0.0)
+            var.reshape(-1)[slice(None) if idx is None else idx] = v
+        return slope, np.sqrt(var)
+
     # --------------------------------------------------------------------- inverse
     def _require_invertible(self) -> None:
         if not self.invertible:
@@ -423,10 +607,11 @@ class CoefficientMap:
         c = np.array(c, dtype=float)
         rpm = np.ascontiguousarray(rpm)
         groups, t = self._bracket(rpm)
-        jmin, lo, hi, jmax = (self._per_element(groups, t, c.shape, m) for m in range(4))
+        jmin, lo, hi, jmax, margin = (self._per_element(groups, t, c.shape, m)
+                                      for m in range(5))
         c_lo = self._blend_constants(groups, t, c.shape, 1)
         c_hi = self._blend_constants(groups, t, c.shape, 2)
-        c_top = np.maximum(self._blend_constants(groups, t, c.shape, 0), c_lo)
+        c_top = np.maximum(self._blend_constants(groups, t, c.shape, 0), c_lo) + margin
         tol = EDGE_TOLERANCE * np.maximum(np.abs(c_lo), np.abs(c_hi))
         outcome = np.full(c.shape, int(Inversion.SOLVED))
         outcome[c > c_lo + tol] = Inversion.FLAT
@@ -463,14 +648,14 @@ class CoefficientMap:
         self._require_invertible()
         i, j, t = self._bracket_scalar(rpm)
         ci, cj = self.curves[i], self.curves[j]
-        jmin, lo, hi, jmax = self._limit_row(i, t)
+        jmin, lo, hi, jmax, margin = self._limit_row(i, t)
         c_lo = self.evaluate_scalar(lo, rpm)[0]
         c_hi = self.evaluate_scalar(hi, rpm)[0]
         tol = EDGE_TOLERANCE * max(abs(c_lo), abs(c_hi))
         if value < c_hi - tol:
             return jmax, Inversion.BELOW
         if value > c_lo + tol:
-            if value > max(self.evaluate_scalar(jmin, rpm)[0], c_lo) + tol:
+            if value > max(self.evaluate_scalar(jmin, rpm)[0], c_lo) + margin + tol:
                 return jmin, Inversion.ABOVE
             return lo, Inversion.FLAT
         g = ci.guess_scalar(value)

@@ -50,10 +50,12 @@ def _end_slope(h0: float, h1: float, d0: float, d1: float) -> float:
 class MonotoneCubic:
     """Monotone piecewise cubic through strictly increasing knots ``x``.
 
+    With ``slopes`` given the Hermite slopes are those (e.g. of a monotone smoothing fit,
+    whose node values and slopes make an exact, monotone Hermite); else Fritsch-Butland's.
     Outside ``[x[0], x[-1]]`` the end cubics are extended; callers clamp first.
     """
 
-    def __init__(self, x, y):
+    def __init__(self, x, y, slopes=None):
         x = np.asarray(x, dtype=float)
         y = np.asarray(y, dtype=float)
         if x.ndim != 1 or x.shape != y.shape or len(x) < 2:
@@ -64,7 +66,10 @@ class MonotoneCubic:
             raise ValueError("knots must be strictly increasing")
         self.x = x
         self.y = y
-        self.slopes = _pchip_slopes(x, y)
+        self.slopes = _pchip_slopes(x, y) if slopes is None else \
+            np.asarray(slopes, dtype=float).copy()
+        if self.slopes.shape != x.shape or not np.all(np.isfinite(self.slopes)):
+            raise ValueError("slopes must be finite, one per knot")
         h = np.diff(x)
         delta = np.diff(y) / h
         m0, m1 = self.slopes[:-1], self.slopes[1:]

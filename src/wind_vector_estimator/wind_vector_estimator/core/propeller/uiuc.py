@@ -99,8 +99,10 @@ def uiuc_curves(rows: np.ndarray, speed_tolerance: float = 0.05,
     return curves
 
 
-def load_uiuc(path: str | Path, **kwargs) -> tuple[CoefficientMap, CoefficientMap]:
-    """(C_Q map, C_F map) over (J, rpm) from a UIUC-style CSV file."""
+def load_uiuc(path: str | Path, smoothing: str = "monotone", **kwargs
+              ) -> tuple[CoefficientMap, CoefficientMap]:
+    """(C_Q map, C_F map) over (J, rpm) from a UIUC-style CSV file; the C_Q map is the
+    monotone smoothing of the measured points unless ``smoothing="none"``."""
     curves = uiuc_curves(read_uiuc(path), **kwargs)
     name = Path(path).name
     cq, cf = [], []
@@ -109,7 +111,7 @@ def load_uiuc(path: str | Path, **kwargs) -> tuple[CoefficientMap, CoefficientMa
             where = f"{name}, curve at {rpm:.0f} rpm, point {k}"
             cq.append(Point(rpm, float(J), float(q), where))
             cf.append(Point(rpm, float(J), float(f), where))
-    return (CoefficientMap("torque_coefficient", cq),
+    return (CoefficientMap("torque_coefficient", cq, smoothing=smoothing),
             CoefficientMap("thrust_coefficient", cf, invertible=False))
 
 

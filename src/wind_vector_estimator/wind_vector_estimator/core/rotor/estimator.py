@@ -11,6 +11,7 @@ change of regime is accepted, flagged CONVERGING).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple
 
 import numpy as np
@@ -39,20 +40,40 @@ EMPTY_ESTIMATE = RotorEstimate(RotorStatus.INVALID_INPUT, 0.0, 0.0, 0.0, UNOBSER
 
 
 class RotorEstimator:
-    """Per-sample :meth:`process` and batch :meth:`process_batch` giving the same numbers."""
+    """Per-sample :meth:`process` and batch :meth:`process_batch` giving the same numbers.
+
+    ``observer`` and ``inflow`` are the models of one measurement; with ``alternative``
+    (the other measurement's (ObserverConfig, InflowConfig)) the measurement is chosen
+    at the start of every run from its first sample: the encoder angle when the sample
+    carries one (finite), else the speed ("auto").
+    """
 
     def __init__(self, observer: ObserverConfig, inflow: InflowConfig,
-                 limits: InputLimits | None = None):
-        self.observer = CounterTorqueObserver(observer)
-        self.inflow = InflowModel(inflow)
+                 limits: InputLimits | None = None,
+                 alternative: tuple[ObserverConfig, InflowConfig] | None = None):
+        self._models = {observer.measurement: (CounterTorqueObserver(observer),
+                                               InflowModel(inflow), observer)}
+        if alternative is not None:
+            other = alternative[0]
+            if other.measurement == observer.measurement or \
+                    other.sample_period != observer.sample_period:
+                raise ValueError("the alternative must be the other measurement, same period")
+            self._models[other.measurement] = (CounterTorqueObserver(other),
+                                               InflowModel(alternative[1]), other)
+        self.auto = alternative is not None
         self.limits = limits or InputLimits()
         self.period = observer.sample_period
-        self.settling_time = observer.settling_time
         self.t_last: float | None = None
         self.t_init = 0.0
         self.t_good = 0.0  # stamp of the last sample that corrected the observer
-        self._angle = observer.measurement == "angle"
+        self._use(observer.measurement)
         self.last = EMPTY_ESTIMATE
+
+    def _use(self, measurement: str) -> None:
+        self.observer, self.inflow, config = self._models[measurement]
+        self.measurement = measurement
+        self.settling_time = config.settling_time
+        self._angle = measurement == "angle"
 
     def reset(self) -> None:
         self.observer.reset()
@@ -79,14 +100,18 @@ class RotorEstimator:
         return self.limits.jumped(measured_speed, self.observer.prior_speed())
 
     def process(self, t: float, current: float, angular_velocity: float,
-                angle: float = 0.0) -> RotorEstimate:
-        """Estimate for the sample stamped ``t`` [s] (current [A], omega [rad/s], angle [rad])."""
+                angle: float = math.nan) -> RotorEstimate:
+        """Estimate for the sample stamped ``t`` [s] (current [A], omega [rad/s], encoder
+        angle [rad], NaN if the sample has none)."""
         steps = self.limits.periods(t, self.t_last, self.period)
         if steps is None:
             return self.last._replace(status=int(RotorStatus.INVALID_INPUT))
-        usable = self.limits.usable(current, angular_velocity, angle)
         if steps == NEW_RUN:
             self.reset()
+            if self.auto:
+                self._use("angle" if math.isfinite(angle) else "speed")
+        usable = self.limits.usable(current, angular_velocity, angle if self._angle else 0.0)
+        if steps == NEW_RUN:
             if not usable:
                 return EMPTY_ESTIMATE
             self.t_init = t
@@ -113,23 +138,25 @@ class RotorEstimator:
         t = np.asarray(t, dtype=float)
         current = np.asarray(current, dtype=float)
         angular_velocity = np.asarray(angular_velocity, dtype=float)
-        angle = np.zeros_like(t) if angle is None else np.asarray(angle, dtype=float)
+        angle = np.full_like(t, np.nan) if angle is None else np.asarray(angle, dtype=float)
         n = len(t)
         out = {name: np.empty(n) for name in RotorEstimate._fields}
         out["status"] = np.empty(n, dtype=np.uint8)
-        usable = np.isfinite(t) & self.limits.usable_batch(current, angular_velocity, angle)
+        usable_by = {m: np.isfinite(t) & self.limits.usable_batch(
+            current, angular_velocity, angle if m == "angle" else np.zeros_like(angle))
+            for m in self._models}
         regular = self.limits.regular_batch(t, self.period)
-        regular[1:] &= usable[1:] & usable[:-1]
         k = 0
         while k < n:
             # A run starts with one sample through process() and continues while regular.
             self._store(out, k, self.process(float(t[k]), float(current[k]),
                                              float(angular_velocity[k]), float(angle[k])))
             k += 1
-            if not (k < n and regular[k] and self.observer.initialized and usable[k - 1]
-                    and self.t_last == t[k - 1]):
+            usable = usable_by[self.measurement]  # the measurement of this run
+            if not (k < n and regular[k] and usable[k] and self.observer.initialized
+                    and usable[k - 1] and self.t_last == t[k - 1]):
                 continue
-            rest = regular[k:]
+            rest = regular[k:] & usable[k:]
             stop = n if rest.all() else k + int(np.argmin(rest))
             seg = slice(k, stop)
             saved = self.observer.snapshot()

@@ -10,7 +10,10 @@ plus the uncertainty of the C_Q model), to first order
     Var(V_p) = (n D)^2 sigma_c^2 / (dC_Q/dJ)^2
 
 so a flat C_Q (the paper's "saturation") shows up as a large variance. The slope is
-floored at ``SLOPE_FLOOR`` so the variance stays finite.
+floored at ``SLOPE_FLOOR`` so the variance stays finite. The estimate is SATURATED where
+|dC_Q/dJ| < max(saturation_slope, 2 sd(dC_Q/dJ)), with the slope and its standard
+deviation of the map's flatness (for a measured table, its smoothing fit): flatter than
+the threshold, or not distinguishable from flat given the table's own uncertainty.
 """
 
 from __future__ import annotations
@@ -27,6 +30,9 @@ from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 #: |dC_Q/dJ| floor in the variance formula [-].
 SLOPE_FLOOR = 1e-6
+#: SATURATED also where the slope is within this many of its standard deviations of
+#: zero (the table does not tell it from flat).
+SATURATION_CONFIDENCE = 2.0
 TWO_PI = 2.0 * math.pi
 
 
@@ -89,12 +95,14 @@ class InflowModel:
         self._var_q = config.counter_torque_variance
         self._var_cq = config.torque_coefficient_std ** 2
 
-    def _status(self, outcome: int, slope: float, jmin: float) -> RotorStatus:
+    def _status(self, outcome: int, J: float, rpm: float, jmin: float) -> RotorStatus:
         if outcome == Inversion.ABOVE:
             return RotorStatus.REVERSE_FLOW if jmin <= 0.0 else RotorStatus.OUT_OF_RANGE
         if outcome == Inversion.BELOW:
             return RotorStatus.OUT_OF_RANGE
-        if outcome == Inversion.FLAT or abs(slope) < self.config.saturation_slope:
+        slope, slope_std = self.cq.flatness_scalar(J, rpm)
+        if outcome == Inversion.FLAT or abs(slope) < max(self.config.saturation_slope,
+                                                         SATURATION_CONFIDENCE * slope_std):
             return RotorStatus.SATURATED
         return RotorStatus.OK
 
@@ -112,7 +120,7 @@ class InflowModel:
         var_c = self._var_q / (dyn * dyn) + self._var_cq
         s = max(abs(slope), SLOPE_FLOOR)
         var = min(nD * nD * var_c / (s * s), UNOBSERVED_VARIANCE)
-        status = self._status(outcome, slope, self.cq.domain(rpm)[0])
+        status = self._status(outcome, J, rpm, self.cq.domain(rpm)[0])
         return status, nD * J, var, J, c, slope
 
     def inflow_batch(self, angular_velocity: np.ndarray, counter_torque: np.ndarray):
@@ -131,9 +139,11 @@ class InflowModel:
         s = np.maximum(np.abs(slope), SLOPE_FLOOR)
         var = np.minimum(nD * nD * var_c / (s * s), UNOBSERVED_VARIANCE)
         jmin = self.cq.domain_arrays(rpm)[0]
+        flat_slope, flat_std = self.cq.flatness(J, rpm)
         status = np.select(
             [outcome == Inversion.ABOVE, outcome == Inversion.BELOW,
-             (outcome == Inversion.FLAT) | (np.abs(slope) < self.config.saturation_slope)],
+             (outcome == Inversion.FLAT) | (np.abs(flat_slope) < np.maximum(
+                 self.config.saturation_slope, SATURATION_CONFIDENCE * flat_std))],
             [np.where(jmin <= 0.0, RotorStatus.REVERSE_FLOW, RotorStatus.OUT_OF_RANGE),
              RotorStatus.OUT_OF_RANGE, RotorStatus.SATURATED], RotorStatus.OK)
         status = np.where(stalled, RotorStatus.STALLED, status)

@@ -128,6 +128,12 @@ class ObserverConfig:
 
     def __post_init__(self):
         v.check_ranges(self, self.RANGES)
+        m = self.motor
+        if m.viscous_friction > 0.0 and m.inertia / m.viscous_friction < 2.0 * self.sample_period:
+            raise v.ConfigError(
+                f"viscous_friction = {m.viscous_friction:g} with inertia = {m.inertia:g}: the "
+                f"rotor's time constant J_w/B_w = {m.inertia / m.viscous_friction:.3g} s is "
+                f"shorter than two sample periods ({2.0 * self.sample_period:g} s); check both")
         v.one_of("measurement", self.measurement, MEASUREMENTS)
         if self.poles is None:
             object.__setattr__(self, "poles", DEFAULT_POLES[self.measurement])

@@ -17,7 +17,6 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wind_msgs.msg import MotorState, RotorAirflow
 from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
-from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
 from wind_vector_estimator.ros.conversions import airflow_msg
@@ -41,7 +40,7 @@ class ObserverNode(Node):
         values = declare(self, observer_parameters(None, rotor))
         setup = rotor_setup(values, rotor)
         self.rotor = rotor
-        self.estimator = RotorEstimator(setup.observer, setup.inflow, setup.limits)
+        self.estimator = setup.estimator()
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(RotorAirflow, "airflow", qos)
@@ -52,8 +51,9 @@ class ObserverNode(Node):
         self.diagnostics = DiagnosticsPublisher(self, f"{self.get_fully_qualified_name()}",
                                                 self.report)
         self.get_logger().info(
-            f"rotor {rotor}: measurement {setup.observer.measurement}, poles "
-            f"{list(setup.observer.poles)} rad/s, T = {setup.observer.sample_period * 1e3:g} ms")
+            f"rotor {rotor}: measurement {setup.measurement}, poles " + ", ".join(
+                f"{m} {list(o.poles)}" for m, (o, _) in setup.models.items())
+            + f" rad/s, T = {setup.observer.sample_period * 1e3:g} ms")
 
     def on_sample(self, msg: MotorState) -> None:
         stamp = msg.header.stamp

@@ -66,9 +66,10 @@ class PlayerNode(Node):
         for k, t in enumerate(columns["time"]):
             values = [columns[f"{c}_{i}"][k] for i in range(1, n + 1)
                       for c in ("current", "omega")]
-            angles = [columns[f"angle_{i}"][k] if f"angle_{i}" in columns else 0.0
-                      for i in range(1, n + 1)]
-            if all(math.isfinite(x) for x in [t, *values, *angles]):
+            # a log without angle columns has no encoder angle: NaN (see MotorState.angle)
+            logged = [columns[f"angle_{i}"][k] for i in range(1, n + 1) if f"angle_{i}" in columns]
+            angles = logged if len(logged) == n else [math.nan] * n
+            if all(math.isfinite(x) for x in [t, *values, *logged]):
                 rows.append((t, values, angles))
         return rows
 
