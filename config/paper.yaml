@@ -12,6 +12,7 @@
 /**:
   ros__parameters:
     sample_period: 0.001            # T [s]: 1 ms sampling
+    forgetting_factor: 0.995        # lambda of the fusion (Table 1, 1 ms sampling)
     air_density: 1.2                # rho [kg/m^3]
     body_frame: "base_link"
     rotor_names: ["rotor1", "rotor2"]
@@ -43,7 +44,6 @@
 /**/fusion:
   ros__parameters:
     rotors: ["rotor1", "rotor2"]
-    forgetting_factor: 0.995        # lambda (1 ms sampling)
     dead_zone: 0.5                  # delta [m/s]
     sensitivity_gain: 1.0           # w: the paper does not publish its fitted values
     sensitivity_phase: 0.0          # psi [rad]

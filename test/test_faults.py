@@ -121,7 +121,11 @@ def test_nan_and_absurd_values_are_flagged_and_the_estimate_recovers(clean):
     assert all(status1[k] == RotorStatus.INVALID_INPUT for k in range(1500, 1600))
     assert g.rotor_out["rotor2"][1700][1].status == RotorStatus.INVALID_INPUT
     bad = [w for s, w in g.wind if 1.5 <= s * 1e-9 < 1.6]
-    assert all(w.status == WindStatus.INVALID and w.speed_variance == 1e6 for w in bad)
+    # rotor 2 alone: its axis's component is fresh, the rest of the plane is not observed
+    assert all(w.status == WindStatus.PARTIAL and w.rotors_used == 0b10 for w in bad)
+    for w in bad:
+        eig = np.linalg.eigvalsh(np.reshape(w.velocity_covariance, (3, 3)))
+        assert eig[0] < 1e-2 and eig[1] == pytest.approx(1e6) and eig[2] == pytest.approx(1e6)
     assert_good(g, 1.6 + 0.7, 3.0)  # 0.1 s of bad input restarted the observer: 0.7 s
 
 
@@ -145,7 +149,7 @@ def test_angle_faults_are_flagged_in_the_angle_measurement(clean):
     assert_good(g, 1.9, 3.0)
 
 
-def test_a_zero_speed_rotor_is_stalled_and_invalidates_the_wind(clean):
+def test_a_zero_speed_rotor_is_stalled_and_leaves_the_other_rotor_s_component(clean):
     def inject(k, rotor, row):
         stamp, cur, om, ang, now = row
         return [(stamp, cur, 0.0 if (rotor == "rotor2" and 1200 <= k < 1300) else om, ang,
@@ -154,7 +158,9 @@ def test_a_zero_speed_rotor_is_stalled_and_invalidates_the_wind(clean):
     stalled = [e.status for s, e in g.rotor_out["rotor2"] if 1.2 <= s * 1e-9 < 1.3]
     assert all(s in (RotorStatus.STALLED, RotorStatus.INVALID_INPUT) for s in stalled)
     assert RotorStatus.STALLED in stalled or RotorStatus.INVALID_INPUT in stalled
-    assert all(w.status == WindStatus.INVALID for _, w in g.wind_at(1.2, 1.3))
+    # rotor 1 alone: PARTIAL, its axis's component fresh (the paper's RLS: INVALID)
+    assert all(w.status == WindStatus.PARTIAL and w.rotors_used == 0b01
+               for _, w in g.wind_at(1.2, 1.3))
     assert_good(g, 1.3 + 0.5, 3.0)
 
 
@@ -192,7 +198,8 @@ def test_a_rotor_that_stops_publishing_gives_stale_estimates_then_recovers(clean
     assert all(w.speed_variance == 1e6 for _, w in silent)    # not presented as fresh
     assert "rotor2" in g.fusion.last_error
     resumed = g.wind_at(1.4, 1.8)
-    assert {w.status for _, w in resumed[:300]} <= {WindStatus.INVALID, WindStatus.STALE}
+    # rotor 2's observer converges again: rotor 1 alone meanwhile
+    assert {w.status for _, w in resumed[:300]} <= {WindStatus.PARTIAL, WindStatus.STALE}
     assert_good(g, 1.4 + 0.7, 3.0)                             # 0.7 s after it resumed
 
 
@@ -236,6 +243,9 @@ def test_the_paper_saturation_case_is_flagged(clean):
 
 def test_a_long_dead_zone_holds_the_angle_and_stays_finite():
     g = run(simulate(**{"wind.speed.values": [0.0, 0.0]}))  # no airflow at all
-    statuses = {w.status for s, w in g.wind if s * 1e-9 > 0.5}
-    assert statuses == {WindStatus.NO_AIRFLOW}
+    statuses = [w.status for s, w in g.wind if s * 1e-9 > 0.5]
+    # the rotors' torque noise crosses the static torque (REVERSE_FLOW: no measurement):
+    # held with unobserved variances, else no airflow
+    assert set(statuses) <= {WindStatus.NO_AIRFLOW, WindStatus.DEGRADED}
+    assert statuses.count(WindStatus.NO_AIRFLOW) > 0.5 * len(statuses)
     assert all(abs(w.speed) < 0.5 for s, w in g.wind if s * 1e-9 > 0.5)

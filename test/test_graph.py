@@ -99,7 +99,10 @@ def test_paper_scenario_accuracy(wind):
     assert results[0].angle_settling < 1.5
     before = wind["time"] < 2.0
     statuses = set(wind["status"][before].astype(int).tolist())
-    assert statuses <= {WindEstimate.STATUS_INVALID, WindEstimate.STATUS_NO_AIRFLOW}
+    # in calm air never a confident estimate: converging, no airflow, or the rotors' torque
+    # noise crossing the static torque (no measurement: held, DEGRADED)
+    assert statuses <= {WindEstimate.STATUS_INVALID, WindEstimate.STATUS_NO_AIRFLOW,
+                        WindEstimate.STATUS_DEGRADED}
     assert np.all(np.isfinite(wind["wind_speed"])) and np.all(np.isfinite(wind["airflow_angle"]))
 
 
@@ -113,7 +116,7 @@ def test_graph_output_equals_wind_replay_on_the_same_samples(paper_run, wind, tm
     replay = read_csv(est)
     assert np.array_equal(replay["time"], wind["time"])
     for name in ("wind_speed", "airflow_angle", "wind_speed_variance", "airflow_angle_variance",
-                 "velocity_x", "velocity_y", "velocity_z"):
+                 "velocity_x", "velocity_y", "velocity_z", "azimuth", "elevation"):
         np.testing.assert_allclose(replay[name], wind[name], rtol=1e-9, atol=1e-9, err_msg=name)
     assert np.array_equal(replay["status"], wind["status"])
 
@@ -166,8 +169,8 @@ def test_invalid_configuration_is_refused_before_anything_starts(ros_domain_id, 
                              str(bad)], capture_output=True, text=True, timeout=60,
                             env=isolated_ros_env(ros_domain_id))
     assert result.returncode == 2
-    assert re.search(r"invalid configuration: poles = \[12.0\]: measurement 'speed' needs 2 "
-                     r"poles \[rad/s\]", result.stderr)
+    assert re.search(r"invalid configuration: parameter 'poles' = \[12.0\]: measurement "
+                     r"'speed' needs 2 poles \[rad/s\]", result.stderr)
     assert "Traceback" not in result.stderr
 
 

@@ -133,7 +133,7 @@ BAD_PARAMS = {
     "out of range": ({"/**": {"ros__parameters": {"rotor1": {"diameter": -0.2}}}},
                      r"parameter 'rotor1.diameter': out of range, .* in \(0, 10\]"),
     "observer range": ({"/**/observer": {"ros__parameters": {"poles": [12.0, -5.0]}}},
-                       r"poles\[1\] = -5: allowed range \(0, 1570.8\) \[rad/s\]"),
+                       r"parameter 'poles\[1\]' = -5: allowed range \(0, 1570.8\) \[rad/s\]"),
     "unknown key": ({"/**/observer": {"ros__parameters": {"pols": [12.0, 105.0]}}},
                     r"unknown parameter 'pols' in block '/\*\*/observer' \(node observer\) "
                     r"\(did you mean 'poles'\?\)"),

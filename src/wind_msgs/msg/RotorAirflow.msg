@@ -34,9 +34,23 @@ float64 angular_velocity
 # entering the propeller from the front (as in forward flight).
 float64 inflow_velocity
 
-# Variance of inflow_velocity [m^2/s^2], from the observer's noise level and the
-# local slope of C_Q: large where C_Q is flat.
+# Variance of inflow_velocity [m^2/s^2]: inflow_velocity_noise_variance +
+# inflow_velocity_model_error^2. Large where C_Q is flat.
 float64 inflow_velocity_variance
+
+# The part of that variance due to the observer's estimation error (encoder quantisation,
+# current noise) [m^2/s^2]. Short memory: consecutive errors are correlated with
+# inflow_velocity_correlation, and a fusion averages them.
+float64 inflow_velocity_noise_variance
+
+# The part due to the C_Q model's error, as a signed 1-sigma error of inflow_velocity
+# [m/s] (dV_p/dC_Q times the model's standard deviation). Persistent: no averaging
+# reduces it; its sign tells how two rotors' errors combine.
+float64 inflow_velocity_model_error
+
+# Effective AR(1) coefficient of the noise part from one sample to the next, as the
+# fusion's forgetting factor averages it [-], in (-1, 1).
+float64 inflow_velocity_correlation
 
 # Advance ratio J = V_p / (n D) at the estimate [-].
 float64 advance_ratio

@@ -6,6 +6,7 @@ import yaml
 from wind_vector_estimator.config.build import pipeline_config, rotor_setup
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.config.schema import RIG, with_defaults
+from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.testing.rigs import PAPER_PARAMS
 
@@ -15,7 +16,7 @@ PAPER = PAPER_PARAMS + """
 /rotor2/observer:
   ros__parameters: {poles: [20.0, 100.0]}
 fusion:
-  ros__parameters: {forgetting_factor: 0.99}
+  ros__parameters: {dead_zone: 0.7}
 """
 
 
@@ -32,7 +33,7 @@ def test_resolution_follows_rcl_wildcards_and_order(paper, tmp_path):
     f = load_params_file(paper, "/fusion")
     assert r1["poles"] == [12.0, 105.0] and r2["poles"] == [20.0, 100.0]
     assert r1["rotor2.inertia"] == 1.0e-4 and "poles" not in f
-    assert f["forgetting_factor"] == 0.99 and "forgetting_factor" not in r1
+    assert f["dead_zone"] == 0.7 and "dead_zone" not in r1
     later = tmp_path / "later.yaml"
     later.write_text(yaml.safe_dump({"/**": {"ros__parameters": {"rotor2": {"inertia": 2e-4}}}}))
     assert load_params_file([paper, later], "/fusion")["rotor2.inertia"] == 2e-4
@@ -47,13 +48,17 @@ def test_paper_configuration_builds(paper):
                                                                              400.0)
     assert speed.motor.inertia == 1.0e-4
     assert inflow.torque_coefficient.speed_dependent
-    assert speed.measurement_noise_std == pytest.approx(
-        math.sqrt(2) * 2 * math.pi / 4096 / math.sqrt(12) / 1e-3)
+    assert speed.encoder_counts == 4096 and speed.measurement_noise_std == 0.0
     # the C_Q model's standard deviation defaults to the scatter measured in the table
     assert inflow.torque_coefficient_std == inflow.torque_coefficient.scatter > 0
-    fusion = pipeline_config(load_params_file(paper, "/fusion"))
-    assert fusion.method.geometry.sigma == pytest.approx(math.radians(51.3))
-    assert fusion.method.forgetting_factor == 0.99
+    values = load_params_file(paper, "/fusion")
+    fusion = pipeline_config(values)
+    assert isinstance(fusion.method, VectorConfig) and fusion.rotors == ("rotor1", "rotor2")
+    assert fusion.method.dead_zone == 0.7 and fusion.method.forgetting_factor == 0.995
+    paper_rls = pipeline_config({**values, "method": "paper_rls"}).method
+    assert paper_rls.geometry.sigma == pytest.approx(math.radians(51.3))
+    # no 'rotors': all of rotor_names, in their order
+    assert pipeline_config({**values, "rotors": []}).rotors == ("rotor1", "rotor2")
 
 
 def test_a_rotor_without_its_physical_description_is_refused(tmp_path, paper):
@@ -83,7 +88,7 @@ def test_rotor_and_observer_errors_name_the_parameter(paper):
     values = load_params_file(paper, "/rotor1/observer")
     with pytest.raises(ConfigError, match=r"parameter 'rotor1.inertia' = 0.0"):
         rotor_setup({**values, "rotor1.inertia": 0.0}, "rotor1")
-    with pytest.raises(ConfigError, match=r"parameter 'angle_poles' = \[12.0, 105.0\]: .*"
+    with pytest.raises(ConfigError, match=r"parameter 'angle_poles' = \[12.0, 105.0\]: "
                                           r"measurement 'angle' needs 3 poles"):
         rotor_setup({**values, "angle_poles": [12.0, 105.0]}, "rotor1")
     with pytest.raises(ConfigError, match=r"'rotor1.torque_coefficient_table' = '/nope.csv': "
@@ -112,11 +117,21 @@ def test_a_bad_table_file_is_refused_with_its_reason(paper, tmp_path):
 def test_fusion_errors(paper):
     values = load_params_file(paper, "/fusion")
     with pytest.raises(ConfigError, match=r"'rotors' = \['rotor1'\]: the two-rotor fusion"):
-        pipeline_config({**values, "rotors": ["rotor1"]})
+        pipeline_config({**values, "rotors": ["rotor1"], "method": "paper_rls"})
+    assert pipeline_config({**values, "rotors": ["rotor1"]}).rotors == ("rotor1",)
+    with pytest.raises(ConfigError, match=r"'rotors' = \['rotor1', 'rotor1'\]: a rotor is "
+                                          r"fused once"):
+        pipeline_config({**values, "rotors": ["rotor1", "rotor1"]})
+    with pytest.raises(ConfigError, match=r"parameter 'rotor_sensitivity_gains' = \[1.0\]: "
+                                          r"give one value per fused rotor"):
+        pipeline_config({**values, "rotor_sensitivity_gains": [1.0]})
+    with pytest.raises(ConfigError, match=r"parameter 'rotor_sensitivity_phases\[1\]' = 3: "
+                                          r"allowed range \[-1.5708, 1.5708\]"):
+        pipeline_config({**values, "rotor_sensitivity_phases": [0.0, 3.0]})
     with pytest.raises(ConfigError, match=r"'rotors': 'rotor9' is not in 'rotor_names'"):
         pipeline_config({**values, "rotors": ["rotor1", "rotor9"]})
     with pytest.raises(ConfigError, match=r"the axes of rotor1 .* and rotor2 .* enclose 0.00 deg"):
-        pipeline_config({**values, "rotor2.axis": values["rotor1.axis"]})
+        pipeline_config({**values, "rotor2.axis": values["rotor1.axis"], "method": "paper_rls"})
 
 
 def test_axis_errors_name_the_rotor(paper):

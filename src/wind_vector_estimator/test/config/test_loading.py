@@ -128,10 +128,10 @@ def test_an_unknown_key_is_refused_with_its_block_and_the_closest_name(tmp_path)
     check_keys(blocks(tmp_path, "/**:\n  ros__parameters: {forgetting_factor: 0.99, "
                                 "poles: [1.0, 2.0]}\n"), NODES)
     # but not in a block that addresses only the observers
-    with pytest.raises(ConfigError, match=r"unknown parameter 'forgetting_factor' in block "
+    with pytest.raises(ConfigError, match=r"unknown parameter 'dead_zone' in block "
                                           r"'/\*\*/observer'"):
         check_keys(blocks(tmp_path, "/**/observer:\n  ros__parameters: "
-                                    "{forgetting_factor: 0.99}\n"), NODES)
+                                    "{dead_zone: 0.7}\n"), NODES)
 
 
 def test_blocks_of_other_nodes_are_left_alone_but_near_misses_are_refused(tmp_path):

@@ -20,21 +20,24 @@ from wind_vector_estimator.core.validation import ConfigError
 
 #: Parameters that set a core config field: (section, prefix, node).
 CORE_BACKED = [
-    (RIG, "", "/fusion", ["sample_period", "air_density", "restart_jump"]),
+    (RIG, "", "/fusion", ["sample_period", "air_density", "restart_jump",
+                          "forgetting_factor"]),
     (ROTOR, "rotor1.", "/rotor1/observer", ["inertia", "viscous_friction", "coulomb_friction",
                                             "torque_constant", "diameter", "current_noise_std",
                                             "max_current", "max_speed"]),
     (OBSERVER, "", "/rotor1/observer", ["min_speed", "saturation_slope",
                                         "torque_coefficient_std", "max_gap", "max_speed_jump"]),
-    (FUSION, "", "/fusion", ["forgetting_factor", "dead_zone", "sensitivity_gain",
-                             "sensitivity_phase", "initial_covariance", "min_cosine",
-                             "notch_bandwidth", "stale_timeout"]),
+    (FUSION, "", "/fusion", ["dead_zone", "sensitivity_gain", "sensitivity_phase",
+                             "initial_covariance", "min_cosine", "notch_bandwidth",
+                             "stale_timeout", "torque_coefficient_correlation"]),
 ]
 
 
 def build(values, node):
-    if node == "/fusion":
-        return pipeline_config({**values, "notch_enabled": True})
+    if node == "/fusion":  # both methods accept it
+        for method in ("vector", "paper_rls"):
+            pipeline_config({**values, "notch_enabled": True, "method": method})
+        return None
     return rotor_setup(values, "rotor1")
 
 

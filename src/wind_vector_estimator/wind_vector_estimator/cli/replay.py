@@ -8,8 +8,11 @@ Input CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names
 ``measurement: angle``). Output CSV: ``time``, per rotor ``counter_torque_i`` [N m],
 ``inflow_velocity_i`` [m/s], ``status_i``, then ``wind_speed`` [m/s],
 ``airflow_angle`` [rad], ``wind_speed_variance`` [m^2/s^2],
-``airflow_angle_variance`` [rad^2], ``status``, and the airflow velocity in the body
-frame ``velocity_x``, ``velocity_y``, ``velocity_z`` [m/s].
+``airflow_angle_variance`` [rad^2], ``status``, the airflow velocity in the body
+frame ``velocity_x``, ``velocity_y``, ``velocity_z`` [m/s], the direction the air comes
+from ``azimuth``, ``elevation`` [rad] with ``azimuth_variance``, ``elevation_variance``
+[rad^2], and ``rotors_used`` (bit i: the i-th fused rotor's V_p was used), as in
+wind_msgs/WindEstimate.
 
 Parameters are read from the params files as the nodes would read them (node
 ``/<rotor>/observer`` for each rotor, ``/fusion`` for the fusion). ``--cq-table``
@@ -31,6 +34,7 @@ import numpy as np
 from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
+from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
@@ -74,12 +78,15 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         header += [f"counter_torque_{i}", f"inflow_velocity_{i}", f"status_{i}"]
         cols += [r["counter_torque"], r["inflow_velocity"], r["status"]]
     header += ["wind_speed", "airflow_angle", "wind_speed_variance", "airflow_angle_variance",
-               "status", "velocity_x", "velocity_y", "velocity_z"]
+               "status", "velocity_x", "velocity_y", "velocity_z", "azimuth", "elevation",
+               "azimuth_variance", "elevation_variance", "rotors_used"]
     cols += [wind["speed"], wind["angle"], wind["speed_variance"], wind["angle_variance"],
-             wind["status"], *wind["velocity"].T]
+             wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
+             wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"]]
     write_table(output_path, header, cols, integer=[h for h in header
-                                                   if h.startswith("status")])
-    statuses = np.bincount(wind["status"].astype(int), minlength=5)
+                                                   if h.startswith("status")] +
+                ["rotors_used"])
+    statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
     return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
                                                  for k, c in enumerate(statuses)}}
 

@@ -23,6 +23,7 @@ from wind_vector_estimator.config.schema import (
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
+from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, TableError
 from wind_vector_estimator.core.propeller.uiuc import load_uiuc
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
@@ -32,7 +33,6 @@ from wind_vector_estimator.core.rotor.observer import (
     MotorParameters,
     ObserverConfig,
     ObserverModel,
-    encoder_noise_std,
 )
 from wind_vector_estimator.core.validation import ConfigError, unit_vector
 
@@ -148,16 +148,18 @@ def rotor_setup(values: Mapping[str, Any], name: str,
     models = {}
     for m in (("angle", "speed") if measurement == "auto" else (measurement,)):
         poles = tuple(o["poles" if m == "speed" else "angle_poles"])
-        noise = encoder_noise_std(r["encoder_counts_per_revolution"], rig["sample_period"], m)
         try:
             observer = ObserverConfig(motor_parameters(r), rig["sample_period"], poles, m,
-                                      noise, r["current_noise_std"])
-        except ConfigError as exc:
-            which = "poles" if m == "speed" else "angle_poles"
-            raise ConfigError(f"parameter '{which}' = {list(poles)}: {exc}") from None
+                                      0.0, r["current_noise_std"],
+                                      r["encoder_counts_per_revolution"])
+        except ConfigError as exc:  # "poles[1] = -5: ..." -> "parameter 'angle_poles[1]' = -5"
+            name, _, rest = str(exc).partition(" = ")
+            name = name.replace("poles", "poles" if m == "speed" else "angle_poles", 1)
+            raise ConfigError(f"parameter '{name}' = {rest}") from None
         inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
                               o["saturation_slope"], cq_std,
-                              ObserverModel.from_config(observer).counter_torque_variance())
+                              ObserverModel.from_config(observer).error_statistics(
+                                  rig["forgetting_factor"]))
         models[m] = (observer, inflow)
     limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"], o["max_speed_jump"],
                          rig["restart_jump"])
@@ -168,20 +170,52 @@ def pipeline_config(values: Mapping[str, Any]) -> PipelineConfig:
     """The fusion's configuration from the values the fusion node gets."""
     rig = rig_values(values)
     f = with_defaults(FUSION, values)
-    rotors = tuple(f["rotors"])
-    if len(rotors) != 2:
-        raise ConfigError(f"parameter 'rotors' = {list(rotors)!r}: the two-rotor fusion needs "
-                          "exactly two rotor names")
-    for name in rotors:
-        if name not in rig["rotor_names"]:
-            raise ConfigError(f"parameter 'rotors': '{name}' is not in 'rotor_names' "
-                              f"{rig['rotor_names']}")
-    geometry = TwoRotorGeometry(rotor_axis(values, rotors[0]), rotor_axis(values, rotors[1]),
-                                (rotors[0], rotors[1]))
-    method = PaperRlsConfig(geometry, f["forgetting_factor"], f["dead_zone"],
-                            f["sensitivity_gain"], f["sensitivity_phase"],
-                            f["initial_covariance"], f["min_cosine"])
+    rotors = fused_rotors(values)
     notch = NotchConfig(rig["sample_period"], tuple(f["notch_harmonics"]),
                         f["notch_bandwidth"]) if f["notch_enabled"] else None
+    if f["method"] == "paper_rls":
+        if len(rotors) != 2:
+            raise ConfigError(f"parameter 'rotors' = {list(rotors)!r}: the two-rotor fusion "
+                              "(method paper_rls) needs exactly two rotor names")
+        geometry = TwoRotorGeometry(rotor_axis(values, rotors[0]),
+                                    rotor_axis(values, rotors[1]), (rotors[0], rotors[1]))
+        method = PaperRlsConfig(geometry, rig["forgetting_factor"], f["dead_zone"],
+                                f["sensitivity_gain"], f["sensitivity_phase"],
+                                f["initial_covariance"], f["min_cosine"],
+                                f["torque_coefficient_correlation"])
+    else:
+        gains = tuple(f["rotor_sensitivity_gains"]) or (f["sensitivity_gain"],) * len(rotors)
+        phases = tuple(f["rotor_sensitivity_phases"]) or \
+            (f["sensitivity_phase"],) * len(rotors)
+        for name, given in (("rotor_sensitivity_gains", gains),
+                            ("rotor_sensitivity_phases", phases)):
+            if len(given) != len(rotors):
+                raise ConfigError(f"parameter '{name}' = {list(given)}: give one value per "
+                                  f"fused rotor ({', '.join(rotors)}), or none")
+        axes = tuple(rotor_axis(values, r) for r in rotors)
+        try:
+            method = VectorConfig(axes, rotors, rig["forgetting_factor"], f["dead_zone"], gains,
+                                  phases, f["initial_covariance"],
+                                  f["torque_coefficient_correlation"])
+        except ConfigError as exc:  # "sensitivity_gain[1] = 0: ..." -> the parameter's name
+            match = re.fullmatch(r"(sensitivity_gain|sensitivity_phase)\[(\d+)\] = (.*)",
+                                 str(exc), re.S)
+            if match is None:
+                raise
+            raise ConfigError(f"parameter 'rotor_{match[1]}s[{match[2]}]' = {match[3]}") \
+                from None
     return PipelineConfig(rotors, method, notch, f["stale_timeout"], f["max_pending"],
                           rig["restart_jump"])
+
+
+def fused_rotors(values: Mapping[str, Any]) -> tuple[str, ...]:
+    """The fused rotors: parameter ``rotors``, or every rotor of ``rotor_names``."""
+    names = rig_values(values)["rotor_names"]
+    rotors = tuple(with_defaults({"rotors": FUSION["rotors"]}, values)["rotors"]) or \
+        tuple(names)
+    for name in rotors:
+        if name not in names:
+            raise ConfigError(f"parameter 'rotors': '{name}' is not in 'rotor_names' {names}")
+    if len(set(rotors)) != len(rotors):
+        raise ConfigError(f"parameter 'rotors' = {list(rotors)}: a rotor is fused once")
+    return rotors

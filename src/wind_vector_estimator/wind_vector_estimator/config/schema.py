@@ -110,6 +110,10 @@ RIG = spec_table(
               "namespace of its topics and the prefix of its parameters"),
     ParamSpec("body_frame", "base_link", "frame of the wind estimate (its frame_id; REP-103 "
               "body frame)"),
+    ParamSpec.of(PaperRlsConfig, "forgetting_factor", 0.995, "forgetting factor lambda of "
+                 "the fusion (Table 1; an estimate's memory is about 1 / (1 - lambda) "
+                 "samples); the observers use it too, for the correlation of their errors "
+                 "as the fusion averages them"),
     ParamSpec.of(InputLimits, "restart_jump", 0.5, "stamps jumping back by more than this are "
                  "a new run (e.g. a simulator restart): the observers and the fusion restart "
                  "(wind_replay too); smaller steps back are rejected as out of order"),
@@ -185,17 +189,30 @@ OBSERVER_NODE = spec_table(
 
 #: Fusion node parameters (also read by wind_replay).
 FUSION = spec_table(
-    ParamSpec("rotors", ["rotor1", "rotor2"], "the two rotors fused (names from rotor_names)"),
-    ParamSpec.of(PaperRlsConfig, "forgetting_factor", 0.995, "RLS forgetting factor lambda "
-                 "(Table 1)"),
-    ParamSpec.of(PaperRlsConfig, "dead_zone", 0.5, "RLS threshold delta: samples with eta of "
-                 "magnitude at most this are skipped (Table 1)"),
+    ParamSpec("method", "vector", "fusion method: 'vector' (the air velocity vector from any "
+              "number of rotors in any directions, weighted by their V_p variances) or "
+              "'paper_rls' (the paper's RLS on the angle of two rotors, eqs. 18-29)",
+              choices=("vector", "paper_rls")),
+    ParamSpec("rotors", [], "the rotors fused (names from rotor_names; empty: all of them)",
+              element=str),
+    ParamSpec.of(PaperRlsConfig, "dead_zone", 0.5, "paper_rls: the RLS threshold delta, "
+                 "samples with eta of magnitude at most this are skipped (Table 1); vector: "
+                 "at most this speed the direction is undefined (NO_AIRFLOW)"),
     ParamSpec.of(PaperRlsConfig, "sensitivity_gain", 1.0, "w of eq. 18, "
-                 "V_p/V = cos(w a + psi)"),
-    ParamSpec.of(PaperRlsConfig, "sensitivity_phase", 0.0, "psi of eq. 18"),
-    ParamSpec.of(PaperRlsConfig, "initial_covariance", 100.0, "RLS P[0]"),
-    ParamSpec.of(PaperRlsConfig, "min_cosine", 0.1, "a rotor whose cos(w a + psi) is below "
-                 "this is left out of eq. 29"),
+                 "V_p/V = cos(w a + psi), of every fused rotor"),
+    ParamSpec.of(PaperRlsConfig, "sensitivity_phase", 0.0, "psi of eq. 18, of every fused "
+                 "rotor"),
+    ParamSpec("rotor_sensitivity_gains", [], "vector: w of eq. 18 per fused rotor (empty: "
+              "sensitivity_gain for all)", element=float),
+    ParamSpec("rotor_sensitivity_phases", [], "vector: psi of eq. 18 per fused rotor "
+              "(empty: sensitivity_phase for all)", "rad", element=float),
+    ParamSpec.of(PaperRlsConfig, "model_correlation", 0.0, "correlation of the fused rotors' "
+                 "C_Q model errors (0: independent propellers, 1: one error common to all, "
+                 "e.g. that of a shared table)", name="torque_coefficient_correlation"),
+    ParamSpec.of(PaperRlsConfig, "initial_covariance", 100.0, "paper_rls: P[0] of the RLS; "
+                 "vector: the prior variance of each air velocity component [m^2/s^2]"),
+    ParamSpec.of(PaperRlsConfig, "min_cosine", 0.1, "paper_rls: a rotor whose cos(w a + psi) "
+                 "is below this is left out of eq. 29"),
     ParamSpec("notch_enabled", False, "band-stop the speed at the rotation harmonics"),
     ParamSpec("notch_harmonics", [1.0, 2.0], "harmonics of the rotation frequency removed "
               "(2 = blade passage of a two-blade propeller)"),

@@ -40,6 +40,8 @@ class WindStatus(IntEnum):
     DEGRADED = 2     # a rotor estimate is flagged; numbers given
     STALE = 3        # rotor samples missing: numbers held from the last estimate
     INVALID = 4      # no estimate possible
+    PARTIAL = 5      # the rotors usable now observe fewer directions of the air velocity
+                     # than the fused rotors can (variance 1e6 in the others)
 
 
 #: Variance reported for a quantity the estimator cannot observe (finite by design,

@@ -20,27 +20,19 @@ def set_stamp(header, ns: int) -> None:
 
 
 def airflow_msg(est: RotorEstimate, header, sequence: int) -> RotorAirflow:
-    return RotorAirflow(header=header, sequence=sequence, status=est.status,
-                        counter_torque=est.counter_torque, angular_velocity=est.angular_velocity,
-                        inflow_velocity=est.inflow_velocity,
-                        inflow_velocity_variance=est.inflow_velocity_variance,
-                        advance_ratio=est.advance_ratio,
-                        torque_coefficient=est.torque_coefficient,
-                        torque_coefficient_slope=est.torque_coefficient_slope)
+    return RotorAirflow(header=header, sequence=sequence, **est._asdict())
 
 
 def rotor_estimate(msg: RotorAirflow) -> RotorEstimate:
-    return RotorEstimate(msg.status, msg.counter_torque, msg.angular_velocity,
-                         msg.inflow_velocity, msg.inflow_velocity_variance, msg.advance_ratio,
-                         msg.torque_coefficient, msg.torque_coefficient_slope)
+    return RotorEstimate(*(getattr(msg, name) for name in RotorEstimate._fields))
 
 
 def wind_msg(sample: WindSample, ns: int, frame_id: str) -> WindEstimate:
-    msg = WindEstimate(status=sample.status, speed=sample.speed, angle=sample.angle,
-                       velocity_covariance=list(sample.velocity_covariance),
-                       speed_variance=sample.speed_variance,
-                       angle_variance=sample.angle_variance)
-    msg.velocity.x, msg.velocity.y, msg.velocity.z = sample.velocity
+    fields = sample._asdict()
+    velocity = fields.pop("velocity")
+    fields["velocity_covariance"] = list(fields["velocity_covariance"])
+    msg = WindEstimate(**fields)
+    msg.velocity.x, msg.velocity.y, msg.velocity.z = velocity
     set_stamp(msg.header, ns)
     msg.header.frame_id = frame_id
     return msg

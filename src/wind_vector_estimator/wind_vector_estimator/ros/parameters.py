@@ -52,8 +52,11 @@ def declare(node: Node, specs: Mapping[str, ParamSpec]) -> dict[str, Any]:
     """
     values = {}
     for full, spec in specs.items():
-        if node.has_parameter(full):
-            values[full] = node.get_parameter(full).value
+        if node.has_parameter(full):  # declared before (by type only: not set, the default)
+            try:
+                values[full] = node.get_parameter(full).value
+            except ParameterUninitializedException:
+                values[full] = spec.default
             continue
         default = _TYPES[spec.kind] if spec.default == [] or spec.required else spec.default
         try:

@@ -14,6 +14,7 @@ PAPER_PARAMS = """\
 /**:
   ros__parameters:
     sample_period: 0.001
+    forgetting_factor: 0.995
     air_density: 1.2
     body_frame: "base_link"
     rotor_names: ["rotor1", "rotor2"]
@@ -41,7 +42,6 @@ PAPER_PARAMS = """\
 /**/fusion:
   ros__parameters:
     rotors: ["rotor1", "rotor2"]
-    forgetting_factor: 0.995
     dead_zone: 0.5
     sensitivity_gain: 1.0
     sensitivity_phase: 0.0

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
+from scipy.signal import lfilter
 
 from wind_vector_estimator.core.fusion.paper_rls import (
     PaperRlsConfig,
@@ -12,11 +13,16 @@ from wind_vector_estimator.core.fusion.paper_rls import (
 )
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.testing.estimates import inflow_arrays, inflow_estimates
 
 SIGMA = math.radians(51.3)
 GEOMETRY = TwoRotorGeometry((math.cos(SIGMA / 2), -math.sin(SIGMA / 2), 0.0),
                             (math.cos(SIGMA / 2), math.sin(SIGMA / 2), 0.0))
 OK2 = (RotorStatus.OK, RotorStatus.OK)
+
+
+def fuse(fusion, vp, var, status=OK2):
+    return fusion.update(inflow_estimates(vp, var, status))
 
 
 def inflows(V, alpha, w=1.0, psi=0.0):
@@ -41,7 +47,7 @@ def test_noiseless_inflows_give_speed_and_angle(alpha_deg, V, w, psi):
     assume(abs(sum(vp)) * math.sin(w * SIGMA / 2 + psi) > 0.5)  # else: the dead zone
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY, sensitivity_gain=w, sensitivity_phase=psi))
     for _ in range(3000):
-        out = fusion.update(vp, (1e-4, 1e-4), OK2)
+        out = fuse(fusion, vp, (1e-4, 1e-4), OK2)
     assert out.status == WindStatus.OK
     assert abs(out.angle - alpha) < 1e-6
     assert abs(out.speed - V) < 1e-6
@@ -52,10 +58,10 @@ def test_noiseless_inflows_give_speed_and_angle(alpha_deg, V, w, psi):
 def test_angle_follows_a_step_with_the_forgetting_factor():
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
     for _ in range(2000):
-        fusion.update(inflows(5.0, math.radians(10)), (1e-4, 1e-4), OK2)
+        fuse(fusion, inflows(5.0, math.radians(10)), (1e-4, 1e-4), OK2)
     errs = []
     for _ in range(1500):
-        errs.append(fusion.update(inflows(5.0, math.radians(15)), (1e-4, 1e-4), OK2).angle
+        errs.append(fuse(fusion, inflows(5.0, math.radians(15)), (1e-4, 1e-4), OK2).angle
                     - math.radians(15))
     tau = 1.0 / (1.0 - 0.995)  # 200 samples
     assert abs(errs[int(tau)]) < 0.5 * math.radians(5)
@@ -64,13 +70,13 @@ def test_angle_follows_a_step_with_the_forgetting_factor():
 
 def test_dead_zone_holds_the_angle_and_says_no_airflow():
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
-    out = fusion.update((0.1, 0.12), (1e-4, 1e-4), OK2)
+    out = fuse(fusion, (0.1, 0.12), (1e-4, 1e-4), OK2)
     assert out.status == WindStatus.NO_AIRFLOW
     assert out.angle_variance == UNOBSERVED_VARIANCE and fusion.theta == 0.0
     for _ in range(2000):
-        fusion.update(inflows(5.0, math.radians(10)), (1e-4, 1e-4), OK2)
+        fuse(fusion, inflows(5.0, math.radians(10)), (1e-4, 1e-4), OK2)
     theta = fusion.theta
-    out = fusion.update((0.1, 0.3), (1e-4, 1e-4), OK2)
+    out = fuse(fusion, (0.1, 0.3), (1e-4, 1e-4), OK2)
     assert out.status == WindStatus.NO_AIRFLOW and fusion.theta == theta
     assert out.angle == pytest.approx(math.radians(10), abs=1e-9)
 
@@ -80,10 +86,10 @@ def test_dead_zone_holds_the_angle_and_says_no_airflow():
 def test_a_rotor_without_a_measurement_never_updates_the_estimate(flag):
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
     for _ in range(2000):
-        good = fusion.update(inflows(5.0, 0.2), (1e-4, 1e-4), OK2)
+        good = fuse(fusion, inflows(5.0, 0.2), (1e-4, 1e-4), OK2)
     theta, P = fusion.theta, fusion.P
     for _ in range(500):  # wrong values with the flag: they must not move anything
-        out = fusion.update((0.0, 4.0), (1e-4, 1e-4), (flag, RotorStatus.OK))
+        out = fuse(fusion, (0.0, 4.0), (1e-4, 1e-4), (flag, RotorStatus.OK))
     assert (fusion.theta, fusion.P) == (theta, P)
     assert out.status == WindStatus.DEGRADED
     assert (out.speed, out.angle, out.velocity) == (good.speed, good.angle, good.velocity)
@@ -98,11 +104,11 @@ def test_reverse_flow_at_80_deg_is_not_fused_as_a_confident_wrong_wind():
     a speed sigma of 0.05 m/s."""
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
     for _ in range(2000):
-        fusion.update(inflows(5.0, math.radians(30)), (1e-4, 1e-4), OK2)
+        fuse(fusion, inflows(5.0, math.radians(30)), (1e-4, 1e-4), OK2)
     vp1, vp2 = inflows(5.0, math.radians(80))
     assert vp1 < 0 < vp2
     for _ in range(3000):
-        out = fusion.update((0.0, vp2), (1e-3, 1e-3), (RotorStatus.REVERSE_FLOW, RotorStatus.OK))
+        out = fuse(fusion, (0.0, vp2), (1e-3, 1e-3), (RotorStatus.REVERSE_FLOW, RotorStatus.OK))
     assert out.status == WindStatus.DEGRADED
     err_v, err_a = abs(out.speed - 5.0), abs(out.angle - math.radians(80))
     assert err_v < 2.0 * math.sqrt(out.speed_variance)
@@ -112,8 +118,8 @@ def test_reverse_flow_at_80_deg_is_not_fused_as_a_confident_wrong_wind():
 def test_an_unusable_rotor_invalidates_with_held_numbers():
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
     for _ in range(2000):
-        good = fusion.update(inflows(5.0, 0.2), (1e-4, 1e-4), OK2)
-    out = fusion.update((float("nan"), 4.0), (1e-4, 1e-4),
+        good = fuse(fusion, inflows(5.0, 0.2), (1e-4, 1e-4), OK2)
+    out = fuse(fusion, (float("nan"), 4.0), (1e-4, 1e-4),
                         (RotorStatus.INVALID_INPUT, RotorStatus.OK))
     assert out.status == WindStatus.INVALID
     assert out.speed == pytest.approx(good.speed) and out.speed_variance == UNOBSERVED_VARIANCE
@@ -131,23 +137,69 @@ def test_cosine_guard_uses_one_rotor():
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY, min_cosine=0.3))
     alpha = math.radians(60)  # rotor 1 sees 85.65 deg: cos = 0.076
     for _ in range(3000):
-        out = fusion.update(inflows(8.0, alpha), (1e-4, 1e-4), OK2)
+        out = fuse(fusion, inflows(8.0, alpha), (1e-4, 1e-4), OK2)
     assert out.speed == pytest.approx(8.0, abs=1e-6)
     assert out.speed_variance < 1.0
 
 
 def test_variances_shrink_as_the_rls_converges_and_scale_with_input_noise():
     fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
-    first = fusion.update(inflows(5.0, 0.2), (0.01, 0.01), OK2)
+    first = fuse(fusion, inflows(5.0, 0.2), (0.01, 0.01), OK2)
     for _ in range(3000):
-        late = fusion.update(inflows(5.0, 0.2), (0.01, 0.01), OK2)
-    # One accepted sample counts as 1 - lambda of the steady-state information.
-    assert late.angle_variance == pytest.approx((1 - 0.995) * first.angle_variance, rel=0.05)
+        late = fuse(fusion, inflows(5.0, 0.2), (0.01, 0.01), OK2)
+    # White noise averaged by the forgetting factor: (1 - lambda) / (1 + lambda) of one
+    # sample's variance (first: nearly one sample, with the prior P[0] = 100).
+    lam = 0.995
+    assert late.angle_variance == pytest.approx((1 - lam) / (1 + lam) * first.angle_variance,
+                                                rel=0.05)
     quiet = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
     for _ in range(3000):
-        low = quiet.update(inflows(5.0, 0.2), (0.0001, 0.0001), OK2)
+        low = fuse(quiet, inflows(5.0, 0.2), (0.0001, 0.0001), OK2)
     assert low.angle_variance == pytest.approx(late.angle_variance / 100, rel=1e-6)
     assert low.speed_variance < late.speed_variance
+
+
+@pytest.mark.parametrize("rho", [0.0, 0.9, 0.99])
+def test_reported_variances_match_monte_carlo_of_correlated_noise(rho):
+    """AR(1) V_p noise (as the observer's): the reported variances are the spread of
+    400 runs (sampling error of a variance from 400 runs: 7 %)."""
+    runs, n, sd = 400, 3000, 0.05
+    rng = np.random.default_rng(5)
+    vp = np.array(inflows(5.0, math.radians(12)))
+    ends, reported = [], None
+    for _ in range(runs):
+        white = rng.normal(0.0, sd * math.sqrt(1 - rho * rho), (2, n))
+        noise = np.stack([lfilter([1.0], [1.0, -rho], w, zi=[rho * sd * rng.normal()])[0]
+                          for w in white])
+        fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
+        out = fusion.update_batch(tuple(inflow_arrays(vp[i] + noise[i], sd * sd,
+                                                      correlation=rho) for i in range(2)))
+        ends.append((out["speed"][-1], out["angle"][-1]))
+        reported = (out["speed_variance"][-1], out["angle_variance"][-1])
+    ends = np.array(ends)
+    assert np.var(ends[:, 0]) == pytest.approx(reported[0], rel=0.2)
+    assert np.var(ends[:, 1]) == pytest.approx(reported[1], rel=0.2)
+
+
+@pytest.mark.parametrize("r", [0.0, 1.0])
+def test_a_model_error_is_reported_as_the_bias_it_causes(r):
+    """A persistent V_p offset of exactly the reported model error (1 sigma, same sign on
+    both rotors): with correlation 1 the reported sigma is the bias (to first order);
+    with 0 it is the root sum of squares of the rotors' parts, which do not cancel as
+    equal offsets do in Y = (V_p2 - V_p1) cos(beta): more than the bias."""
+    mu = (0.04, 0.04)
+    vp = inflows(6.0, math.radians(8))
+    fusion = PaperRlsFusion(PaperRlsConfig(GEOMETRY, model_correlation=r))
+    est = inflow_estimates([x + m for x, m in zip(vp, mu, strict=True)], (0.0016, 0.0016),
+                           noise_variance=0.0, model_error=0.04)
+    for _ in range(3000):
+        out = fusion.update(est)
+    bias = abs(out.angle - math.radians(8))
+    assert bias > 1e-4
+    if r == 1.0:
+        assert math.sqrt(out.angle_variance) == pytest.approx(bias, rel=0.02)
+    else:
+        assert math.sqrt(out.angle_variance) > 2.0 * bias
 
 
 def test_batch_and_per_sample_paths_agree(twins):
@@ -163,10 +215,11 @@ def test_batch_and_per_sample_paths_agree(twins):
     st1[12000:12100] = RotorStatus.SATURATED
     st2 = np.full(n, RotorStatus.OK)
     scalar = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
-    ref = [scalar.update((a, b), (c, d), (e, f)) for a, b, c, d, e, f in
+    ref = [fuse(scalar, (a, b), (c, d), (e, f)) for a, b, c, d, e, f in
            zip(vp1.tolist(), vp2.tolist(), var.tolist(), var.tolist(), st1, st2, strict=True)]
     batch = PaperRlsFusion(PaperRlsConfig(GEOMETRY))
-    parts = [batch.update_batch((vp1[s], vp2[s]), (var[s], var[s]), (st1[s], st2[s]))
+    parts = [batch.update_batch((inflow_arrays(vp1[s], var[s], st1[s]),
+                                 inflow_arrays(vp2[s], var[s], st2[s])))
              for s in (slice(0, 10000), slice(10000, n))]
     out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
     twins(ref, out, ("status", "speed", "angle", "speed_variance", "angle_variance",

@@ -6,19 +6,24 @@ import pytest
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig, WindPipeline
+from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 from wind_vector_estimator.core.status import RotorStatus, WindStatus
+from wind_vector_estimator.testing.estimates import inflow_arrays
 
 S = math.radians(51.3)
 GEOMETRY = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
                             (math.cos(S / 2), math.sin(S / 2), 0.0))
 MS = 1_000_000
 FIELDS = ("status", "speed", "angle", "speed_variance", "angle_variance", "velocity",
-          "velocity_covariance")
+          "velocity_covariance", "azimuth", "elevation", "azimuth_variance",
+          "elevation_variance", "rotors_used")
+METHODS = {"paper_rls": PaperRlsConfig(GEOMETRY),
+           "vector": VectorConfig((GEOMETRY.axis_1, GEOMETRY.axis_2), ("rotor1", "rotor2"))}
 
 
-def config(notch: bool) -> PipelineConfig:
-    return PipelineConfig(("rotor1", "rotor2"), PaperRlsConfig(GEOMETRY),
+def config(notch: bool, method: str = "paper_rls") -> PipelineConfig:
+    return PipelineConfig(("rotor1", "rotor2"), METHODS[method],
                           NotchConfig(1e-3) if notch else None, stale_timeout=0.1)
 
 
@@ -33,10 +38,10 @@ def rotor_streams(n=6000, seed=0):
         status = np.full(n, RotorStatus.OK, dtype=np.uint8)
         status[3000:3005] = RotorStatus.INVALID_INPUT
         status[3500:3520] = RotorStatus.SATURATED
-        out.append({"status": status, "counter_torque": np.zeros(n), "angular_velocity": omega,
-                    "inflow_velocity": vp, "inflow_velocity_variance": np.full(n, 4e-4),
-                    "advance_ratio": np.zeros(n), "torque_coefficient": np.zeros(n),
-                    "torque_coefficient_slope": np.zeros(n)})
+        stream = inflow_arrays(vp, 4e-4, status, noise_variance=3e-4, model_error=0.01,
+                               correlation=0.9)
+        stream["angular_velocity"] = omega
+        out.append(stream)
     return out
 
 
@@ -54,28 +59,30 @@ def as_published(pipeline, stamps, streams):
     return out
 
 
+@pytest.mark.parametrize("method", ["paper_rls", "vector"])
 @pytest.mark.parametrize("notch", [False, True])
-def test_batch_equals_the_node_path(notch, twins):
+def test_batch_equals_the_node_path(notch, method, twins):
     streams = rotor_streams()
     stamps = np.arange(len(streams[0]["status"])) * MS
-    published = as_published(WindPipeline(config(notch)), stamps, streams)
+    published = as_published(WindPipeline(config(notch, method)), stamps, streams)
     assert [k for k, _ in published] == list(range(len(stamps)))
-    out = WindPipeline(config(notch)).run_batch(stamps, streams)
+    out = WindPipeline(config(notch, method)).run_batch(stamps, streams)
     twins(list(published.values()), out, FIELDS)
 
 
-def test_replay_restarts_where_the_node_restarts_and_holds_late_rows(twins):
+@pytest.mark.parametrize("method", ["paper_rls", "vector"])
+def test_replay_restarts_where_the_node_restarts_and_holds_late_rows(method, twins):
     """Defect: wind_replay did not restart its fusion when the stamps jumped back; after
     a restart inside a log it differed from the nodes by 20 deg."""
     streams = rotor_streams(8000)
     stamps = np.arange(8000) * MS
     stamps[4000:] -= 3000 * MS              # jumps back by 3 s: a new run
     stamps[6000] = stamps[5990]             # one row late (the node drops it)
-    node = WindPipeline(config(False))
+    node = WindPipeline(config(False, method))
     published = as_published(node, stamps, streams)
     assert node.restarts == 1
     assert [k for k, _ in published] == [k for k in range(8000) if k != 6000]
-    replay = WindPipeline(config(False))
+    replay = WindPipeline(config(False, method))
     out = replay.run_batch(stamps, streams)
     assert replay.restarts == 1
     keep = np.array([k != 6000 for k in range(8000)])
@@ -83,7 +90,7 @@ def test_replay_restarts_where_the_node_restarts_and_holds_late_rows(twins):
     assert out["status"][6000] == WindStatus.INVALID
     assert out["speed"][6000] == out["speed"][5999]
     # the restarted run forgot the first: its first fused sample is the RLS's first
-    fresh = WindPipeline(config(False)).run_batch(stamps[4000:] - stamps[4000],
+    fresh = WindPipeline(config(False, method)).run_batch(stamps[4000:] - stamps[4000],
                                                   [{k: v[4000:] for k, v in s.items()}
                                                    for s in streams])
     np.testing.assert_allclose(out["angle"][4000:6000], fresh["angle"][:2000], atol=1e-12)

@@ -10,9 +10,11 @@ unobserved variances when no estimate can be made (a rotor missing).
 
 from __future__ import annotations
 
+import math
 from typing import NamedTuple, Protocol
 
 import numpy as np
+from scipy.signal import lfilter
 
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, WindStatus
 
@@ -25,23 +27,99 @@ class WindSample(NamedTuple):
 
     status: int
     speed: float                       # V [m/s]
-    angle: float                       # alpha [rad]
+    angle: float                       # alpha [rad], in the plane of the reference rotors
     velocity: tuple[float, float, float]  # air velocity, body frame [m/s]
     velocity_covariance: tuple[float, ...]  # row-major 3x3 [m^2/s^2]
     speed_variance: float              # [m^2/s^2]
     angle_variance: float              # [rad^2]
+    azimuth: float = 0.0               # of the direction the air comes from, body frame [rad]
+    elevation: float = 0.0             # [rad]
+    azimuth_variance: float = UNOBSERVED_VARIANCE    # [rad^2]
+    elevation_variance: float = UNOBSERVED_VARIANCE  # [rad^2]
+    rotors_used: int = 0               # bit i: the i-th fused rotor's V_p was used
 
 
 #: Before the first estimate: nothing known.
 EMPTY_SAMPLE = WindSample(int(WindStatus.INVALID), 0.0, 0.0, (0.0, 0.0, 0.0),
                           UNOBSERVED_COVARIANCE, UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE)
+#: The variances a held sample reports.
+_UNOBSERVED_FIELDS = {"speed_variance": UNOBSERVED_VARIANCE,
+                      "angle_variance": UNOBSERVED_VARIANCE,
+                      "velocity_covariance": UNOBSERVED_COVARIANCE,
+                      "azimuth_variance": UNOBSERVED_VARIANCE,
+                      "elevation_variance": UNOBSERVED_VARIANCE}
 
 
 def held(last: WindSample, status: WindStatus) -> WindSample:
     """The last numbers with ``status`` and unobserved variances (not fresh)."""
-    return last._replace(status=int(status), speed_variance=UNOBSERVED_VARIANCE,
-                         angle_variance=UNOBSERVED_VARIANCE,
-                         velocity_covariance=UNOBSERVED_COVARIANCE)
+    return last._replace(status=int(status), rotors_used=0, **_UNOBSERVED_FIELDS)
+
+
+def direction(velocity, covariance) -> tuple[float, float, float, float]:
+    """(azimuth, elevation, their variances) of the direction the air comes from, u =
+    -velocity / |velocity| (azimuth about body z from body x, elevation towards body z)
+    [rad, rad^2], first order from the velocity's row-major 3x3 covariance; for no
+    airflow, or a variance beyond the unobserved one, the unobserved variance."""
+    qx, qy, qz = (-x for x in velocity)
+    h2 = qx * qx + qy * qy
+    r2 = h2 + qz * qz
+    if h2 <= 1e-12:
+        return 0.0, (math.copysign(0.5 * math.pi, qz) if r2 > 1e-12 else 0.0), \
+            UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE
+    h = math.sqrt(h2)
+    az, el = math.atan2(qy, qx), math.atan2(qz, h)
+    C = covariance
+    g_az = (-qy / h2, qx / h2, 0.0)
+    g_el = (-qx * qz / (h * r2), -qy * qz / (h * r2), h / r2)
+    var = []
+    for g in (g_az, g_el):
+        total = 0.0
+        for i in range(3):
+            row = 0.0
+            for j in range(3):
+                row = row + C[3 * i + j] * g[j]
+            total = total + g[i] * row
+        var.append(min(total, UNOBSERVED_VARIANCE))
+    return az, el, var[0], var[1]
+
+
+def direction_batch(velocity: np.ndarray, covariance: np.ndarray):
+    """:func:`direction` over arrays: velocity (N, 3), covariance (N, 9)."""
+    q = -np.asarray(velocity, dtype=float)
+    qx, qy, qz = q[:, 0], q[:, 1], q[:, 2]
+    h2 = qx * qx + qy * qy
+    r2 = h2 + qz * qz
+    flat = h2 <= 1e-12
+    h2s = np.where(flat, 1.0, h2)
+    h = np.sqrt(h2s)
+    r2s = np.where(flat, 1.0, r2)
+    az = np.where(flat, 0.0, np.arctan2(qy, qx))
+    el = np.where(flat, np.where(r2 > 1e-12, np.copysign(0.5 * np.pi, qz), 0.0),
+                  np.arctan2(qz, np.sqrt(h2)))
+    C = np.asarray(covariance, dtype=float).reshape(-1, 3, 3)
+    g_az = np.stack((-qy / h2s, qx / h2s, np.zeros_like(qx)), axis=1)
+    g_el = np.stack((-qx * qz / (h * r2s), -qy * qz / (h * r2s), h / r2s), axis=1)
+    out = []
+    for g in (g_az, g_el):
+        var = np.einsum("ni,nij,nj->n", g, C, g)
+        out.append(np.where(flat, UNOBSERVED_VARIANCE, np.minimum(var, UNOBSERVED_VARIANCE)))
+    return az, el, out[0], out[1]
+
+
+def first_order(coefficient: np.ndarray, drive: np.ndarray, start: float) -> np.ndarray:
+    """y[k] = coefficient[k] y[k-1] + drive[k], y[-1] = ``start``: linear filters over the
+    runs of constant coefficient (``lfilter`` steps, as the per-sample recursions do)."""
+    n = len(drive)
+    out = np.empty(n)
+    if n == 0:
+        return out
+    bounds = np.flatnonzero(np.diff(coefficient)) + 1
+    y = start
+    for a, b in zip(np.concatenate(([0], bounds)), np.concatenate((bounds, [n])), strict=True):
+        k = float(coefficient[a])
+        out[a:b] = lfilter([1.0], [1.0, -k], drive[a:b], zi=[k * y])[0]
+        y = float(out[b - 1])
+    return out
 
 
 def hold_batch(out: dict[str, np.ndarray], mask: np.ndarray, status: np.ndarray,
@@ -52,28 +130,44 @@ def hold_batch(out: dict[str, np.ndarray], mask: np.ndarray, status: np.ndarray,
     idx = np.maximum.accumulate(np.where(~mask, np.arange(n), -1)) if n else np.zeros(0, int)
     before = idx < 0
     src = np.maximum(idx, 0)
-    for name in ("speed", "angle", "velocity"):
+    for name in ("speed", "angle", "velocity", "azimuth", "elevation"):
         values = out[name][src]
         if before.any():
             values[before] = getattr(last, name)
         out[name][mask] = values[mask]
     out["status"][mask] = status[mask]
-    out["speed_variance"][mask] = UNOBSERVED_VARIANCE
-    out["angle_variance"][mask] = UNOBSERVED_VARIANCE
-    out["velocity_covariance"][mask] = UNOBSERVED_COVARIANCE
+    out["rotors_used"][mask] = 0
+    for name, value in _UNOBSERVED_FIELDS.items():
+        out[name][mask] = value
+
+
+def add_direction(out: dict[str, np.ndarray]) -> None:
+    """Fill azimuth, elevation and their variances of batch outputs from their velocity
+    and its covariance (:func:`direction_batch`)."""
+    (out["azimuth"], out["elevation"], out["azimuth_variance"],
+     out["elevation_variance"]) = direction_batch(out["velocity"], out["velocity_covariance"])
+
+
+def last_sample(out: dict[str, np.ndarray]) -> WindSample:
+    """The last row of batch outputs as a :class:`WindSample`."""
+    values = {}
+    for name in WindSample._fields:
+        x = out[name][-1]
+        values[name] = tuple(x.tolist()) if np.ndim(x) else (
+            int(x) if name in ("status", "rotors_used") else float(x))
+    return WindSample(**values)
 
 
 class FusionMethod(Protocol):
-    """The interface of a fusion method (see the module docstring)."""
+    """The interface of a fusion method (see the module docstring): estimates of its
+    rotors, in the order of its configuration, in; one wind sample out."""
 
     last: WindSample
 
     def reset(self) -> None: ...
 
-    def update(self, inflow, variance, status) -> WindSample: ...
+    def update(self, estimates) -> WindSample: ...
 
-    def update_batch(self, inflow, variance, status) -> dict[str, np.ndarray]: ...
+    def update_batch(self, estimates) -> dict[str, np.ndarray]: ...
 
-    def velocity(self, speed: float, angle: float) -> tuple[float, float, float]: ...
-
-    def velocity_batch(self, speed: np.ndarray, angle: np.ndarray) -> np.ndarray: ...
+    def held(self, status: WindStatus) -> WindSample: ...

@@ -37,11 +37,10 @@ The batch path uses the information form of the same RLS: with R = 1/P,
 R[k] = lambda R[k-1] + eta^2 and S[k] = lambda S[k-1] + eta Y, theta = S / R,
 which is algebraically identical to eqs. 25-27 and runs as two linear filters.
 
-Variances (first order): the regression residual has variance
-sigma_e^2 = (cos b + theta sin b)^2 Var V_p1 + (cos b - theta sin b)^2 Var V_p2;
-Var theta = sigma_e^2 P / (1 - lambda) (i.e. sigma_e^2 / eta^2 in steady state, larger
-while the RLS converges); Var alpha = Var theta / (w (1 + theta^2))^2; Var V from the
-partial derivatives of eq. 29.
+Variances: the V_p errors are the observer's noise (AR(1), short memory, which the
+RLS averages) and the C_Q model's (persistent, which it does not);
+:class:`PaperRlsFusion` propagates both through the RLS exactly (its docstring), then
+through eqs. 28-29 and into the velocity's covariance with every cross term.
 """
 
 from __future__ import annotations
@@ -58,7 +57,11 @@ from wind_vector_estimator.core.fusion.base import (
     EMPTY_SAMPLE,
     UNOBSERVED_COVARIANCE,
     WindSample,
+    add_direction,
+    direction,
+    first_order,
     hold_batch,
+    last_sample,
 )
 from wind_vector_estimator.core.fusion.base import held as held_sample
 from wind_vector_estimator.core.status import (
@@ -138,6 +141,9 @@ class PaperRlsConfig:
     min_cosine : float
         A rotor whose cos(w a + psi) in eq. 29 is below this is left out of the
         speed [-]; in (0, 1). Default 0.1.
+    model_correlation : float
+        Correlation r of the two rotors' C_Q model errors [-]; in [0, 1]. Default 0
+        (independent propellers; 1: one error common to both, e.g. the table's).
     """
 
     geometry: TwoRotorGeometry
@@ -147,8 +153,10 @@ class PaperRlsConfig:
     sensitivity_phase: float = 0.0
     initial_covariance: float = 100.0
     min_cosine: float = 0.1
+    model_correlation: float = 0.0
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "model_correlation": (v.Interval(0.0, 1.0), ""),
         "forgetting_factor": (v.OPEN_UNIT, ""),
         "dead_zone": (v.Interval(0.0, 1e3), "m/s"),
         "sensitivity_gain": (v.Interval(0.0, 10.0, low_open=True), ""),
@@ -162,7 +170,26 @@ class PaperRlsConfig:
 
 
 class PaperRlsFusion:
-    """RLS fusion, per sample (:meth:`update`) and over arrays (:meth:`update_batch`)."""
+    """RLS fusion, per sample (:meth:`update`) and over arrays (:meth:`update_batch`).
+
+    Besides theta and P (eqs. 25-27) it carries the variance of theta's error with the
+    rotors' V_p errors as they are: an AR(1) noise part (variance sigma_i^2, coefficient
+    rho_i) and a persistent model part mu_i (RotorAirflow's fields). With the regression
+    error e = g_1 dV_p1 + g_2 dV_p2, g_1 = -(cos b + theta sin b), g_2 = cos b - theta
+    sin b, and b_i = eta g_i (theta before the update), per accepted sample::
+
+        R    = lambda R + eta^2                                       (R = 1 / P)
+        V_S  = lambda^2 V_S + 2 lambda sum_i rho_i (b_i s_i) c_i + sum_i (b_i s_i)^2
+        c_i  = lambda rho_i c_i + b_i s_i                (s_i = sigma_i)
+        m_i  = lambda m_i + b_i mu_i
+
+    and on a skipped sample c_i <- rho_i c_i (the noise moves on, the RLS holds). Then
+    Var theta = (V_S + m_1^2 + m_2^2 + 2 r m_1 m_2) / R^2 (V_S starts at 1 / P[0], the
+    prior's) and Cov(theta, dV_p,j) = (s_j c_j + mu_j (m_j + r m_other)) / R, exact for
+    AR(1) noise. (For white noise a forgetting-factor average is (1 + lambda) /
+    (1 - lambda) times smaller than the fully correlated sigma_e^2 P / (1 - lambda).)
+    Eq. 29's variance then has every covariance term, and so has the velocity's.
+    """
 
     def __init__(self, config: PaperRlsConfig):
         self.config = config
@@ -174,6 +201,7 @@ class PaperRlsFusion:
         beta = self._w * self._half + self._psi
         self._cos_b, self._sin_b = math.cos(beta), math.sin(beta)
         self._lam = config.forgetting_factor
+        self._r = config.model_correlation
         self._b, self._p, self._nu = g.frame()
         # Covariance = c_bb b b^T + c_bp (b p^T + p b^T) + c_pp p p^T + unobserved nu nu^T,
         # with (c_bb, c_bp, c_pp) the in-plane covariance in the (b, p) basis.
@@ -190,6 +218,8 @@ class PaperRlsFusion:
         self.theta = 0.0
         self.P = self.config.initial_covariance
         self.updated = False  # has the RLS accepted a sample yet (alpha defined)?
+        # Error-variance recursion: V_S, c_1, c_2, m_1, m_2 (V_S from the prior P[0]).
+        self.error_state = [1.0 / self.config.initial_covariance, 0.0, 0.0, 0.0, 0.0]
         self.last = EMPTY_SAMPLE
 
     # ----------------------------------------------------------- the air velocity
@@ -209,27 +239,46 @@ class PaperRlsFusion:
         """The last numbers with ``status`` and unobserved variances (not fresh)."""
         return held_sample(self.last, status)
 
-    def update(self, inflow: tuple[float, float], variance: tuple[float, float],
-               status: tuple[int, int]) -> WindSample:
-        """Fuse one pair of rotor estimates (V_p [m/s], Var V_p [m^2/s^2], RotorStatus)."""
+    def update(self, estimates) -> WindSample:
+        """Fuse the two rotors' estimates (RotorEstimate) of one stamp."""
+        e1, e2 = estimates
+        status = (e1.status, e2.status)
+        rho = (e1.inflow_velocity_correlation, e2.inflow_velocity_correlation)
         if status[0] in _UNUSABLE or status[1] in _UNUSABLE:
+            self._skip(rho)
             self.last = self.held(WindStatus.INVALID)
             return self.last
-        vp1, vp2 = inflow
+        vp1, vp2 = e1.inflow_velocity, e2.inflow_velocity
         Y = (vp2 - vp1) * self._cos_b
         eta = (vp1 + vp2) * self._sin_b
         in_dead_zone = not abs(eta) > self.config.dead_zone
-        if not in_dead_zone:
+        sd = (math.sqrt(e1.inflow_velocity_noise_variance),
+              math.sqrt(e2.inflow_velocity_noise_variance))
+        mu = (e1.inflow_velocity_model_error, e2.inflow_velocity_model_error)
+        if in_dead_zone:
+            self._skip(rho)
+        else:
             if status[0] not in _MEASURED or status[1] not in _MEASURED:
+                self._skip(rho)
                 self.last = self.held(WindStatus.DEGRADED)
                 return self.last
-            P, lam = self.P, self._lam
+            th, cb, sb, lam = self.theta, self._cos_b, self._sin_b, self._lam
+            b1, b2 = -eta * (cb + th * sb), eta * (cb - th * sb)
+            x1, x2 = b1 * sd[0], b2 * sd[1]
+            VS, c1, c2, m1, m2 = self.error_state
+            self.error_state = [
+                lam * lam * VS + (2.0 * lam * (rho[0] * x1 * c1 + rho[1] * x2 * c2)
+                                  + x1 * x1 + x2 * x2),
+                lam * rho[0] * c1 + x1, lam * rho[1] * c2 + x2,
+                lam * m1 + b1 * mu[0], lam * m2 + b2 * mu[1]]
+            P = self.P
             eps = Y - eta * self.theta                                   # (25)
             self.theta = self.theta + P * eta * eps / (lam + P * eta * eta)  # (26)
             self.P = (P - P * P * eta * eta / (lam + P * eta * eta)) / lam  # (27)
             self.updated = True
         speed, alpha, var_v, var_a, vel, cov, ok = self._outputs(
-            vp1, vp2, variance[0], variance[1], self.theta, self.P)
+            vp1, vp2, (e1.inflow_velocity_variance, e2.inflow_velocity_variance), sd, mu,
+            self.theta, self.P, self.error_state)
         if not ok:
             wind_status = WindStatus.INVALID
         elif in_dead_zone:
@@ -238,10 +287,17 @@ class PaperRlsFusion:
             wind_status = WindStatus.OK
         if not self.updated:
             var_a = UNOBSERVED_VARIANCE
-        self.last = WindSample(int(wind_status), speed, alpha, vel, cov, var_v, var_a)
+        az, el, var_az, var_el = direction(vel, cov)
+        self.last = WindSample(int(wind_status), speed, alpha, vel, cov, var_v, var_a,
+                               az, el, var_az, var_el, 3 if ok else 0)
         return self.last
 
-    def _outputs(self, vp1, vp2, var1, var2, theta, P):
+    def _skip(self, rho) -> None:
+        """A sample the RLS does not use: its noise moves on (c_i <- rho_i c_i)."""
+        s = self.error_state
+        s[1], s[2] = rho[0] * s[1], rho[1] * s[2]
+
+    def _outputs(self, vp1, vp2, var, sd, mu, theta, P, state):
         """Eqs. 28-29, variances, vector and covariance for one sample (plain floats)."""
         w, psi, half, cmin = self._w, self._psi, self._half, self.config.min_cosine
         alpha = math.atan(theta) / w                                     # (28)
@@ -260,32 +316,45 @@ class PaperRlsFusion:
         else:
             return 0.0, alpha, UNOBSERVED_VARIANCE, UNOBSERVED_VARIANCE, (0.0, 0.0, 0.0), \
                 UNOBSERVED_COVARIANCE, False
-        cb, sb = self._cos_b, self._sin_b
-        var_e = (cb + theta * sb) ** 2 * var1 + (cb - theta * sb) ** 2 * var2
-        var_theta = var_e * P / (1.0 - self._lam)
-        dth = w * (1.0 + theta * theta)
-        var_a = min(var_theta / (dth * dth), UNOBSERVED_VARIANCE)
-        var_v = min(d1 * d1 * var1 + d2 * d2 * var2 + da * da * var_a, UNOBSERVED_VARIANCE)
+        r = self._r
+        VS, cs1, cs2, m1, m2 = state
+        R = 1.0 / P
+        dth = 1.0 / (w * (1.0 + theta * theta))                         # d alpha / d theta
+        var_a = min((VS + m1 * m1 + m2 * m2 + 2.0 * r * m1 * m2) / (R * R) * dth * dth,
+                    UNOBSERVED_VARIANCE)
+        cov_a1 = (sd[0] * cs1 + mu[0] * (m1 + r * m2)) / R * dth        # Cov(alpha, dV_p1)
+        cov_a2 = (sd[1] * cs2 + mu[1] * (m2 + r * m1)) / R * dth
+        var_v = min(d1 * d1 * var[0] + d2 * d2 * var[1] + 2.0 * d1 * d2 * r * mu[0] * mu[1]
+                    + da * da * var_a + 2.0 * da * (d1 * cov_a1 + d2 * cov_a2),
+                    UNOBSERVED_VARIANCE)
+        cov_va = d1 * cov_a1 + d2 * cov_a2 + da * var_a                 # Cov(V, alpha)
         ca, sa = math.cos(alpha), math.sin(alpha)
         vel = self.velocity(speed, alpha)
-        k = var_a * speed * speed  # angle variance mapped across the flow
-        c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
-            var_v * sa * sa + k * ca * ca
-        cov = tuple(c_bb * x + c_bp * y + c_pp * z + w for (x, y, z), w in
+        # v = -V (cos a, sin a) in (b, p): its covariance from that of (V, alpha)
+        k, x = var_a * speed * speed, cov_va * speed
+        c_bb = ca * ca * var_v - 2.0 * ca * sa * x + sa * sa * k
+        c_bp = ca * sa * var_v + (ca * ca - sa * sa) * x - sa * ca * k
+        c_pp = sa * sa * var_v + 2.0 * sa * ca * x + ca * ca * k
+        cov = tuple(c_bb * bb + c_bp * bp + c_pp * pp + un for (bb, bp, pp), un in
                     zip(self._basis_rows, self._unobserved_list, strict=True))
         return speed, alpha, var_v, var_a, vel, cov, True
 
     # ----------------------------------------------------------------------- batch
-    def update_batch(self, inflow, variance, status) -> dict[str, np.ndarray]:
+    def update_batch(self, estimates) -> dict[str, np.ndarray]:
         """:meth:`update` over arrays (continuing from the current state).
 
-        ``inflow``, ``variance`` and ``status`` are pairs of arrays (rotor 1, rotor 2).
-        Returns a dict of arrays named as :class:`WindSample`; ``velocity`` is (N, 3)
-        and ``velocity_covariance`` (N, 9).
+        ``estimates``: the two rotors' dicts of arrays named as RotorEstimate. Returns a
+        dict of arrays named as :class:`WindSample`; ``velocity`` is (N, 3) and
+        ``velocity_covariance`` (N, 9).
         """
-        vp1, vp2 = (np.asarray(x, dtype=float) for x in inflow)
-        var1, var2 = (np.asarray(x, dtype=float) for x in variance)
-        st1, st2 = (np.asarray(x) for x in status)
+        f1, f2 = estimates
+        vp1 = np.asarray(f1["inflow_velocity"], dtype=float)
+        vp2 = np.asarray(f2["inflow_velocity"], dtype=float)
+        st1, st2 = np.asarray(f1["status"]), np.asarray(f2["status"])
+        rho = [np.asarray(f["inflow_velocity_correlation"], dtype=float) for f in estimates]
+        sd = [np.sqrt(np.asarray(f["inflow_velocity_noise_variance"], dtype=float))
+              for f in estimates]
+        mu = [np.asarray(f["inflow_velocity_model_error"], dtype=float) for f in estimates]
         n = len(vp1)
         unusable = np.isin(st1, _UNUSABLE) | np.isin(st2, _UNUSABLE)
         Y = (vp2 - vp1) * self._cos_b
@@ -308,27 +377,44 @@ class PaperRlsFusion:
         theta = S / R
         P = 1.0 / R
         updated = self.updated | (pos >= 0)
-        out = self._outputs_batch(vp1, vp2, var1, var2, theta, P)
+        # The error-variance recursion (see the class docstring).
+        theta_before = np.concatenate(([self.theta], theta[:-1]))
+        cb, sb = self._cos_b, self._sin_b
+        b = (np.where(accept, -eta * (cb + theta_before * sb), 0.0),
+             np.where(accept, eta * (cb - theta_before * sb), 0.0))
+        x = (b[0] * sd[0], b[1] * sd[1])
+        VS0, c10, c20, m10, m20 = self.error_state
+        c = [first_order(np.where(accept, lam * rho[i], rho[i]), x[i], start)
+             for i, start in ((0, c10), (1, c20))]
+        m = [first_order(np.where(accept, lam, 1.0), b[i] * mu[i], start)
+             for i, start in ((0, m10), (1, m20))]
+        prev_c = [np.concatenate(([c10], c[0][:-1])), np.concatenate(([c20], c[1][:-1]))]
+        drive = 2.0 * lam * (rho[0] * x[0] * prev_c[0] + rho[1] * x[1] * prev_c[1]) \
+            + x[0] * x[0] + x[1] * x[1]
+        VS = first_order(np.where(accept, lam * lam, 1.0), np.where(accept, drive, 0.0), VS0)
+        state = (VS, c[0], c[1], m[0], m[1])
+        var = (np.asarray(f1["inflow_velocity_variance"], dtype=float),
+               np.asarray(f2["inflow_velocity_variance"], dtype=float))
+        out = self._outputs_batch(vp1, vp2, var, sd, mu, theta, P, state)
         ok = out.pop("ok")
-        status_out = np.select([~ok, dead], [WindStatus.INVALID, WindStatus.NO_AIRFLOW],
-                               WindStatus.OK)
+        status = np.select([~ok, dead], [WindStatus.INVALID, WindStatus.NO_AIRFLOW],
+                           WindStatus.OK)
         out["angle_variance"] = np.where(updated, out["angle_variance"], UNOBSERVED_VARIANCE)
-        out["status"] = status_out.astype(np.uint8)
-        held = unusable | unmeasured
-        if held.any():  # the last numbers, INVALID or DEGRADED
-            hold_batch(out, held, np.where(unusable, WindStatus.INVALID,
-                                           WindStatus.DEGRADED).astype(np.uint8), self.last)
+        out["status"] = status.astype(np.uint8)
+        out["rotors_used"] = np.where(ok, 3, 0).astype(np.uint32)
+        add_direction(out)
+        held_rows = unusable | unmeasured
+        if held_rows.any():  # the last numbers, INVALID or DEGRADED
+            hold_batch(out, held_rows, np.where(unusable, WindStatus.INVALID,
+                                                WindStatus.DEGRADED).astype(np.uint8), self.last)
         if n:
             self.theta, self.P = float(theta[-1]), float(P[-1])
             self.updated = bool(updated[-1])
-            self.last = WindSample(int(out["status"][-1]), float(out["speed"][-1]),
-                                   float(out["angle"][-1]), tuple(out["velocity"][-1].tolist()),
-                                   tuple(out["velocity_covariance"][-1].tolist()),
-                                   float(out["speed_variance"][-1]),
-                                   float(out["angle_variance"][-1]))
+            self.error_state = [float(a[-1]) for a in state]
+            self.last = last_sample(out)
         return out
 
-    def _outputs_batch(self, vp1, vp2, var1, var2, theta, P) -> dict[str, np.ndarray]:
+    def _outputs_batch(self, vp1, vp2, var, sd, mu, theta, P, state) -> dict[str, np.ndarray]:
         w, psi, half, cmin = self._w, self._psi, self._half, self.config.min_cosine
         alpha = np.arctan(theta) / w
         g1, g2 = w * (half + alpha) + psi, w * (half - alpha) + psi
@@ -347,20 +433,26 @@ class PaperRlsFusion:
         da = np.select([both, only1, only2],
                        [0.5 * w * (vp1 * s1 / (safe1 * safe1) - vp2 * s2 / (safe2 * safe2)),
                         w * vp1 * s1 / (safe1 * safe1), -w * vp2 * s2 / (safe2 * safe2)], 0.0)
-        cb, sb = self._cos_b, self._sin_b
-        var_e = (cb + theta * sb) ** 2 * var1 + (cb - theta * sb) ** 2 * var2
-        var_theta = var_e * P / (1.0 - self._lam)
-        dth = w * (1.0 + theta * theta)
-        var_a = np.minimum(var_theta / (dth * dth), UNOBSERVED_VARIANCE)
-        var_v = np.minimum(d1 * d1 * var1 + d2 * d2 * var2 + da * da * var_a,
+        r = self._r
+        VS, cs1, cs2, m1, m2 = state
+        R = 1.0 / P
+        dth = 1.0 / (w * (1.0 + theta * theta))
+        var_a = np.minimum((VS + m1 * m1 + m2 * m2 + 2.0 * r * m1 * m2) / (R * R) * dth * dth,
                            UNOBSERVED_VARIANCE)
+        cov_a1 = (sd[0] * cs1 + mu[0] * (m1 + r * m2)) / R * dth
+        cov_a2 = (sd[1] * cs2 + mu[1] * (m2 + r * m1)) / R * dth
+        var_v = np.minimum(d1 * d1 * var[0] + d2 * d2 * var[1]
+                           + 2.0 * d1 * d2 * r * mu[0] * mu[1] + da * da * var_a
+                           + 2.0 * da * (d1 * cov_a1 + d2 * cov_a2), UNOBSERVED_VARIANCE)
+        cov_va = d1 * cov_a1 + d2 * cov_a2 + da * var_a
         var_a = np.where(ok, var_a, UNOBSERVED_VARIANCE)
         var_v = np.where(ok, var_v, UNOBSERVED_VARIANCE)
         ca, sa = np.cos(alpha), np.sin(alpha)
         vel = self.velocity_batch(speed, alpha)
-        k = var_a * speed * speed
-        c_bb, c_bp, c_pp = var_v * ca * ca + k * sa * sa, (var_v - k) * ca * sa, \
-            var_v * sa * sa + k * ca * ca
+        k, x = var_a * speed * speed, cov_va * speed
+        c_bb = ca * ca * var_v - 2.0 * ca * sa * x + sa * sa * k
+        c_bp = ca * sa * var_v + (ca * ca - sa * sa) * x - sa * ca * k
+        c_pp = sa * sa * var_v + 2.0 * sa * ca * x + ca * ca * k
         cov = np.column_stack((c_bb, c_bp, c_pp)) @ self._basis + self._unobserved
         cov[~ok] = UNOBSERVED_COVARIANCE
         return {"speed": speed, "angle": alpha, "velocity": vel,

@@ -22,6 +22,7 @@ from wind_vector_estimator.core.fusion.base import WindSample, hold_batch
 from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
 from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, PaperRlsFusion
+from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.status import WindStatus
@@ -40,8 +41,9 @@ class PipelineConfig:
     ----------
     rotors : tuple of str
         The fused rotors, in the order the method expects them.
-    method : PaperRlsConfig
-        The fusion method and its settings.
+    method : VectorConfig or PaperRlsConfig
+        The fusion method (the N-rotor vector fusion, or the paper's two-rotor RLS) and
+        its settings.
     notch : NotchConfig or None
         Band-stop of the speed at the rotation harmonics; None: off (default).
     stale_timeout : float
@@ -55,7 +57,7 @@ class PipelineConfig:
     """
 
     rotors: tuple[str, ...]
-    method: PaperRlsConfig
+    method: VectorConfig | PaperRlsConfig
     notch: NotchConfig | None = None
     stale_timeout: float = 0.25
     max_pending: int = 1000
@@ -69,9 +71,11 @@ class PipelineConfig:
 
     def __post_init__(self):
         v.check_ranges(self, self.RANGES)
-        if len(self.rotors) != 2:
+        if isinstance(self.method, PaperRlsConfig) and len(self.rotors) != 2:
             raise v.ConfigError(f"rotors = {list(self.rotors)}: the two-rotor RLS fuses "
                                 "exactly two rotors")
+        if not self.rotors:
+            raise v.ConfigError("rotors = []: fuse one or more rotors")
 
 
 class WindPipeline:
@@ -79,7 +83,8 @@ class WindPipeline:
 
     def __init__(self, config: PipelineConfig):
         self.config = config
-        self.method = PaperRlsFusion(config.method)
+        self.method = PaperRlsFusion(config.method) if isinstance(
+            config.method, PaperRlsConfig) else VectorFusion(config.method)
         self.notch = TrackingNotch(config.notch, sources=len(config.rotors)) \
             if config.notch else None
         self.pairer = SamplePairer(config.rotors, int(round(config.stale_timeout * NS_PER_S)),
@@ -102,14 +107,13 @@ class WindPipeline:
     # ------------------------------------------------------------------ one stamp
     def fuse(self, estimates: Sequence[RotorEstimate]) -> WindSample:
         """The wind sample of the fused rotors' estimates at one stamp."""
-        out = self.method.update(tuple(e.inflow_velocity for e in estimates),
-                                 tuple(e.inflow_velocity_variance for e in estimates),
-                                 tuple(e.status for e in estimates))
+        out = self.method.update(tuple(estimates))
         if self.notch is None or out.status in HELD:
             return out
         speed = self.notch.step(out.speed, tuple(e.angular_velocity / TWO_PI
                                                  for e in estimates))
-        out = out._replace(speed=speed, velocity=self.method.velocity(speed, out.angle))
+        scale = speed / out.speed if out.speed > 0.0 else 1.0
+        out = out._replace(speed=speed, velocity=tuple(x * scale for x in out.velocity))
         self.method.last = out
         return out
 
@@ -181,9 +185,7 @@ class WindPipeline:
     def _run_segment(self, seg: slice, late: np.ndarray, estimates) -> dict[str, np.ndarray]:
         before = self.method.last
         rows = [{k: a[seg][~late] for k, a in e.items()} for e in estimates]
-        fused = self.method.update_batch([r["inflow_velocity"] for r in rows],
-                                         [r["inflow_velocity_variance"] for r in rows],
-                                         [r["status"] for r in rows])
+        fused = self.method.update_batch(rows)
         if self.notch is not None:
             self._notch_batch(fused, rows)
         if not late.any():
@@ -205,7 +207,10 @@ class WindPipeline:
         idx = np.maximum.accumulate(np.where(fresh, np.arange(len(speed)), -1))
         held = ~fresh & (idx >= 0)
         speed[held] = speed[idx[held]]
-        vel = self.method.velocity_batch(speed, fused["angle"])
+        raw = fused["speed"]
+        scale = np.where(fresh & (raw > 0.0), speed / np.where(raw > 0.0, raw, 1.0), 1.0)
+        vel = fused["velocity"] * scale[:, None]
+        vel[held] = vel[idx[held]]
         keep = fresh | held
         fused["velocity"] = np.where(keep[:, None], vel, fused["velocity"])
         fused["speed"] = np.where(keep, speed, fused["speed"])

@@ -546,6 +546,32 @@ class CoefficientMap:
         row = self._limit_row(i, t)
         return row[1], row[2]
 
+    def rpm_slope_scalar(self, advance_ratio: float, rpm: float = 0.0) -> float:
+        """d(coefficient)/d(rpm) at (J, rpm) [1/rpm]: of the linear blend between the two
+        curves around ``rpm``; 0 outside the table's speeds (the nearest curve holds)."""
+        if len(self.curves) == 1 or not self._levels[0] <= rpm <= self._levels[-1]:
+            return 0.0
+        i, j, _ = self._bracket_scalar(rpm)
+        a, b = self.curves[i], self.curves[j]
+        return (b.cubic.evaluate_scalar(advance_ratio)[0] -
+                a.cubic.evaluate_scalar(advance_ratio)[0]) / (b.rpm - a.rpm)
+
+    def rpm_slope(self, advance_ratio, rpm=0.0) -> np.ndarray:
+        """:meth:`rpm_slope_scalar`, vectorised."""
+        J, rpm = np.broadcast_arrays(np.asarray(advance_ratio, dtype=float),
+                                     np.asarray(rpm, dtype=float))
+        out = np.zeros(J.shape)
+        if len(self.curves) == 1:
+            return out
+        r = self.rpm_levels
+        i = np.clip(np.searchsorted(r, rpm, side="right") - 1, 0, len(r) - 2)
+        inside = (rpm >= r[0]) & (rpm <= r[-1])
+        for k in np.unique(i[inside]):
+            sel = inside & (i == k)
+            a, b = self.curves[k], self.curves[k + 1]
+            out[sel] = (b.cubic(J[sel]) - a.cubic(J[sel])) / (b.rpm - a.rpm)
+        return out
+
     def flatness_scalar(self, advance_ratio: float, rpm: float = 0.0) -> tuple[float, float]:
         """(slope, standard deviation of the slope) that decide whether the curve is flat
         at (J, rpm): for a measured table the smoothing fit's (not the cubic's through

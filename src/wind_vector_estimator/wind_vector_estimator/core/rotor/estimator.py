@@ -29,14 +29,17 @@ class RotorEstimate(NamedTuple):
     counter_torque: float            # Q_hat [N m]
     angular_velocity: float          # omega_hat [rad/s]
     inflow_velocity: float           # V_p_hat [m/s]
-    inflow_velocity_variance: float  # [m^2/s^2]
+    inflow_velocity_variance: float  # noise + model [m^2/s^2]
     advance_ratio: float             # J [-]
     torque_coefficient: float        # c = Q_hat / (rho n^2 D^5) [-]
     torque_coefficient_slope: float  # dC_Q/dJ at J [-]
+    inflow_velocity_noise_variance: float  # the observer noise's part [m^2/s^2]
+    inflow_velocity_model_error: float     # the C_Q model's part, signed 1 sigma [m/s]
+    inflow_velocity_correlation: float     # AR(1) coefficient of the noise part [-]
 
 
 EMPTY_ESTIMATE = RotorEstimate(RotorStatus.INVALID_INPUT, 0.0, 0.0, 0.0, UNOBSERVED_VARIANCE,
-                               0.0, 0.0, 0.0)
+                               0.0, 0.0, 0.0, UNOBSERVED_VARIANCE, 0.0, 0.0)
 
 
 class RotorEstimator:
@@ -81,13 +84,16 @@ class RotorEstimator:
         self.last = EMPTY_ESTIMATE
 
     def _finish(self, t: float, omega: float, q: float, invalid: bool) -> RotorEstimate:
-        status, vp, var, J, c, slope = self.inflow.inflow(omega, q)
+        f = self.inflow.inflow(omega, q)
+        status = f.status
         if invalid:
             status = RotorStatus.INVALID_INPUT
         elif status != RotorStatus.STALLED and t - self.t_init < self.settling_time:
             status = RotorStatus.CONVERGING
         self.t_last = t
-        self.last = RotorEstimate(int(status), q, omega, vp, var, J, c, slope)
+        self.last = RotorEstimate(int(status), q, omega, f.inflow_velocity, f.variance,
+                                  f.advance_ratio, f.torque_coefficient, f.slope,
+                                  f.noise_variance, f.model_error, f.correlation)
         return self.last
 
     def _jump(self, t: float, measured_speed: float, angle: float) -> bool:
@@ -180,12 +186,14 @@ class RotorEstimator:
                 seg = slice(k, stop)
                 omega, q = self.observer.run_batch(current[seg], angular_velocity[seg],
                                                    angle[seg])
-            status, vp, var, J, c, slope = self.inflow.inflow_batch(omega, q)
-            converging = (status != RotorStatus.STALLED) & (t[seg] - self.t_init
-                                                              < self.settling_time)
-            status = np.where(converging, RotorStatus.CONVERGING, status)
-            for name, values in zip(RotorEstimate._fields, (status, q, omega, vp, var, J, c,
-                                                            slope), strict=True):
+            f = self.inflow.inflow_batch(omega, q)
+            converging = (f.status != RotorStatus.STALLED) & (t[seg] - self.t_init
+                                                                < self.settling_time)
+            status = np.where(converging, RotorStatus.CONVERGING, f.status)
+            for name, values in zip(RotorEstimate._fields, (
+                    status, q, omega, f.inflow_velocity, f.variance, f.advance_ratio,
+                    f.torque_coefficient, f.slope, f.noise_variance, f.model_error,
+                    f.correlation), strict=True):
                 out[name][seg] = values
             self.t_last = self.t_good = float(t[stop - 1])
             self._store_last(out, stop - 1)

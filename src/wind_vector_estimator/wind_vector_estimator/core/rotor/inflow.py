@@ -4,28 +4,38 @@
     J      = C_Q^{-1}(c)                     on the invertible branch (eq. 17)
     V_p    = n D J                           (eq. 16), n = omega_hat / (2 pi)
 
-Variance: with sigma_c^2 = Var(Q_hat) / (rho n^2 D^5)^2 + sigma_CQ^2 (observer noise
-plus the uncertainty of the C_Q model), to first order
+Uncertainty of V_p, in two parts that a fusion treats differently:
 
-    Var(V_p) = (n D)^2 sigma_c^2 / (dC_Q/dJ)^2
+* **noise** (the observer's estimation error, short memory): with the sensitivities
+  h_Q = dV_p/dQ_hat = n D / (s rho n^2 D^5) and
+  h_w = dV_p/domega_hat = D [J - (2 c + 60 n dC_Q/drpm) / s] / (2 pi), s = dC_Q/dJ,
+  and the observer's error covariance C(0) (``ObserverModel.error_statistics``):
+  sigma^2 = h' C(0) h. Consecutive errors are correlated (the observer low-passes); the
+  effective AR(1) coefficient rho reproduces the error's correlation as a forgetting-
+  factor average with the fusion's lambda sees it (``ErrorStatistics.correlation``).
+* **model** (the C_Q table's error, persistent over a run, not averaged by any
+  fusion): mu = (n D / s) sigma_CQ, signed (the sign tells how two rotors' errors
+  combine).
 
-so a flat C_Q (the paper's "saturation") shows up as a large variance. The slope is
-floored at ``SLOPE_FLOOR`` so the variance stays finite. The estimate is SATURATED where
-|dC_Q/dJ| < max(saturation_slope, 2 sd(dC_Q/dJ)), with the slope and its standard
-deviation of the map's flatness (for a measured table, its smoothing fit): flatter than
-the threshold, or not distinguishable from flat given the table's own uncertainty.
+Var(V_p) = sigma^2 + mu^2. The slope is floored at ``SLOPE_FLOOR`` so the variance
+stays finite; a flat C_Q (the paper's "saturation") shows up as a large variance. The
+estimate is SATURATED where |dC_Q/dJ| < max(saturation_slope, 2 sd(dC_Q/dJ)), with the
+slope and its standard deviation of the map's flatness (for a measured table, its
+smoothing fit): flatter than the threshold, or not distinguishable from flat given the
+table's own uncertainty.
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import ClassVar
+from typing import ClassVar, NamedTuple
 
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion
+from wind_vector_estimator.core.rotor.observer import ErrorStatistics
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 #: |dC_Q/dJ| floor in the variance formula [-].
@@ -34,6 +44,7 @@ SLOPE_FLOOR = 1e-6
 #: zero (the table does not tell it from flat).
 SATURATION_CONFIDENCE = 2.0
 TWO_PI = 2.0 * math.pi
+NO_NOISE = ErrorStatistics(np.zeros((2, 2)), np.zeros((2, 2)), 0.995)
 
 
 @dataclass(frozen=True)
@@ -56,8 +67,8 @@ class InflowConfig:
         of 1e-4 then moves J by 0.05).
     torque_coefficient_std : float
         Standard deviation of the C_Q model [-]; in [0, 1]. Default 1e-4.
-    counter_torque_variance : float
-        Var(Q_hat) of the observer [N^2 m^2]; >= 0. Default 0.
+    observer_error : ErrorStatistics
+        The observer's error statistics (default: none, a noiseless observer).
     """
 
     torque_coefficient: CoefficientMap
@@ -66,7 +77,7 @@ class InflowConfig:
     min_speed: float = 30.0
     saturation_slope: float = 0.002
     torque_coefficient_std: float = 1e-4
-    counter_torque_variance: float = 0.0
+    observer_error: ErrorStatistics = NO_NOISE
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "diameter": (v.Interval(0.0, 10.0, low_open=True), "m"),
@@ -74,7 +85,6 @@ class InflowConfig:
         "min_speed": (v.Interval(0.0, 1e4), "rad/s"),
         "saturation_slope": (v.Interval(0.0, 1.0), ""),
         "torque_coefficient_std": (v.Interval(0.0, 1.0), ""),
-        "counter_torque_variance": (v.NON_NEGATIVE, "N^2 m^2"),
     }
 
     def __post_init__(self):
@@ -82,6 +92,20 @@ class InflowConfig:
                 not self.torque_coefficient.invertible:
             raise v.ConfigError("torque_coefficient: must be an invertible C_Q map")
         v.check_ranges(self, self.RANGES)
+
+
+class Inflow(NamedTuple):
+    """One sample's inflow (eqs. 16-17) and its uncertainty."""
+
+    status: int
+    inflow_velocity: float     # V_p [m/s]
+    variance: float            # Var V_p = noise_variance + model_error^2 [m^2/s^2]
+    advance_ratio: float       # J [-]
+    torque_coefficient: float  # c [-]
+    slope: float               # dC_Q/dJ [-]
+    noise_variance: float      # sigma^2 [m^2/s^2]
+    model_error: float         # mu [m/s], signed
+    correlation: float         # rho [-]
 
 
 class InflowModel:
@@ -92,8 +116,10 @@ class InflowModel:
         self.cq = config.torque_coefficient
         self._D = config.diameter
         self._scale = config.air_density * config.diameter ** 5  # rho D^5
-        self._var_q = config.counter_torque_variance
-        self._var_cq = config.torque_coefficient_std ** 2
+        C = config.observer_error.covariance
+        self._c_ww, self._c_wq, self._c_qq = float(C[0, 0]), float(C[0, 1]), float(C[1, 1])
+        self._std_cq = config.torque_coefficient_std
+        self.correlation = config.observer_error.correlation()
 
     def _status(self, outcome: int, J: float, rpm: float, jmin: float) -> RotorStatus:
         if outcome == Inversion.ABOVE:
@@ -106,10 +132,11 @@ class InflowModel:
             return RotorStatus.SATURATED
         return RotorStatus.OK
 
-    def inflow(self, angular_velocity: float, counter_torque: float):
-        """(status, V_p [m/s], Var V_p [m^2/s^2], J, c, dC_Q/dJ) for one sample."""
+    def inflow(self, angular_velocity: float, counter_torque: float) -> Inflow:
+        """The inflow of one sample (omega_hat [rad/s], Q_hat [N m])."""
         if not angular_velocity >= self.config.min_speed:  # also catches NaN
-            return RotorStatus.STALLED, 0.0, UNOBSERVED_VARIANCE, 0.0, 0.0, 0.0
+            return Inflow(RotorStatus.STALLED, 0.0, UNOBSERVED_VARIANCE, 0.0, 0.0, 0.0,
+                          UNOBSERVED_VARIANCE, 0.0, 0.0)
         n = angular_velocity / TWO_PI
         dyn = self._scale * n * n
         c = counter_torque / dyn
@@ -117,14 +144,19 @@ class InflowModel:
         J, outcome = self.cq.invert_scalar(c, rpm)
         slope = self.cq.evaluate_scalar(J, rpm)[1]
         nD = n * self._D
-        var_c = self._var_q / (dyn * dyn) + self._var_cq
-        s = max(abs(slope), SLOPE_FLOOR)
-        var = min(nD * nD * var_c / (s * s), UNOBSERVED_VARIANCE)
+        s = -SLOPE_FLOOR if -SLOPE_FLOOR < slope < SLOPE_FLOOR else slope
+        h_q = nD / (s * dyn)
+        h_w = self._D * (J - (2.0 * c + 60.0 * n * self.cq.rpm_slope_scalar(J, rpm)) / s) \
+            / TWO_PI
+        noise = min(h_w * h_w * self._c_ww + 2.0 * h_w * h_q * self._c_wq
+                    + h_q * h_q * self._c_qq, UNOBSERVED_VARIANCE)
+        mu = max(min(nD * self._std_cq / s, 1e3), -1e3)
         status = self._status(outcome, J, rpm, self.cq.domain(rpm)[0])
-        return status, nD * J, var, J, c, slope
+        return Inflow(status, nD * J, min(noise + mu * mu, UNOBSERVED_VARIANCE), J, c, slope,
+                      noise, mu, self.correlation)
 
-    def inflow_batch(self, angular_velocity: np.ndarray, counter_torque: np.ndarray):
-        """Vectorised :meth:`inflow`: arrays (status, V_p, var, J, c, slope)."""
+    def inflow_batch(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
+        """Vectorised :meth:`inflow`: an :class:`Inflow` of arrays."""
         w = np.asarray(angular_velocity, dtype=float)
         q = np.asarray(counter_torque, dtype=float)
         stalled = ~(w >= self.config.min_speed)
@@ -135,9 +167,12 @@ class InflowModel:
         J, outcome = self.cq.invert(c, rpm)
         slope = self.cq.evaluate(J, rpm)[1]
         nD = n * self._D
-        var_c = self._var_q / (dyn * dyn) + self._var_cq
-        s = np.maximum(np.abs(slope), SLOPE_FLOOR)
-        var = np.minimum(nD * nD * var_c / (s * s), UNOBSERVED_VARIANCE)
+        s = np.where((-SLOPE_FLOOR < slope) & (slope < SLOPE_FLOOR), -SLOPE_FLOOR, slope)
+        h_q = nD / (s * dyn)
+        h_w = self._D * (J - (2.0 * c + 60.0 * n * self.cq.rpm_slope(J, rpm)) / s) / TWO_PI
+        noise = np.minimum(h_w * h_w * self._c_ww + 2.0 * h_w * h_q * self._c_wq
+                           + h_q * h_q * self._c_qq, UNOBSERVED_VARIANCE)
+        mu = np.clip(nD * self._std_cq / s, -1e3, 1e3)
         jmin = self.cq.domain_arrays(rpm)[0]
         flat_slope, flat_std = self.cq.flatness(J, rpm)
         status = np.select(
@@ -146,8 +181,13 @@ class InflowModel:
                  self.config.saturation_slope, SATURATION_CONFIDENCE * flat_std))],
             [np.where(jmin <= 0.0, RotorStatus.REVERSE_FLOW, RotorStatus.OUT_OF_RANGE),
              RotorStatus.OUT_OF_RANGE, RotorStatus.SATURATED], RotorStatus.OK)
-        status = np.where(stalled, RotorStatus.STALLED, status)
         zero = np.zeros_like(w)
-        return (status, np.where(stalled, zero, nD * J),
-                np.where(stalled, UNOBSERVED_VARIANCE, var), np.where(stalled, zero, J),
-                np.where(stalled, zero, c), np.where(stalled, zero, slope))
+        total = np.minimum(noise + mu * mu, UNOBSERVED_VARIANCE)
+        return Inflow(np.where(stalled, RotorStatus.STALLED, status),
+                      np.where(stalled, zero, nD * J),
+                      np.where(stalled, UNOBSERVED_VARIANCE, total),
+                      np.where(stalled, zero, J), np.where(stalled, zero, c),
+                      np.where(stalled, zero, slope),
+                      np.where(stalled, UNOBSERVED_VARIANCE, noise),
+                      np.where(stalled, zero, mu),
+                      np.where(stalled, zero, np.full_like(w, self.correlation)))

@@ -107,10 +107,14 @@ class ObserverConfig:
         ``"speed"`` (the paper: y = omega from the driver) or ``"angle"`` (y = the
         accumulated encoder angle).
     measurement_noise_std : float
-        Standard deviation of the measurement [rad/s for speed, rad for angle];
-        sets the variance reported for Q_hat. >= 0.
+        Standard deviation of white measurement noise besides the quantisation [rad/s
+        for speed, rad for angle]; >= 0. Default 0.
     current_noise_std : float
         Standard deviation of the current measurement [A]; in [0, 100].
+    encoder_counts : int
+        Counts per revolution of the encoder whose quantisation the measurement carries
+        (q = 2 pi / counts: the angle's error is uniform, variance q^2/12; the speed,
+        a count difference over one period, has a differenced, zero-DC error); 0: none.
     """
 
     motor: MotorParameters
@@ -119,11 +123,13 @@ class ObserverConfig:
     measurement: str = "speed"
     measurement_noise_std: float = 0.0
     current_noise_std: float = 0.0
+    encoder_counts: int = 0
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "sample_period": (v.Interval(0.0, 1.0, low_open=True), "s"),
         "measurement_noise_std": (v.NON_NEGATIVE, ""),
         "current_noise_std": (v.Interval(0.0, 100.0), "A"),
+        "encoder_counts": (v.Interval(0, 1e7), "counts"),
     }
 
     def __post_init__(self):
@@ -240,22 +246,88 @@ class ObserverModel:
         F[:, 0] -= self.L_scaled
         return F
 
-    def counter_torque_variance(self) -> float:
-        """Steady-state variance of Q_hat [N^2 m^2] from measurement and current noise.
+    def error_statistics(self, forgetting_factor: float) -> ErrorStatistics:
+        """Steady-state statistics of the estimate's error z = (omega_hat - omega,
+        Q_hat - Q) from the encoder quantisation, the current noise and any white
+        measurement noise: its covariance C(0) and its lambda-discounted correlation sum
+        X = sum_{m>=1} lambda^m C(m), with lambda the fusion's forgetting factor.
 
-        Solves the discrete Lyapunov equation of the prior error
-        e[k+1] = F e[k] + L v[k] + Bd K eta[k] and maps it to the posterior.
+        Prior error e = x - x_prior: e[k+1] = F e[k] - L v[k] - Bd K eta[k], posterior
+        z = [(I - M C) e - M v]. The angle measurement's quantisation error a is uniform,
+        white, variance q^2/12 (v = -a); the speed measurement's is the count difference
+        v = -(a[k] - a[k-1]) / T: an MA(1) with no power at DC (the observer's Q channel
+        sees little of it), modelled by augmenting the state with a[k-1]. One discrete
+        Lyapunov equation gives Sigma of the (augmented) state; C(0) = G Sigma G' + D D'
+        var_a, C(m) = G Phi^(m-1) N, so X = lambda G (I - lambda Phi)^-1 N.
         """
         cfg = self.config
-        R = cfg.measurement_noise_std ** 2
-        W = (cfg.motor.torque_constant * cfg.current_noise_std / cfg.motor.inertia) ** 2
-        L, M, Bd = self.L_scaled, self.M_scaled, self.Bd_scaled
-        Qn = R * np.outer(L, L) + W * np.outer(Bd, Bd)
-        P = solve_discrete_lyapunov(self.scaled_error_dynamics, Qn)
-        IMC = np.eye(len(M))
+        T, J = cfg.sample_period, cfg.motor.inertia
+        n = len(self.M_scaled)
+        F, L, M = self.scaled_error_dynamics, self.L_scaled, self.M_scaled
+        IMC = np.eye(n)
         IMC[:, 0] -= M
-        P_post = IMC @ P @ IMC.T + R * np.outer(M, M)
-        return float(P_post[-1, -1]) * self.scale[-1] ** 2
+        var_a = (2.0 * math.pi / cfg.encoder_counts) ** 2 / 12.0 if cfg.encoder_counts else 0.0
+        var_w = cfg.measurement_noise_std ** 2
+        var_i = cfg.current_noise_std ** 2
+        input_noise = -self.Bd_scaled * cfg.motor.torque_constant / J  # scaled input K eta / J
+        if cfg.measurement == "speed":  # augmented with the previous quantisation error
+            Phi = np.zeros((n + 1, n + 1))
+            Phi[:n, :n] = F
+            Phi[:n, n] = -L / T
+            G_a, D_a = np.append(L / T, 1.0), M / T
+            G = np.hstack([IMC, (-M / T)[:, None]])
+            G_i, G_w = np.append(input_noise, 0.0), np.append(-L, 0.0)
+        else:
+            Phi, G_a, D_a, G = F, L.copy(), M.copy(), IMC
+            G_i, G_w = input_noise, -L
+        D_w = -M
+        Sigma = solve_discrete_lyapunov(Phi, var_a * np.outer(G_a, G_a)
+                                        + var_i * np.outer(G_i, G_i)
+                                        + var_w * np.outer(G_w, G_w))
+        rows = slice(n - 2, n)  # (omega, Q) of the state
+        G2, Da2, Dw2 = G[rows], D_a[rows], D_w[rows]
+        C0 = G2 @ Sigma @ G2.T + var_a * np.outer(Da2, Da2) + var_w * np.outer(Dw2, Dw2)
+        N = Phi @ Sigma @ G2.T + var_a * np.outer(G_a, Da2) + var_w * np.outer(G_w, Dw2)
+        lam = forgetting_factor
+        X = lam * G2 @ np.linalg.solve(np.eye(len(Phi)) - lam * Phi, N)
+        scale = np.array([1.0, J])  # Q = J x (the scaled torque state)
+        S = np.outer(scale, scale)
+        return ErrorStatistics(C0 * S, X * S, lam)
+
+    def counter_torque_variance(self) -> float:
+        """Steady-state variance of Q_hat [N^2 m^2] (:meth:`error_statistics`)."""
+        return float(self.error_statistics(0.995).covariance[1, 1])
+
+
+@dataclass(frozen=True)
+class ErrorStatistics:
+    """Steady-state second-order statistics of an observer's estimation error
+    z = (omega_hat - omega [rad/s], Q_hat - Q [N m]).
+
+    Attributes
+    ----------
+    covariance : ndarray (2, 2)
+        C(0) = Cov(z[k], z[k]).
+    discounted : ndarray (2, 2)
+        X = sum_{m >= 1} lambda^m Cov(z[k + m], z[k]) (symmetrised when used).
+    forgetting_factor : float
+        The lambda of ``discounted`` (the fusion's).
+    """
+
+    covariance: np.ndarray
+    discounted: np.ndarray
+    forgetting_factor: float
+
+    def correlation(self) -> float:
+        """Effective AR(1) coefficient rho of the torque error at lambda: the one whose
+        lambda-discounted correlation sum equals the error's, 1 / (1 - lambda rho) =
+        1 + X_QQ / C_QQ (what a forgetting-factor average of the errors sees)."""
+        c, x = self.covariance[1, 1], self.discounted[1, 1]
+        if not c > 0.0:
+            return 0.0
+        tau = 1.0 + x / c
+        return float(min(max((1.0 - 1.0 / tau) / self.forgetting_factor, -0.999999),
+                         0.999999))
 
 
 def _ackermann_observer_gain(Ad: np.ndarray, z: np.ndarray) -> np.ndarray:

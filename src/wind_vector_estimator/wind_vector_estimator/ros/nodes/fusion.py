@@ -1,18 +1,19 @@
 """fusion_node: pairs the rotors' airflow estimates by stamp and publishes the wind.
 
-Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the two rotors named by
-``rotors``; publishes, in stamp order:
+Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the rotors named by
+``rotors`` (all of ``rotor_names`` when empty); publishes, in stamp order:
 
-* ``wind`` (wind_msgs/WindEstimate), one per pair of samples with equal stamps;
+* ``wind`` (wind_msgs/WindEstimate), one per set of samples with equal stamps (one from
+  each fused rotor);
 * ``wind/twist`` (geometry_msgs/TwistWithCovarianceStamped): the same airflow
   velocity for consumers that only know standard messages (as mavros publishes wind),
   published while it has subscribers;
 * ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, 1 Hz wall time): status, input
   rates, paired / unpaired / late samples, and the last error.
 
-A rotor whose samples stop (``stale_timeout`` behind the other's newest sample and
+A rotor whose samples stop (``stale_timeout`` behind the others' newest sample and
 silent for ``stale_timeout`` of wall time) gives a STALE estimate at each of the other
-rotor's stamps, with the last numbers and unobserved variances, never the last
+rotors' stamps, with the last numbers and unobserved variances, never the last
 numbers as if fresh. A jump back of the stamps
 by more than ``restart_jump`` (a simulator restart) restarts the fusion.
 """
@@ -27,7 +28,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.config.build import pipeline_config, rig_values
+from wind_vector_estimator.config.build import fused_rotors, pipeline_config, rig_values
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
@@ -48,7 +49,7 @@ class FusionNode(Node):
         values = declare(self, {**RIG, **FUSION})
         names = rig_values(values)["rotor_names"]
         values.update(declare(self, fusion_parameters(
-            names, [r for r in values["rotors"] if r in names])))
+            names, [r for r in (values["rotors"] or names) if r in names])))
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
@@ -67,8 +68,8 @@ class FusionNode(Node):
         self._rate_window = (time.monotonic(), dict(self.received))
         self.diagnostics = DiagnosticsPublisher(self, self.get_fully_qualified_name(),
                                                 self.report)
-        self.get_logger().info(f"fusing {' and '.join(self.config.rotors)}: sigma "
-                               f"{self.core.method.sigma * 57.29578:.2f} deg")
+        self.get_logger().info(f"fusing {', '.join(fused_rotors(values))} "
+                               f"({values['method']})")
 
     def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
         self.received[rotor] += 1
@@ -117,7 +118,7 @@ class FusionNode(Node):
         if all(rate == 0.0 for rate in rates.values()):
             return 2, f"no input for {now - then:.1f} s (last estimate {last.name})", values
         level = {WindStatus.OK: 0, WindStatus.NO_AIRFLOW: 0, WindStatus.DEGRADED: 1,
-                 WindStatus.STALE: 2, WindStatus.INVALID: 2}[last]
+                 WindStatus.PARTIAL: 1, WindStatus.STALE: 2, WindStatus.INVALID: 2}[last]
         message = last.name if not stale else f"{last.name}: missing {', '.join(stale)}"
         return level, message, values
 

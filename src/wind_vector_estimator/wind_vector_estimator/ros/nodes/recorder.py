@@ -57,7 +57,7 @@ class Recorder(Node):
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                          reliability=ReliabilityPolicy.RELIABLE)
         self.airflow = {r: Columns(4) for r in rotors}
-        self.wind = Columns(9)
+        self.wind = Columns(11)
         self.subs = [self.create_subscription(
             RotorAirflow, f"{r}/airflow",
             lambda m, _r=r: self.airflow[_r].append(
@@ -68,7 +68,7 @@ class Recorder(Node):
     def on_wind(self, m: WindEstimate) -> None:
         self.wind.append(stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
                          m.velocity.z, m.speed_variance, m.angle_variance, m.status,
-                         time.time())
+                         m.azimuth, m.elevation, time.time())
 
     @property
     def last_wind_stamp(self) -> int | None:
@@ -81,7 +81,7 @@ class Recorder(Node):
             w = csv.writer(f)
             w.writerow(["time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
                         "velocity_z", "wind_speed_variance", "airflow_angle_variance",
-                        "status", "arrival_wall_time"])
+                        "status", "azimuth", "elevation", "arrival_wall_time"])
             for s, *row in self.wind.rows():
                 row[7] = int(row[7])  # status
                 w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])

@@ -1,0 +1,429 @@
+"""The air velocity vector from N rotors in any directions (beyond the paper's two).
+
+Model. The air arrives from the unit direction u at speed V; q = V u, and the air
+velocity relative to the body is v = -q. Rotor i (unit thrust axis a_i) sees the angle
+theta_i = arccos(u . a_i) and, by eq. 18 with its own w_i and psi_i,
+
+    V_p,i = h_i(q) = |q| cos(w_i theta_i + psi_i)        (= a_i . q for w = 1, psi = 0)
+
+Estimate. A forgetting-factor weighted least squares in q (the paper's lambda), in
+information form, over the rotors whose V_p is a measurement at this sample (status OK:
+a clamped, saturated or stalled rotor gives no value), each weighted by 1 / Var V_p::
+
+    R = lambda R + (1 - lambda) eps I + sum_i w_i H_i' H_i
+    S = lambda S + sum_i w_i H_i' (z_i - h_i(q_prev) + H_i q_prev)        q = R^-1 S
+
+with H_i = dh_i/dq at the previous estimate (= a_i in the linear case, where this is
+the plain weighted RLS; else one Gauss-Newton / EKF step per sample), and eps =
+1 / initial_covariance a prior of no wind that keeps R invertible: a direction that no
+rotor sees any more relaxes to 0 within about 1 / (1 - lambda) samples.
+
+Uncertainty. As in the paper's RLS, each rotor's V_p error is an AR(1) noise part (sigma_i,
+rho_i) plus a persistent model part mu_i; with b_i = w_i H_i and x_i = sigma_i b_i::
+
+    V_S = lambda^2 V_S + lambda sum_i rho_i (x_i c_i' + c_i x_i') + sum_i x_i x_i'
+    c_i = lambda rho_i c_i + x_i            m_i = lambda m_i + mu_i b_i
+    Cov q = R^-1 (V_S + M R_m M') R^-1      (M = [m_1 .. m_N], R_m: model correlation)
+
+Observability. The rotors used at this sample span the observed directions of q; in
+the others (no usable rotor sees them now, or the geometry never does) the published
+covariance has the unobserved variance 1e6. The status is OK when the usable axes span
+every direction the fused rotors' axes span (:attr:`VectorFusion.geometry_rank`: 3 for
+a fully actuated vehicle; 2 for the paper's two rotors, whose plane normal is never
+observed), PARTIAL when they span fewer (some rotors give no measurement now),
+DEGRADED (numbers held) when no rotor is usable, INVALID when none has any information;
+NO_AIRFLOW when the speed is at most ``dead_zone`` (the direction is undefined).
+
+Outputs: V = |q|, the velocity -q and its 3x3 covariance, the azimuth and elevation of u
+(body frame), and ``angle``: the angle alpha in the plane of the first two fused rotors'
+axes, defined as the paper's (0 with the unobserved variance if they are parallel).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.fusion.base import (
+    EMPTY_SAMPLE,
+    WindSample,
+    add_direction,
+    direction,
+    first_order,
+    hold_batch,
+    last_sample,
+)
+from wind_vector_estimator.core.fusion.base import held as held_sample
+from wind_vector_estimator.core.status import (
+    ROTOR_MEASURED,
+    ROTOR_UNUSABLE,
+    UNOBSERVED_VARIANCE,
+    WindStatus,
+)
+
+_MEASURED = tuple(int(s) for s in ROTOR_MEASURED)
+_UNUSABLE = tuple(int(s) for s in ROTOR_UNUSABLE)
+#: A direction of q is observed when its information is at least this fraction of the
+#: best observed direction's (the rotors' axes span it well enough).
+RANK_TOLERANCE = 1e-2
+#: Least variance used as a weight [m^2/s^2].
+MIN_VARIANCE = 1e-8
+
+
+@dataclass(frozen=True)
+class VectorConfig:
+    """Settings of the N-rotor vector fusion.
+
+    Attributes
+    ----------
+    axes : tuple of 3-tuples
+        Unit thrust axes of the fused rotors, body frame.
+    names : tuple of str
+        The rotors' names (messages).
+    forgetting_factor : float
+        lambda [-], in (0, 1). Default 0.995 (the paper's, 1 ms).
+    dead_zone : float
+        At most this speed [m/s] the direction is undefined (NO_AIRFLOW); in [0, 1000].
+    sensitivity_gain, sensitivity_phase : tuple of float
+        w_i [-] in (0, 10] and psi_i [rad] in [-pi/2, pi/2] of eq. 18, per rotor.
+    initial_covariance : float
+        Prior variance of each component of q [m^2/s^2]; in (0, 1e12]. Default 100.
+    model_correlation : float
+        Correlation of the rotors' C_Q model errors [-]; in [0, 1]. Default 0.
+    """
+
+    axes: tuple[tuple[float, float, float], ...]
+    names: tuple[str, ...]
+    forgetting_factor: float = 0.995
+    dead_zone: float = 0.5
+    sensitivity_gain: tuple[float, ...] = ()
+    sensitivity_phase: tuple[float, ...] = ()
+    initial_covariance: float = 100.0
+    model_correlation: float = 0.0
+
+    RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
+        "forgetting_factor": (v.OPEN_UNIT, ""),
+        "dead_zone": (v.Interval(0.0, 1e3), "m/s"),
+        "initial_covariance": (v.Interval(0.0, 1e12, low_open=True), ""),
+        "model_correlation": (v.Interval(0.0, 1.0), ""),
+    }
+
+    def __post_init__(self):
+        v.check_ranges(self, self.RANGES)
+        if not self.axes or len(self.axes) != len(self.names):
+            raise v.ConfigError(f"rotors = {list(self.names)}: give one or more rotors, each "
+                                "with its axis")
+        object.__setattr__(self, "axes", tuple(
+            v.unit_vector(f"{name}.axis", a) for name, a in zip(self.names, self.axes,
+                                                                 strict=True)))
+        n = len(self.axes)
+        for field, default, interval in (
+                ("sensitivity_gain", 1.0, v.Interval(0.0, 10.0, low_open=True)),
+                ("sensitivity_phase", 0.0, v.Interval(-math.pi / 2, math.pi / 2))):
+            values = tuple(getattr(self, field)) or (default,) * n
+            if len(values) != n:
+                raise v.ConfigError(f"{field} = {list(values)}: give one value per fused "
+                                    f"rotor ({n}), or none")
+            object.__setattr__(self, field, tuple(
+                interval.check(f"{field}[{i}]", x) for i, x in enumerate(values)))
+
+    @property
+    def linear(self) -> bool:
+        """Is V_p = a . q for every rotor (w = 1, psi = 0)?"""
+        return all(w == 1.0 for w in self.sensitivity_gain) and \
+            all(p == 0.0 for p in self.sensitivity_phase)
+
+
+def _span(axes: np.ndarray) -> tuple[int, np.ndarray]:
+    """(rank, orthonormal basis of the complement) of the rows of ``axes``."""
+    if len(axes) == 0:
+        return 0, np.eye(3)
+    _, s, vt = np.linalg.svd(np.asarray(axes), full_matrices=True)
+    rank = int(np.sum(s > math.sqrt(RANK_TOLERANCE) * s[0])) if s[0] > 0 else 0
+    return rank, vt[rank:]
+
+
+class VectorFusion:
+    """The vector fusion per sample (:meth:`update`) and over arrays (:meth:`update_batch`)."""
+
+    def __init__(self, config: VectorConfig):
+        self.config = config
+        self.A = np.array(config.axes)
+        self.n = len(self.A)
+        self._lam = config.forgetting_factor
+        self._eps = 1.0 / config.initial_covariance
+        r = config.model_correlation
+        self._Rm = (1.0 - r) * np.eye(self.n) + r * np.ones((self.n, self.n))
+        self._w = np.array(config.sensitivity_gain)
+        self._psi = np.array(config.sensitivity_phase)
+        self.geometry_rank = _span(self.A)[0]
+        # The angle's plane: the first two rotors' (as the paper's alpha), if any.
+        self._plane = None
+        if self.n >= 2:
+            a1, a2 = self.A[0], self.A[1]
+            nu = np.cross(a1, a2)
+            if np.linalg.norm(nu) > 1e-6 and np.linalg.norm(a1 + a2) > 1e-6:
+                b = (a1 + a2) / np.linalg.norm(a1 + a2)
+                nu = nu / np.linalg.norm(nu)
+                self._plane = (b, np.cross(nu, b))
+        self._nullspace_cache: dict[int, tuple[int, np.ndarray]] = {}
+        self.reset()
+
+    @property
+    def sigma(self) -> float:
+        """Angle between the first two rotors' axes [rad] (0 for one rotor)."""
+        if self.n < 2:
+            return 0.0
+        return math.acos(float(np.clip(self.A[0] @ self.A[1], -1.0, 1.0)))
+
+    def reset(self) -> None:
+        eps = self._eps
+        self.q = np.zeros(3)
+        self.R = eps * np.eye(3)
+        self.S = np.zeros(3)
+        self.VS = eps * np.eye(3)  # Var of S from the prior: Cov q[0] = 1 / eps
+        self.c = np.zeros((self.n, 3))
+        self.m = np.zeros((self.n, 3))
+        self.last = EMPTY_SAMPLE
+
+    def held(self, status: WindStatus) -> WindSample:
+        return held_sample(self.last, status)
+
+    # -------------------------------------------------------------- the measurement
+    def _jacobian(self, q: np.ndarray, i: int) -> tuple[np.ndarray, float]:
+        """(H_i, h_i(q)) of eq. 18 for rotor i at q."""
+        a = self.A[i]
+        w, psi = self._w[i], self._psi[i]
+        if w == 1.0 and psi == 0.0:
+            return a, float(a @ q)
+        norm = float(np.linalg.norm(q))
+        if norm < 1e-9:
+            return math.cos(psi) * a, 0.0
+        u = q / norm
+        ct = float(np.clip(u @ a, -1.0, 1.0))
+        theta = math.acos(ct)
+        phi = w * theta + psi
+        st = math.sin(theta)
+        H = math.cos(phi) * u
+        if st > 1e-9:
+            H = H + w * math.sin(phi) * (a - ct * u) / st
+        return H, norm * math.cos(phi)
+
+    def _observed(self, mask: int) -> tuple[int, np.ndarray]:
+        """(rank, complement basis) of the rotors in ``mask`` (bit i: rotor i)."""
+        if mask not in self._nullspace_cache:
+            rows = [self.A[i] for i in range(self.n) if mask >> i & 1]
+            self._nullspace_cache[mask] = _span(np.array(rows) if rows else np.zeros((0, 3)))
+        return self._nullspace_cache[mask]
+
+    def _publish(self, q, cov_q, mask: int, status: WindStatus) -> WindSample:
+        """The wind sample of estimate q with covariance cov_q, rotors ``mask`` used."""
+        rank, unobserved = self._observed(mask)
+        if rank < 3:
+            P = np.eye(3) - unobserved.T @ unobserved
+            cov_q = P @ cov_q @ P + UNOBSERVED_VARIANCE * unobserved.T @ unobserved
+        cov = tuple(cov_q.ravel().tolist())
+        speed = float(np.linalg.norm(q))
+        vel = tuple((-q).tolist())
+        if speed > 0.0:
+            u = q / speed
+            var_v = min(float(u @ cov_q @ u), UNOBSERVED_VARIANCE)
+        else:
+            var_v = UNOBSERVED_VARIANCE
+        alpha, var_a = self._angle(q, cov_q)
+        az, el, var_az, var_el = direction(vel, cov)
+        if status == WindStatus.OK and speed <= self.config.dead_zone:
+            status = WindStatus.NO_AIRFLOW
+        if status == WindStatus.NO_AIRFLOW:
+            var_a = var_az = var_el = UNOBSERVED_VARIANCE
+        elif status == WindStatus.OK and rank < self.geometry_rank:
+            status = WindStatus.PARTIAL
+        return WindSample(int(status), speed, alpha, vel, cov, var_v, var_a, az, el, var_az,
+                          var_el, mask)
+
+    def _angle(self, q, cov_q) -> tuple[float, float]:
+        if self._plane is None:
+            return 0.0, UNOBSERVED_VARIANCE
+        b, p = self._plane
+        x, y = float(q @ b), float(q @ p)
+        r2 = x * x + y * y
+        if r2 < 1e-12:
+            return 0.0, UNOBSERVED_VARIANCE
+        g = (-y * b + x * p) / r2
+        return math.atan2(y, x), min(float(g @ cov_q @ g), UNOBSERVED_VARIANCE)
+
+    # ------------------------------------------------------------------ per sample
+    def update(self, estimates) -> WindSample:
+        """Fuse the fused rotors' estimates (RotorEstimate, in the configured order)."""
+        lam = self._lam
+        rho = np.array([e.inflow_velocity_correlation for e in estimates])
+        use = [e.status in _MEASURED for e in estimates]
+        if not any(use):
+            self.c = rho[:, None] * self.c  # the noise moves on; nothing is averaged
+            if all(e.status in _UNUSABLE for e in estimates):
+                self.last = self.held(WindStatus.INVALID)
+            else:
+                self.last = self.held(WindStatus.DEGRADED)
+            return self.last
+        q_prev = self.q
+        R = lam * self.R + (1.0 - lam) * self._eps * np.eye(3)
+        S = lam * self.S
+        B = np.zeros((self.n, 3))
+        sd = np.zeros(self.n)
+        mu = np.zeros(self.n)
+        mask = 0
+        for i, e in enumerate(estimates):
+            if not use[i]:
+                continue
+            H, h = self._jacobian(q_prev, i)
+            w = 1.0 / max(e.inflow_velocity_variance, MIN_VARIANCE)
+            R = R + w * np.outer(H, H)
+            S = S + w * H * (e.inflow_velocity - h + H @ q_prev)
+            B[i] = w * H
+            sd[i] = math.sqrt(e.inflow_velocity_noise_variance)
+            mu[i] = e.inflow_velocity_model_error
+            mask |= 1 << i
+        X = sd[:, None] * B
+        cross = (rho[:, None] * self.c).T @ X
+        self.VS = lam * lam * self.VS + lam * (cross + cross.T) + X.T @ X
+        self.c = lam * rho[:, None] * self.c + X
+        self.m = lam * self.m + mu[:, None] * B
+        self.R, self.S = R, S
+        self.q = np.linalg.solve(R, S)
+        Rinv = np.linalg.inv(R)
+        M = self.m.T
+        cov_q = Rinv @ (self.VS + M @ self._Rm @ M.T) @ Rinv
+        self.last = self._publish(self.q, 0.5 * (cov_q + cov_q.T), mask, WindStatus.OK)
+        return self.last
+
+    # ----------------------------------------------------------------------- batch
+    def update_batch(self, estimates) -> dict[str, np.ndarray]:
+        """:meth:`update` over arrays (the rotors' dicts named as RotorEstimate)."""
+        if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
+            return self._update_loop(estimates)
+        lam, n_r = self._lam, self.n
+        status = np.array([np.asarray(f["status"]) for f in estimates])          # (N, n)
+        n = status.shape[1]
+        use = np.isin(status, _MEASURED)
+        used = use.any(axis=0)
+        all_unusable = np.isin(status, _UNUSABLE).all(axis=0)
+        var = np.array([np.asarray(f["inflow_velocity_variance"], dtype=float)
+                        for f in estimates])
+        z = np.array([np.asarray(f["inflow_velocity"], dtype=float) for f in estimates])
+        rho = np.array([np.asarray(f["inflow_velocity_correlation"], dtype=float)
+                        for f in estimates])
+        sd = np.sqrt(np.array([np.asarray(f["inflow_velocity_noise_variance"], dtype=float)
+                               for f in estimates]))
+        mu = np.array([np.asarray(f["inflow_velocity_model_error"], dtype=float)
+                       for f in estimates])
+        w = np.where(use, 1.0 / np.maximum(var, MIN_VARIANCE), 0.0)             # (N, n)
+        A = self.A
+        # R and S: linear filters over the samples that use a rotor (held elsewhere).
+        decay = np.where(used, lam, 1.0)
+        floor = np.where(used, (1.0 - lam) * self._eps, 0.0)
+        G = np.einsum("in,ij,ik->njk", w, A, A) + floor[:, None, None] * np.eye(3)
+        R = np.empty((n, 3, 3))
+        for j in range(3):
+            for k in range(j, 3):
+                R[:, j, k] = first_order(decay, G[:, j, k], float(self.R[j, k]))
+                R[:, k, j] = R[:, j, k]
+        drive_S = np.einsum("in,ij->nj", w * np.where(use, z, 0.0), A)
+        S = np.column_stack([first_order(decay, drive_S[:, j], float(self.S[j]))
+                             for j in range(3)])
+        q = np.linalg.solve(R, S[:, :, None])[:, :, 0]
+        # The error recursion.
+        B = w.T[:, :, None] * A[None, :, :]                                     # (n, N, 3)
+        X = sd.T[:, :, None] * B
+        c = np.empty((n, n_r, 3))
+        m = np.empty((n, n_r, 3))
+        for i in range(n_r):
+            coef_c = np.where(used, lam * rho[i], rho[i])
+            for j in range(3):
+                c[:, i, j] = first_order(coef_c, X[:, i, j], float(self.c[i, j]))
+                m[:, i, j] = first_order(decay, mu[i] * B[:, i, j], float(self.m[i, j]))
+        prev_c = np.concatenate((self.c[None], c[:-1]), axis=0)
+        cross = np.einsum("ni,nij,nik->njk", rho.T, prev_c, X)
+        drive_V = np.where(used[:, None, None], lam * (cross + cross.transpose(0, 2, 1))
+                           + np.einsum("nij,nik->njk", X, X), 0.0)
+        coef_V = np.where(used, lam * lam, 1.0)
+        VS = np.empty((n, 3, 3))
+        for j in range(3):
+            for k in range(j, 3):
+                VS[:, j, k] = first_order(coef_V, drive_V[:, j, k], float(self.VS[j, k]))
+                VS[:, k, j] = VS[:, j, k]
+        Rinv = np.linalg.inv(R)
+        MRM = np.einsum("nij,ik,nkl->njl", m, self._Rm, m)
+        cov_q = np.einsum("nij,njk,nlk->nil", Rinv, VS + MRM, Rinv)
+        cov_q = 0.5 * (cov_q + cov_q.transpose(0, 2, 1))
+        masks = (use.astype(np.int64) << np.arange(n_r)[:, None]).sum(axis=0)
+        out = self._outputs_batch(q, cov_q, masks)
+        held = ~used
+        if held.any():
+            hold_batch(out, held, np.where(all_unusable, WindStatus.INVALID,
+                                           WindStatus.DEGRADED).astype(np.uint8), self.last)
+        if n:
+            self.q, self.R, self.S, self.VS = q[-1].copy(), R[-1].copy(), S[-1].copy(), \
+                VS[-1].copy()
+            self.c, self.m = c[-1].copy(), m[-1].copy()
+            self.last = last_sample(out)
+        return out
+
+    def _outputs_batch(self, q, cov_q, masks) -> dict[str, np.ndarray]:
+        n = len(q)
+        rank = np.zeros(n, dtype=int)
+        for mask in np.unique(masks):
+            r, unobserved = self._observed(int(mask))
+            sel = masks == mask
+            rank[sel] = r
+            if r < 3:
+                P = np.eye(3) - unobserved.T @ unobserved
+                cov_q[sel] = P @ cov_q[sel] @ P + UNOBSERVED_VARIANCE * unobserved.T @ unobserved
+        speed = np.linalg.norm(q, axis=1)
+        safe = np.where(speed > 0.0, speed, 1.0)
+        u = q / safe[:, None]
+        var_v = np.where(speed > 0.0, np.minimum(np.einsum("ni,nij,nj->n", u, cov_q, u),
+                                                 UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
+        if self._plane is None:
+            alpha, var_a = np.zeros(n), np.full(n, UNOBSERVED_VARIANCE)
+        else:
+            b, p = self._plane
+            x, y = q @ b, q @ p
+            r2 = x * x + y * y
+            g = (-y[:, None] * b + x[:, None] * p) / np.where(r2 < 1e-12, 1.0, r2)[:, None]
+            alpha = np.where(r2 < 1e-12, 0.0, np.arctan2(y, x))
+            var_a = np.where(r2 < 1e-12, UNOBSERVED_VARIANCE, np.minimum(
+                np.einsum("ni,nij,nj->n", g, cov_q, g), UNOBSERVED_VARIANCE))
+        out = {"speed": speed, "angle": alpha, "velocity": -q,
+               "velocity_covariance": cov_q.reshape(n, 9), "speed_variance": var_v,
+               "angle_variance": var_a, "rotors_used": masks.astype(np.uint32)}
+        add_direction(out)
+        calm = speed <= self.config.dead_zone
+        status = np.where(calm, WindStatus.NO_AIRFLOW,
+                          np.where(rank < self.geometry_rank, WindStatus.PARTIAL,
+                                   WindStatus.OK))
+        out["status"] = status.astype(np.uint8)
+        for name in ("angle_variance", "azimuth_variance", "elevation_variance"):
+            out[name] = np.where(calm, UNOBSERVED_VARIANCE, out[name])
+        return out
+
+    def _update_loop(self, estimates) -> dict[str, np.ndarray]:
+        from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+
+        n = len(np.asarray(estimates[0]["status"]))
+        rows = [self.update([RotorEstimate(*(f[name][k].item() for name in
+                                             RotorEstimate._fields)) for f in estimates])
+                for k in range(n)]
+        out = {}
+        for name in WindSample._fields:
+            values = [getattr(r, name) for r in rows]
+            out[name] = np.array(values, dtype=np.uint8 if name == "status" else
+                                 np.uint32 if name == "rotors_used" else float)
+        if n == 0:
+            out["velocity"] = np.zeros((0, 3))
+            out["velocity_covariance"] = np.zeros((0, 9))
+        return out
+
