@@ -25,6 +25,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.io.tables import read_table
 
 SPEED_BAND = 0.02                  # relative
@@ -172,8 +173,8 @@ def write_report(run_dir: Path, title: str = "windvec run") -> tuple[Path, Path,
     fig_path = run_dir / "fig7.png"
     figure(airflow, wind, fig_path)
     md = run_dir / "results.md"
-    counts = np.bincount(wind["status"].astype(int), minlength=5)
-    names = ["OK", "NO_AIRFLOW", "DEGRADED", "STALE", "INVALID"]
+    counts = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
+    names = [s.name for s in sorted(WindStatus)]
     md.write_text(
         f"# {title}\n\nSteady state from 1 s after each change to the next; settling: "
         "the 0.2 s running mean enters and stays within 2 % of V / 0.5 deg of alpha.\n\n"
