@@ -5,9 +5,11 @@
 #   wind_stack --params-file config/paper.yaml               (simulate + estimate)
 #   wind_replay --params-file config/paper.yaml --input LOG.csv --output EST.csv
 #
-# The observer is the stack's default (the encoder angle as its measurement, see README
-# "Accuracy"); config/paper_observer.yaml is the paper's exact form (the driver's speed,
-# poles 12 and 105 rad/s), to reproduce the paper.
+# The observer and the fusion are the stack's defaults (the encoder angle as the
+# observer's measurement; the air velocity vector from both rotors, weighted by their
+# V_p variances; see README "Accuracy"); config/paper_method.yaml is the paper's exact
+# form (the driver's speed, poles 12 and 105 rad/s, the two-rotor RLS), to reproduce
+# the paper.
 
 /**:
   ros__parameters:

@@ -25,8 +25,8 @@ from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import RotorStatus, WindStatus
 
 PAPER = Path(__file__).resolve().parents[1] / "config" / "paper.yaml"
-#: The paper's speed measurement, for the faults of the speed field.
-SPEED = (PAPER, PAPER.parent / "paper_observer.yaml")
+#: The paper's method (speed measurement, two-rotor RLS), for the faults of the speed field.
+SPEED = (PAPER, PAPER.parent / "paper_method.yaml")
 ROTORS = ("rotor1", "rotor2")
 MS = 1_000_000
 ALPHA = math.radians(10)
@@ -121,11 +121,9 @@ def test_nan_and_absurd_values_are_flagged_and_the_estimate_recovers(clean):
     assert all(status1[k] == RotorStatus.INVALID_INPUT for k in range(1500, 1600))
     assert g.rotor_out["rotor2"][1700][1].status == RotorStatus.INVALID_INPUT
     bad = [w for s, w in g.wind if 1.5 <= s * 1e-9 < 1.6]
-    # rotor 2 alone: its axis's component is fresh, the rest of the plane is not observed
-    assert all(w.status == WindStatus.PARTIAL and w.rotors_used == 0b10 for w in bad)
-    for w in bad:
-        eig = np.linalg.eigvalsh(np.reshape(w.velocity_covariance, (3, 3)))
-        assert eig[0] < 1e-2 and eig[1] == pytest.approx(1e6) and eig[2] == pytest.approx(1e6)
+    # the paper's RLS needs both rotors: INVALID, held (the vector fusion would go on
+    # with rotor 2 alone, PARTIAL: test_a_zero_speed_rotor_...)
+    assert all(w.status == WindStatus.INVALID and w.speed_variance == 1e6 for w in bad)
     assert_good(g, 1.6 + 0.7, 3.0)  # 0.1 s of bad input restarted the observer: 0.7 s
 
 
@@ -149,18 +147,30 @@ def test_angle_faults_are_flagged_in_the_angle_measurement(clean):
     assert_good(g, 1.9, 3.0)
 
 
-def test_a_zero_speed_rotor_is_stalled_and_leaves_the_other_rotor_s_component(clean):
+@pytest.mark.parametrize("fusion", ["paper_rls", "vector"])
+def test_a_zero_speed_rotor_is_stalled_and_leaves_the_other_rotor_s_component(clean, fusion,
+                                                                            tmp_path):
+    overlay = tmp_path / "fusion.yaml"
+    overlay.write_text(f"/**/fusion:\n  ros__parameters: {{method: {fusion}}}\n")
+    files = (*SPEED, overlay)
+
     def inject(k, rotor, row):
         stamp, cur, om, ang, now = row
         return [(stamp, cur, 0.0 if (rotor == "rotor2" and 1200 <= k < 1300) else om, ang,
                  now)]
-    g = run(clean, inject, SPEED)
+    g = run(clean, inject, files)
     stalled = [e.status for s, e in g.rotor_out["rotor2"] if 1.2 <= s * 1e-9 < 1.3]
     assert all(s in (RotorStatus.STALLED, RotorStatus.INVALID_INPUT) for s in stalled)
     assert RotorStatus.STALLED in stalled or RotorStatus.INVALID_INPUT in stalled
-    # rotor 1 alone: PARTIAL, its axis's component fresh (the paper's RLS: INVALID)
-    assert all(w.status == WindStatus.PARTIAL and w.rotors_used == 0b01
-               for _, w in g.wind_at(1.2, 1.3))
+    if fusion == "paper_rls":  # the paper's RLS needs both rotors
+        assert all(w.status == WindStatus.INVALID for _, w in g.wind_at(1.2, 1.3))
+    else:  # rotor 1 alone: PARTIAL, its axis's component fresh, the rest unobserved
+        bad = [w for _, w in g.wind_at(1.2, 1.3)]
+        assert bad and all(w.status == WindStatus.PARTIAL and w.rotors_used == 0b01
+                           for w in bad)
+        for w in bad:
+            eig = np.linalg.eigvalsh(np.reshape(w.velocity_covariance, (3, 3)))
+            assert eig[0] < 1e-2 and eig[1] == pytest.approx(1e6) == eig[2]
     assert_good(g, 1.3 + 0.5, 3.0)
 
 

@@ -16,6 +16,7 @@ from hypothesis import strategies as st
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig, WindPipeline
+from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import MotorParameters, ObserverConfig
@@ -63,21 +64,29 @@ def test_rotor_core_never_raises_and_stays_finite(apce_9x75, twins, seq, measure
     twins(ref, batch, RotorEstimate._fields, rtol=1e-9)
 
 
+#: Anything a message can carry: also NaN, inf, negative variances, |rho| >= 1.
+wild = st.floats(allow_nan=True, allow_infinity=True)
 rotor_estimate = st.builds(
-    RotorEstimate, st.sampled_from(list(RotorStatus)), st.floats(-1, 1), st.floats(0, 800),
-    st.one_of(st.floats(-20.0, 30.0), st.just(0.0)), st.floats(0.0, 1e6), st.floats(-1, 2),
-    st.floats(-0.1, 0.1), st.floats(-1, 1))
+    RotorEstimate, st.sampled_from(list(RotorStatus)), st.floats(-1, 1),
+    st.one_of(st.floats(0, 800), wild),
+    st.one_of(st.floats(-20.0, 30.0), st.just(0.0), wild),
+    st.one_of(st.floats(0.0, 1e6), wild), st.floats(-1, 2), st.floats(-0.1, 0.1),
+    st.floats(-1, 1), st.one_of(st.floats(0.0, 1e6), wild),
+    st.one_of(st.floats(-1.0, 1.0), wild), st.one_of(st.floats(-0.99, 0.99), wild))
 events = st.lists(st.tuples(st.sampled_from(["rotor1", "rotor2"]),
                             st.integers(-2000, 3000), rotor_estimate,
                             st.floats(0.0, 0.3)), min_size=1, max_size=150)
 
 
-@given(events, st.booleans())
+@given(events, st.booleans(), st.booleans())
 @settings(max_examples=150, deadline=None)
-def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq, notch):
+def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq, notch,
+                                                                           paper):
     geometry = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
                                 (math.cos(S / 2), math.sin(S / 2), 0.0))
-    core = WindPipeline(PipelineConfig(("rotor1", "rotor2"), PaperRlsConfig(geometry),
+    method = PaperRlsConfig(geometry) if paper else \
+        VectorConfig((geometry.axis_1, geometry.axis_2), ("rotor1", "rotor2"))
+    core = WindPipeline(PipelineConfig(("rotor1", "rotor2"), method,
                                        NotchConfig(1e-3) if notch else None, 0.05, 50, 0.5))
     now, published = 0.0, []
     for rotor, stamp_ms, est, dt in seq:
@@ -85,7 +94,8 @@ def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq,
         for stamp, sample in core.on_estimate(rotor, stamp_ms * 1_000_000, est, now):
             published.append((core.restarts, stamp))
             values = [sample.speed, sample.angle, sample.speed_variance, sample.angle_variance,
-                      *sample.velocity, *sample.velocity_covariance]
+                      *sample.velocity, *sample.velocity_covariance, sample.azimuth,
+                      sample.elevation, sample.azimuth_variance, sample.elevation_variance]
             assert all(math.isfinite(x) for x in values), sample
     # strictly in stamp order within a run (a restart begins a new run)
     for (run_a, a), (run_b, b) in zip(published, published[1:], strict=False):

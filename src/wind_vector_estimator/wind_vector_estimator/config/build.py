@@ -159,7 +159,7 @@ def rotor_setup(values: Mapping[str, Any], name: str,
         inflow = InflowConfig(cq, r["diameter"], rig["air_density"], o["min_speed"],
                               o["saturation_slope"], cq_std,
                               ObserverModel.from_config(observer).error_statistics(
-                                  rig["forgetting_factor"]))
+                                  rig["forgetting_factor"]), o["recovery_time"])
         models[m] = (observer, inflow)
     limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"], o["max_speed_jump"],
                          rig["restart_jump"])

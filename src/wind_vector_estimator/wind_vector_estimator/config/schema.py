@@ -172,6 +172,11 @@ OBSERVER = spec_table(
     ParamSpec("torque_coefficient_std", -1.0, "standard deviation of the C_Q model (enters "
               "the V_p variance); negative: the scatter the smoothing measured in the table "
               "(0 for a table used as given)", "-", Interval(-1.0, 1.0)),
+    ParamSpec.of(InflowConfig, "recovery_time", -1.0, "after a SATURATED, OUT_OF_RANGE or "
+                 "REVERSE_FLOW sample, OK samples keep that status this long (noise pushes "
+                 "an inversion in the flat part of C_Q onto the steep part for a few "
+                 "samples, biased); negative: three correlation times of the V_p noise "
+                 "(74 ms with the default observer)"),
     ParamSpec.of(InputLimits, "max_gap", 0.02, "a stamp gap longer than this, or no usable "
                  "sample for this long, restarts the observer (CONVERGING) instead of "
                  "predicting across it"),

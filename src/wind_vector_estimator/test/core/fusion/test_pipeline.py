@@ -118,3 +118,20 @@ def test_a_silent_rotor_is_reported_stale_with_held_numbers():
     assert stale and stale[0].speed_variance == 1e6
     assert abs(stale[-1].speed - 5.0) < 0.2
     assert "rotor2" in pipeline.last_error
+
+
+@pytest.mark.parametrize("method", ["paper_rls", "vector"])
+def test_estimates_with_numbers_out_of_range_are_invalid_input_on_both_paths(method, twins):
+    """From a message anything can arrive: a negative or NaN variance, |rho| >= 1."""
+    streams = rotor_streams(3000)
+    bad = streams[1]
+    bad["inflow_velocity_noise_variance"][1000:1010] = -1.0
+    bad["inflow_velocity_correlation"][1200:1205] = 1.0
+    bad["inflow_velocity_variance"][1400] = math.nan
+    stamps = np.arange(3000) * MS
+    published = as_published(WindPipeline(config(False, method)), stamps, streams)
+    out = WindPipeline(config(False, method)).run_batch(stamps, streams)
+    twins(list(published.values()), out, FIELDS)
+    assert np.all(np.isfinite(out["velocity_covariance"]))
+    expected = WindStatus.INVALID if method == "paper_rls" else WindStatus.PARTIAL
+    assert set(out["status"][[1000, 1204, 1400]].tolist()) == {expected}

@@ -16,7 +16,7 @@ from typing import NamedTuple, Protocol
 import numpy as np
 from scipy.signal import lfilter
 
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, WindStatus
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 
 #: Row-major 3x3 covariance of a quantity nobody observes [m^2/s^2].
 UNOBSERVED_COVARIANCE = tuple((UNOBSERVED_VARIANCE * np.eye(3)).ravel().tolist())
@@ -48,6 +48,45 @@ _UNOBSERVED_FIELDS = {"speed_variance": UNOBSERVED_VARIANCE,
                       "velocity_covariance": UNOBSERVED_COVARIANCE,
                       "azimuth_variance": UNOBSERVED_VARIANCE,
                       "elevation_variance": UNOBSERVED_VARIANCE}
+
+
+#: An estimate whose numbers cannot be used (from a message: anything can arrive).
+_BAD_NUMBERS = {"inflow_velocity": 0.0, "inflow_velocity_variance": UNOBSERVED_VARIANCE,
+                "inflow_velocity_noise_variance": UNOBSERVED_VARIANCE,
+                "inflow_velocity_model_error": 0.0, "inflow_velocity_correlation": 0.0,
+                "angular_velocity": 0.0}
+
+
+def _good(vp, var, noise, mu, rho, omega):
+    return (np.isfinite(vp) & np.isfinite(var) & (var >= 0.0) & np.isfinite(noise)
+            & (noise >= 0.0) & np.isfinite(mu) & (np.abs(rho) < 1.0) & np.isfinite(omega))
+
+
+def checked(estimate):
+    """``estimate`` (a RotorEstimate), or INVALID_INPUT with neutral numbers if any number
+    the fusion reads is not finite or out of its range (a variance below 0, a
+    correlation of magnitude 1 or more)."""
+    e = estimate
+    if _good(e.inflow_velocity, e.inflow_velocity_variance, e.inflow_velocity_noise_variance,
+             e.inflow_velocity_model_error, e.inflow_velocity_correlation, e.angular_velocity):
+        return e
+    return e._replace(status=int(RotorStatus.INVALID_INPUT), **_BAD_NUMBERS)
+
+
+def checked_batch(estimate: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """:func:`checked` over arrays (a new dict where a row is replaced)."""
+    e = estimate
+    good = _good(*(np.asarray(e[k], dtype=float) for k in (
+        "inflow_velocity", "inflow_velocity_variance", "inflow_velocity_noise_variance",
+        "inflow_velocity_model_error", "inflow_velocity_correlation", "angular_velocity")))
+    if good.all():
+        return e
+    out = dict(e)
+    out["status"] = np.where(good, e["status"], RotorStatus.INVALID_INPUT).astype(
+        np.asarray(e["status"]).dtype)
+    for name, value in _BAD_NUMBERS.items():
+        out[name] = np.where(good, e[name], value)
+    return out
 
 
 def held(last: WindSample, status: WindStatus) -> WindSample:

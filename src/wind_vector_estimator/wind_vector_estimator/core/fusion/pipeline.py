@@ -18,7 +18,7 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.fusion.base import WindSample, hold_batch
+from wind_vector_estimator.core.fusion.base import WindSample, checked, checked_batch, hold_batch
 from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
 from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, PaperRlsFusion
@@ -107,7 +107,8 @@ class WindPipeline:
     # ------------------------------------------------------------------ one stamp
     def fuse(self, estimates: Sequence[RotorEstimate]) -> WindSample:
         """The wind sample of the fused rotors' estimates at one stamp."""
-        out = self.method.update(tuple(estimates))
+        estimates = tuple(checked(e) for e in estimates)
+        out = self.method.update(estimates)
         if self.notch is None or out.status in HELD:
             return out
         speed = self.notch.step(out.speed, tuple(e.angular_velocity / TWO_PI
@@ -184,7 +185,7 @@ class WindPipeline:
 
     def _run_segment(self, seg: slice, late: np.ndarray, estimates) -> dict[str, np.ndarray]:
         before = self.method.last
-        rows = [{k: a[seg][~late] for k, a in e.items()} for e in estimates]
+        rows = [checked_batch({k: a[seg][~late] for k, a in e.items()}) for e in estimates]
         fused = self.method.update_batch(rows)
         if self.notch is not None:
             self._notch_batch(fused, rows)

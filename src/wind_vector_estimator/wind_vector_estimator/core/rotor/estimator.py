@@ -19,6 +19,7 @@ import numpy as np
 from wind_vector_estimator.core.rotor.gate import NEW_RUN, InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
 from wind_vector_estimator.core.rotor.observer import CounterTorqueObserver, ObserverConfig
+from wind_vector_estimator.core.rotor.recovery import RecoveryHold, default_recovery
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 
@@ -77,9 +78,13 @@ class RotorEstimator:
         self.measurement = measurement
         self.settling_time = config.settling_time
         self._angle = measurement == "angle"
+        given = self.inflow.config.recovery_time
+        self.hold = RecoveryHold(default_recovery(self.inflow.correlation) if given < 0.0
+                                 else int(round(given / self.period)))
 
     def reset(self) -> None:
         self.observer.reset()
+        self.hold.reset()
         self.t_last = None
         self.last = EMPTY_ESTIMATE
 
@@ -90,6 +95,7 @@ class RotorEstimator:
             status = RotorStatus.INVALID_INPUT
         elif status != RotorStatus.STALLED and t - self.t_init < self.settling_time:
             status = RotorStatus.CONVERGING
+        status = self.hold.apply(int(status))
         self.t_last = t
         self.last = RotorEstimate(int(status), q, omega, f.inflow_velocity, f.variance,
                                   f.advance_ratio, f.torque_coefficient, f.slope,
@@ -189,7 +195,8 @@ class RotorEstimator:
             f = self.inflow.inflow_batch(omega, q)
             converging = (f.status != RotorStatus.STALLED) & (t[seg] - self.t_init
                                                                 < self.settling_time)
-            status = np.where(converging, RotorStatus.CONVERGING, f.status)
+            status = self.hold.apply_batch(np.where(converging, RotorStatus.CONVERGING,
+                                                    f.status))
             for name, values in zip(RotorEstimate._fields, (
                     status, q, omega, f.inflow_velocity, f.variance, f.advance_ratio,
                     f.torque_coefficient, f.slope, f.noise_variance, f.model_error,

@@ -69,6 +69,10 @@ class InflowConfig:
         Standard deviation of the C_Q model [-]; in [0, 1]. Default 1e-4.
     observer_error : ErrorStatistics
         The observer's error statistics (default: none, a noiseless observer).
+    recovery_time : float
+        After a SATURATED, OUT_OF_RANGE or REVERSE_FLOW sample, OK samples keep that
+        status for this long [s] (:mod:`recovery`); negative: three correlation times
+        of the V_p noise. In [-1, 10]. Default -1.
     """
 
     torque_coefficient: CoefficientMap
@@ -78,6 +82,7 @@ class InflowConfig:
     saturation_slope: float = 0.002
     torque_coefficient_std: float = 1e-4
     observer_error: ErrorStatistics = NO_NOISE
+    recovery_time: float = -1.0
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "diameter": (v.Interval(0.0, 10.0, low_open=True), "m"),
@@ -85,6 +90,7 @@ class InflowConfig:
         "min_speed": (v.Interval(0.0, 1e4), "rad/s"),
         "saturation_slope": (v.Interval(0.0, 1.0), ""),
         "torque_coefficient_std": (v.Interval(0.0, 1.0), ""),
+        "recovery_time": (v.Interval(-1.0, 10.0), "s"),
     }
 
     def __post_init__(self):
