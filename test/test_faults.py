@@ -253,9 +253,10 @@ def test_the_paper_saturation_case_is_flagged(clean):
 
 def test_a_long_dead_zone_holds_the_angle_and_stays_finite():
     g = run(simulate(**{"wind.speed.values": [0.0, 0.0]}))  # no airflow at all
-    statuses = [w.status for s, w in g.wind if s * 1e-9 > 0.5]
+    # after the observers converged (0.63 s with the default poles)
+    statuses = [w.status for s, w in g.wind if s * 1e-9 > 1.0]
     # the rotors' torque noise crosses the static torque (REVERSE_FLOW: no measurement):
     # held with unobserved variances, else no airflow
     assert set(statuses) <= {WindStatus.NO_AIRFLOW, WindStatus.DEGRADED}
     assert statuses.count(WindStatus.NO_AIRFLOW) > 0.5 * len(statuses)
-    assert all(abs(w.speed) < 0.5 for s, w in g.wind if s * 1e-9 > 0.5)
+    assert all(abs(w.speed) < 0.5 for s, w in g.wind if s * 1e-9 > 1.0)

@@ -44,8 +44,8 @@ def test_paper_configuration_builds(paper):
     setup = rotor_setup(load_params_file(paper, "/rotor2/observer"), "rotor2")
     assert setup.measurement == "auto" and set(setup.models) == {"angle", "speed"}
     speed, inflow = setup.models["speed"]
-    assert speed.poles == (20.0, 100.0) and setup.models["angle"][0].poles == (12.0, 105.0,
-                                                                             400.0)
+    assert speed.poles == (20.0, 100.0) and setup.models["angle"][0].poles == (8.0, 80.0,
+                                                                             300.0)
     assert speed.motor.inertia == 1.0e-4
     assert inflow.torque_coefficient.speed_dependent
     assert speed.encoder_counts == 4096 and speed.measurement_noise_std == 0.0

@@ -41,16 +41,18 @@ def test_recovers_a_constant_load_on_a_noiseless_plant(table1_motor, measurement
     constants) and is below 1e-6 (relative) after 14 time constants."""
     m, Q, w0 = table1_motor, 0.020, 261.8
     I_ss = (Q + m.viscous_friction * w0 + m.coulomb_friction) / m.torque_constant
-    n = int(14 / 12 / T) + 1
+    config = ObserverConfig(m, T, measurement=measurement)
+    slowest = min(config.poles)
+    n = int(14 / slowest / T) + 1
     omega, angle = simulate_motor(m, np.full(n, I_ss), np.full(n, Q), w0, T, substeps=4)
-    obs = CounterTorqueObserver(ObserverConfig(m, T, measurement=measurement))
+    obs = CounterTorqueObserver(config)
     obs.update(I_ss, omega[0], angle[0])
     prior = obs.prior
     prior[-1] = 0.0  # start from Q_hat = 0 instead of the torque balance
     obs.prior = prior
     q = np.array([obs.update(I_ss, w, a)[1] for w, a in zip(omega[1:], angle[1:], strict=True)])
     err = np.abs(q - Q) / Q
-    five_tau = int(5 / 12 / T)
+    five_tau = int(5 / slowest / T)
     assert 0.3 * math.exp(-5) < err[five_tau] < 3.0 * math.exp(-5)
     assert err[-1] < 1e-6
 

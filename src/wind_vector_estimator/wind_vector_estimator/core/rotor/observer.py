@@ -85,9 +85,13 @@ class MotorParameters:
         v.check_ranges(self, self.RANGES)
 
 
-#: Default continuous observer poles [rad/s] per measurement (the paper's 12 and 105;
-#: the angle measurement adds a state and a third pole).
-DEFAULT_POLES = {"speed": (12.0, 105.0), "angle": (12.0, 105.0, 400.0)}
+#: Default continuous observer poles [rad/s] per measurement: the paper's 12 and 105
+#: for the speed; the angle measurement adds a state and a third pole, and its less
+#: noisy measurement affords slower poles: with 8, 80, 300 the alpha MAPE on the
+#: paper's scenario from 1.5 s after each change is 0.71 / 0.86 % against 0.74 / 1.00 %
+#: with 12, 105, 400 (6, 60, 300: 0.67 / 0.79 %, but 0.83 s of CONVERGING after every
+#: restart instead of 0.63 s; README "Accuracy").
+DEFAULT_POLES = {"speed": (12.0, 105.0), "angle": (8.0, 80.0, 300.0)}
 
 
 @dataclass(frozen=True)
