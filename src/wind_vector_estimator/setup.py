@@ -27,6 +27,7 @@ setup(
             "wind_replay = wind_vector_estimator.cli.replay:main",
             "wind_player = wind_vector_estimator.ros.nodes.player:main",
             "windvec_ping = wind_vector_estimator.cli.ping:main",
+            "wind_observability = wind_vector_estimator.cli.observability:main",
         ],
         # Nodes by name, for wind_stack (see wind_vector_estimator.ros.runtime.components).
         "windvec.components": [

@@ -138,13 +138,26 @@ class VectorConfig:
             all(p == 0.0 for p in self.sensitivity_phase)
 
 
-def _span(axes: np.ndarray) -> tuple[int, np.ndarray]:
-    """(rank, orthonormal basis of the complement) of the rows of ``axes``."""
+def span(axes: np.ndarray) -> tuple[int, np.ndarray]:
+    """(rank, orthonormal basis of the complement) of the rows of ``axes``: the number
+    of directions of q the rotors with these axes observe, and the unobserved ones
+    (rows). Shared with :mod:`observability`, so the map and the fusion agree."""
     if len(axes) == 0:
         return 0, np.eye(3)
     _, s, vt = np.linalg.svd(np.asarray(axes), full_matrices=True)
     rank = int(np.sum(s > math.sqrt(RANK_TOLERANCE) * s[0])) if s[0] > 0 else 0
     return rank, vt[rank:]
+
+
+def with_unobserved(cov_q: np.ndarray, unobserved: np.ndarray) -> np.ndarray:
+    """The published covariance: ``cov_q`` (3x3, or stacked (..., 3, 3)) restricted to
+    the observed directions, :data:`UNOBSERVED_VARIANCE` in the ``unobserved`` ones
+    (rows of an orthonormal basis, as :func:`span` gives them)."""
+    if len(unobserved) == 0:
+        return cov_q
+    U = unobserved.T @ unobserved
+    P = np.eye(3) - U
+    return P @ cov_q @ P + UNOBSERVED_VARIANCE * U
 
 
 class VectorFusion:
@@ -160,7 +173,7 @@ class VectorFusion:
         self._Rm = (1.0 - r) * np.eye(self.n) + r * np.ones((self.n, self.n))
         self._w = np.array(config.sensitivity_gain)
         self._psi = np.array(config.sensitivity_phase)
-        self.geometry_rank = _span(self.A)[0]
+        self.geometry_rank = span(self.A)[0]
         # The angle's plane: the first two rotors' (as the paper's alpha), if any.
         self._plane = None
         if self.n >= 2:
@@ -217,15 +230,14 @@ class VectorFusion:
         """(rank, complement basis) of the rotors in ``mask`` (bit i: rotor i)."""
         if mask not in self._nullspace_cache:
             rows = [self.A[i] for i in range(self.n) if mask >> i & 1]
-            self._nullspace_cache[mask] = _span(np.array(rows) if rows else np.zeros((0, 3)))
+            self._nullspace_cache[mask] = span(np.array(rows) if rows else np.zeros((0, 3)))
         return self._nullspace_cache[mask]
 
     def _publish(self, q, cov_q, mask: int, status: WindStatus) -> WindSample:
         """The wind sample of estimate q with covariance cov_q, rotors ``mask`` used."""
         rank, unobserved = self._observed(mask)
         if rank < 3:
-            P = np.eye(3) - unobserved.T @ unobserved
-            cov_q = P @ cov_q @ P + UNOBSERVED_VARIANCE * unobserved.T @ unobserved
+            cov_q = with_unobserved(cov_q, unobserved)
         cov = tuple(cov_q.ravel().tolist())
         speed = float(np.linalg.norm(q))
         vel = tuple((-q).tolist())
@@ -380,8 +392,7 @@ class VectorFusion:
             sel = masks == mask
             rank[sel] = r
             if r < 3:
-                P = np.eye(3) - unobserved.T @ unobserved
-                cov_q[sel] = P @ cov_q[sel] @ P + UNOBSERVED_VARIANCE * unobserved.T @ unobserved
+                cov_q[sel] = with_unobserved(cov_q[sel], unobserved)
         speed = np.linalg.norm(q, axis=1)
         safe = np.where(speed > 0.0, speed, 1.0)
         u = q / safe[:, None]
