@@ -92,6 +92,16 @@ def test_one_point_shows_each_rotor_and_the_fused_status(paper, capsys):
     assert "REVERSE_FLOW" in capsys.readouterr().out  # from behind
 
 
+def test_a_partial_point_says_what_is_missing(tmp_path, capsys):
+    # x and y measure (J = 0.57), z sees V_p = 0 where C_Q is flat at 6000 rpm
+    params = str(orthogonal_params(tmp_path))
+    assert main(["--params-file", params, "--point", "16,45,0,6000"]) == 0
+    text = capsys.readouterr().out
+    assert "| rz | 6000 | 0.000 | 0.000 | SATURATED |" in text
+    assert "Status **PARTIAL**" in text and "span 2 of the 3" in text
+    assert "is missing, from the speed" in text
+
+
 def test_a_scenario_point_is_the_simulator_block_at_that_time(tmp_path, capsys):
     params = str(orthogonal_params(tmp_path, SCENARIO))
     vehicle, point, p = scenario_prediction([params], 2.0)

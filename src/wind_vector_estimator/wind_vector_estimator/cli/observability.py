@@ -223,38 +223,45 @@ def _m(x: float, digits: int = 3) -> str:
 
 
 def map_table(cells: list[Cell]) -> str:
-    lines = ["| V [m/s] | rpm | sphere full / partial / none [%] | horizontal full / "
-             "partial / none [%] | 2σ vector, median / 90 % (sphere, full) [m/s] | "
-             "2σ speed, median [m/s] | 2σ vector, median (horizontal) [m/s] | "
-             "usable rotors (mean) |", "|---|---|---|---|---|---|---|---|"]
+    lines = ["| V [m/s] | rpm | sphere full / partial / none [%] | sphere full to 3 % "
+             "[%] | horizontal full / partial / none [%] | horizontal full to 3 % [%] | "
+             "2σ vector, median / 90 % (sphere, full) [m/s] | 2σ speed, median [m/s] | "
+             "2σ vector, median (horizontal) [m/s] | usable rotors (mean) |",
+             "|---|---|---|---|---|---|---|---|---|---|"]
     for c in cells:
         s, h = c.sphere, c.horizontal
         lines.append(f"| {c.speed:g} | {c.rpm} | {_pct(s.full)} / {_pct(s.partial)} / "
-                     f"{_pct(s.none)} | {_pct(h.full)} / {_pct(h.partial)} / {_pct(h.none)} "
+                     f"{_pct(s.none)} | {_pct(s.accurate)} | {_pct(h.full)} / "
+                     f"{_pct(h.partial)} / {_pct(h.none)} | {_pct(h.accurate)} "
                      f"| {_m(s.median_two_sigma)} / {_m(s.p90_two_sigma)} | "
                      f"{_m(s.median_speed_two_sigma)} | {_m(h.median_two_sigma)} | "
                      f"{s.mean_usable:.2f} |")
     return "\n".join(lines)
 
 
+def _best(cells: list[Cell], part: str) -> Cell:
+    """The cell with the largest share fully observed to 3 %; ties: the larger share
+    fully observed, then the smaller median 2-sigma."""
+    def key(c):
+        s = getattr(c, part)
+        return (round(s.accurate, 6), round(s.full, 6),
+                -(s.median_two_sigma if math.isfinite(s.median_two_sigma) else 1e9))
+    return max(cells, key=key)
+
+
 def best_table(cells: list[Cell]) -> str:
-    """Per wind speed, the rotor-speed setting with the largest share fully observed
-    (sphere; horizontal separately); ties: the smaller median 2-sigma."""
-    lines = ["| V [m/s] | best rpm (sphere) | sphere full [%] | 2σ vector, median [m/s] | "
-             "best rpm (horizontal) | horizontal full [%] | 2σ vector, median (horiz.) "
-             "[m/s] |", "|---|---|---|---|---|---|---|"]
+    """Per wind speed, the rotor-speed setting that observes the most directions to 3 %
+    (2-sigma of the vector at most 3 % of V), over the sphere and the horizontal."""
+    lines = ["| V [m/s] | best rpm (sphere) | sphere full / to 3 % [%] | 2σ vector, median "
+             "[m/s] | best rpm (horizontal) | horizontal full / to 3 % [%] | 2σ vector, "
+             "median (horiz.) [m/s] |", "|---|---|---|---|---|---|---|"]
     for V in dict.fromkeys(c.speed for c in cells):
         row = [c for c in cells if c.speed == V]
-
-        def key(c, part):
-            s = getattr(c, part)
-            return (round(s.full, 6), -(s.median_two_sigma if math.isfinite(
-                s.median_two_sigma) else 1e9))
-        bs = max(row, key=lambda c: key(c, "sphere"))
-        bh = max(row, key=lambda c: key(c, "horizontal"))
-        lines.append(f"| {V:g} | {bs.rpm} | {_pct(bs.sphere.full)} | "
-                     f"{_m(bs.sphere.median_two_sigma)} | {bh.rpm} | "
-                     f"{_pct(bh.horizontal.full)} | {_m(bh.horizontal.median_two_sigma)} |")
+        bs, bh = _best(row, "sphere"), _best(row, "horizontal")
+        lines.append(f"| {V:g} | {bs.rpm} | {_pct(bs.sphere.full)} / "
+                     f"{_pct(bs.sphere.accurate)} | {_m(bs.sphere.median_two_sigma)} | "
+                     f"{bh.rpm} | {_pct(bh.horizontal.full)} / {_pct(bh.horizontal.accurate)}"
+                     f" | {_m(bh.horizontal.median_two_sigma)} |")
     return "\n".join(lines)
 
 
@@ -301,8 +308,9 @@ def report(vehicle: Vehicle, params_files, cells: list[Cell], rpm_sets, sphere: 
         f"C_Q error correlation {c.model_correlation:g}. Sphere: {sphere} nearly uniform "
         f"directions; horizontal: {horizontal} at elevation 0. Full = status OK (the usable "
         "rotors' axes span what all the fused axes span), partial = PARTIAL, none = no "
-        "usable rotor. 2σ vector = 2 sqrt(largest variance of the air velocity over its "
-        "observed directions), medians over the fully observed directions.",
+        "usable rotor; to 3 %: fully observed with 2σ vector at most 3 % of V. 2σ vector = "
+        "2 sqrt(largest variance of the air velocity over its observed directions), "
+        "medians over the fully observed directions.",
         "", "## Rotors", "", rotor_table(vehicle),
         "", "## Where a rotor measures", "", band_table(vehicle, common),
         "", "## Map", "", map_table(cells),
@@ -342,9 +350,13 @@ def figures(vehicle: Vehicle, speeds, rpm_sets, directory: Path,
             panels[i, j] = (category.reshape(AZ.shape), sigma.reshape(AZ.shape))
     written = []
     for kind in ("status", "two_sigma"):
-        fig, grid = plt.subplots(rows, cols, figsize=(2.6 * cols + 1.2, 1.55 * rows + 0.6),
-                                 squeeze=False, sharex=True, sharey=True,
-                                 layout="constrained")
+        width, height = 2.6 * cols + 1.5, 1.55 * rows + 0.9
+        fig, grid = plt.subplots(rows, cols, figsize=(width, height), squeeze=False,
+                                 sharex=True, sharey=True)
+        fig.subplots_adjust(left=0.55 / width, right=1.0 - 1.35 / width, bottom=0.5 / height,
+                            top=1.0 - 0.5 / height, wspace=0.08, hspace=0.35)
+        bar_axes = fig.add_axes((1.0 - 1.2 / width, 0.5 / height, 0.12 / width,
+                                 1.0 - 1.0 / height))
         image = None
         for (i, j), (category, sigma) in panels.items():
             ax = grid[i, j]
@@ -367,11 +379,11 @@ def figures(vehicle: Vehicle, speeds, rpm_sets, directory: Path,
         for ax in grid[:, 0]:
             ax.set_ylabel("elevation [deg]", fontsize=8)
         if kind == "status":
-            bar = fig.colorbar(image, ax=grid, ticks=range(4), fraction=0.04, pad=0.01)
+            bar = fig.colorbar(image, cax=bar_axes, ticks=range(4))
             bar.ax.set_yticklabels(classes, fontsize=7)
             title = "status of the air velocity (air from azimuth, elevation; + rotor axes)"
         else:
-            bar = fig.colorbar(image, ax=grid, fraction=0.04, pad=0.01)
+            bar = fig.colorbar(image, cax=bar_axes)
             bar.set_label("2σ, worst direction [m/s]", fontsize=8)
             bar.ax.tick_params(labelsize=7)
             title = "predicted 2σ of the air velocity where fully observed (gray: not)"
@@ -413,6 +425,10 @@ def point_report(vehicle: Vehicle, point: OperatingPoint, p: Prediction) -> str:
               f"vector (worst observed direction) {p.vector_two_sigma[0]:.4g} m/s, of the "
               f"speed {p.speed_two_sigma[0]:.4g} m/s.", "",
               "Covariance of the air velocity [m^2/s^2] (1e6: unobserved):", "", "```"]
+    if p.status[0] == WindStatus.PARTIAL:  # before the covariance block
+        lines[-3:-3] = ["The estimate lies in the observed directions: its component in the "
+                        "unobserved ones (variance 1e6) is missing, from the speed and its "
+                        "2σ too.", ""]
     lines += ["  ".join(f"{x:12.5g}" for x in row) for row in cov]
     lines += ["```", ""]
     return "\n".join(lines)

@@ -22,7 +22,7 @@ from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, 
 from wind_vector_estimator.testing.estimates import inflow_arrays
 
 LAMBDA = 0.995
-#: The canted hexarotor of config/vehicles/hexarotor.yaml (+-30 deg tilt, 20 deg cant).
+#: A canted hexarotor: tilted +-30 deg about the arm, canted 20 deg, alternating.
 HEX = tuple(
     (math.sin(t) * math.cos(a + math.pi / 2) + math.sin(c) * math.cos(a),
      math.sin(t) * math.sin(a + math.pi / 2) + math.sin(c) * math.sin(a),
@@ -240,5 +240,7 @@ def test_summary_counts_what_the_fusion_would_report(inflow):
     assert 0.05 < s.full < 0.6 and s.none > 0.2  # the hex never sees air from below
     full = p.status == WindStatus.OK
     assert s.median_two_sigma == pytest.approx(np.median(p.vector_two_sigma[full]))
+    assert s.accurate == pytest.approx(np.mean(full & (p.vector_two_sigma <= 0.3)))
+    assert 0.0 < s.accurate < s.full
     below = u[:, 2] < -0.6
     assert np.all(p.status[below] != WindStatus.OK)

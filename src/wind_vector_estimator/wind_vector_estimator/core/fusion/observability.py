@@ -32,8 +32,9 @@ at its speed) this predicts, without simulating, the steady state of the estimat
 3. **Summaries.** The 2-sigma of the vector in its worst observed direction,
    2 sqrt(max eigenvalue of Cov q over the observed directions), and of the speed,
    2 sqrt(u' Cov q u); over many directions (:func:`fibonacci_directions`,
-   :func:`horizontal_directions`) the share fully observed / partial / none and the
-   median and 90th percentile 2-sigma (:func:`summarise`).
+   :func:`horizontal_directions`) the share fully observed / partial / none, the share
+   fully observed to 3 % of V (2-sigma), and the median and 90th percentile 2-sigma
+   (:func:`summarise`).
 
 Everything is vectorised over operating points (leading axis of the arrays).
 """
@@ -342,30 +343,38 @@ def usable_bands(inflow: InflowConfig, rpm: float, plant: CoefficientMap | None 
                                                            strict=True)]
 
 
+#: The accuracy a direction must be observed to, to count as accurate: the vector's
+#: 2-sigma at most this fraction of the speed [-] (the 3 % of the accuracy goal).
+ACCURATE = 0.03
+
+
 class Summary(NamedTuple):
     """Shares [-] of the operating points fully observed (status OK), partial (PARTIAL),
-    none (no usable rotor) and calm (NO_AIRFLOW); over the fully observed ones the
-    median and 90th percentile of the vector's 2-sigma and the median of the speed's
-    [m/s] (NaN when there is none); the mean number of usable rotors."""
+    none (no usable rotor) and calm (NO_AIRFLOW); ``accurate``: fully observed with the
+    vector's 2-sigma at most ``tolerance`` of the speed; over the fully observed ones
+    the median and 90th percentile of the vector's 2-sigma and the median of the
+    speed's [m/s] (NaN when there is none); the mean number of usable rotors."""
 
     full: float
     partial: float
     none: float
     calm: float
+    accurate: float
     median_two_sigma: float
     p90_two_sigma: float
     median_speed_two_sigma: float
     mean_usable: float
 
 
-def summarise(p: Prediction) -> Summary:
+def summarise(p: Prediction, tolerance: float = ACCURATE) -> Summary:
     """The :class:`Summary` of a prediction over equally weighted operating points."""
     n = len(p.status)
     full = p.status == WindStatus.OK
     used = np.isin(p.rotor_status, _MEASURED).sum(axis=1)
+    accurate = full & (p.vector_two_sigma <= tolerance * np.linalg.norm(p.velocity, axis=1))
     stats = (np.median(p.vector_two_sigma[full]), np.percentile(p.vector_two_sigma[full], 90),
              np.median(p.speed_two_sigma[full])) if full.any() else (math.nan,) * 3
     return Summary(float(full.mean()), float(np.mean(p.status == WindStatus.PARTIAL)),
                    float(np.isin(p.status, (WindStatus.DEGRADED, WindStatus.INVALID)).mean()),
-                   float(np.mean(p.status == WindStatus.NO_AIRFLOW)),
+                   float(np.mean(p.status == WindStatus.NO_AIRFLOW)), float(accurate.mean()),
                    *(float(x) for x in stats), float(used.mean()) if n else 0.0)
