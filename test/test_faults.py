@@ -255,8 +255,8 @@ def test_a_long_dead_zone_holds_the_angle_and_stays_finite():
     g = run(simulate(**{"wind.speed.values": [0.0, 0.0]}))  # no airflow at all
     # after the observers converged (0.63 s with the default poles)
     statuses = [w.status for s, w in g.wind if s * 1e-9 > 1.0]
-    # the rotors' torque noise crosses the static torque (REVERSE_FLOW: no measurement):
-    # held with unobserved variances, else no airflow
+    # the rotors' torque noise crosses the static torque (REVERSE_FLOW: no measurement,
+    # and the next 74 samples wait for it to settle): held with unobserved variances,
+    # else no airflow; never a confident wind
     assert set(statuses) <= {WindStatus.NO_AIRFLOW, WindStatus.DEGRADED}
-    assert statuses.count(WindStatus.NO_AIRFLOW) > 0.5 * len(statuses)
     assert all(abs(w.speed) < 0.5 for s, w in g.wind if s * 1e-9 > 1.0)

@@ -77,11 +77,9 @@ def test_the_closed_form_is_the_fusion_run_to_convergence(inflow, speed, az, el,
     np.testing.assert_allclose(p.estimate[0], out["velocity"][-1], rtol=1e-6, atol=1e-9)
     assert p.status[0] == out["status"][-1]
     assert p.rotors_used[0] == out["rotors_used"][-1]
-    # In PARTIAL the speed variance is 1e6 (u . n)^2 plus the observed part, with the
-    # estimate's rounding-level component along the unobserved n: compared loosely.
+    # (in PARTIAL both say the speed is unobserved: 2 sigma = 2000 m/s)
     want = 2.0 * math.sqrt(out["speed_variance"][-1])
-    ok = p.status[0] == WindStatus.OK
-    assert p.speed_two_sigma[0] == pytest.approx(want, rel=1e-6 if ok else 1e-2)
+    assert p.speed_two_sigma[0] == pytest.approx(want, rel=1e-6)
 
 
 def test_the_closed_form_holds_for_the_nonlinear_sensitivity(inflow):
@@ -161,7 +159,8 @@ def test_two_usable_rotors_are_partial_with_the_normal_unobserved(inflow):
     assert p.covariance[0][2, 2] == pytest.approx(UNOBSERVED_VARIANCE)
     assert p.covariance[0][0, 2] == 0.0 and p.covariance[0][1, 2] == 0.0
     assert p.vector_two_sigma[0] < 1.0  # over the observed plane
-    assert p.speed_two_sigma[0] < 1.0   # the speed lies in it
+    # the speed hangs on the unseen z component (here 0, but nothing says so)
+    assert p.speed_two_sigma[0] == pytest.approx(2000.0)
     # the two-rotor geometry (rank 2) is OK with the same two rotors
     plane = model_for(ORTHOGONAL[:2], inflow).predict_vector(16.0 * u, 6000.0)
     assert plane.status[0] == WindStatus.OK
@@ -177,10 +176,11 @@ def test_no_usable_rotor_gives_no_estimate(inflow):
     stalled = model.predict(5.0, 0.0, 0.0, 100.0)  # below min_speed
     assert set(stalled.rotor_status[0]) == {RotorStatus.STALLED}
     assert stalled.status[0] == WindStatus.INVALID
-    # 0.3 m/s, at most the dead zone: J ~ 0.02 is in the table's static strip (OK)
+    # 0.3 m/s: J ~ 0.02, between the static point and the sweep, where the table says
+    # nothing about the slope: no rotor measures
     calm = model.predict(0.3, 0.0, math.radians(60.0), 3000.0)
-    assert set(calm.rotor_status[0]) == {RotorStatus.OK}
-    assert calm.status[0] == WindStatus.NO_AIRFLOW
+    assert set(calm.rotor_status[0]) == {RotorStatus.SATURATED}
+    assert calm.status[0] == WindStatus.DEGRADED
     assert np.all(np.isfinite(p.vector_two_sigma)) and np.all(np.isfinite(p.estimate))
 
 

@@ -133,6 +133,7 @@ def test_rotors_that_span_only_a_plane_give_partial_with_the_normal_unobserved()
     out = run(fusion, vp, status=(RotorStatus.OK, RotorStatus.OK, RotorStatus.REVERSE_FLOW,
                                   RotorStatus.OK), n=1)
     assert out.status == WindStatus.PARTIAL and out.rotors_used == 0b1011
+    assert out.speed_variance == UNOBSERVED_VARIANCE  # |q| hangs on the unseen z
     cov = np.reshape(out.velocity_covariance, (3, 3))
     assert cov[2, 2] == UNOBSERVED_VARIANCE and cov[0, 2] == cov[1, 2] == 0.0
     assert cov[0, 0] < 1e-3

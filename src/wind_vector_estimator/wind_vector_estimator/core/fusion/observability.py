@@ -281,17 +281,17 @@ class ObservabilityModel:
             P = np.eye(3) - unobserved.T @ unobserved  # onto the observed directions
             two_sigma[sel] = 2.0 * np.sqrt(np.maximum(
                 np.linalg.eigvalsh(P @ cov[sel] @ P)[:, -1], 0.0))
-        # The speed's variance along the estimate, as the fusion reports it (in PARTIAL
-        # the estimate lies in the observed directions: the unseen part of the speed is
-        # missing from both the speed and this variance).
-        V = np.linalg.norm(q, axis=1)
+        # The speed's variance along the estimate, as the fusion reports it; in PARTIAL
+        # the speed hangs on the unseen components: unobserved, as the fusion says.
         V_hat = np.linalg.norm(q_hat, axis=1)
         u = q_hat / np.where(V_hat > 0.0, V_hat, 1.0)[:, None]
-        var_v = np.where(V_hat > 0.0, np.minimum(np.einsum("ni,nij,nj->n", u, cov, u),
-                                                 UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
+        partial = rank < self.geometry_rank
+        var_v = np.where((V_hat > 0.0) & ~partial, np.minimum(
+            np.einsum("ni,nij,nj->n", u, cov, u), UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
         none = ~use.any(axis=1)
-        wind = np.where(rank < self.geometry_rank, WindStatus.PARTIAL, WindStatus.OK)
-        wind = np.where(V <= self.config.dead_zone, WindStatus.NO_AIRFLOW, wind)
+        wind = np.where(partial, WindStatus.PARTIAL,
+                        np.where(V_hat <= self.config.dead_zone, WindStatus.NO_AIRFLOW,
+                                 WindStatus.OK))
         wind = np.where(none, np.where(np.isin(status, _UNUSABLE).all(axis=1),
                                        WindStatus.INVALID, WindStatus.DEGRADED), wind)
         return Prediction(vp_true, fields["advance_ratio"], status, fields["z"],

@@ -32,7 +32,9 @@ every direction the fused rotors' axes span (:attr:`VectorFusion.geometry_rank`:
 a fully actuated vehicle; 2 for the paper's two rotors, whose plane normal is never
 observed), PARTIAL when they span fewer (some rotors give no measurement now),
 DEGRADED (numbers held) when no rotor is usable, INVALID when none has any information;
-NO_AIRFLOW when the speed is at most ``dead_zone`` (the direction is undefined).
+NO_AIRFLOW when the speed is at most ``dead_zone`` (the direction is undefined). In
+PARTIAL the speed is not observed either (|q| depends on the unseen components to
+second order, so no first-order variance shows it): its variance is 1e6.
 
 Outputs: V = |q|, the velocity -q and its 3x3 covariance, the azimuth and elevation of u
 (body frame), and ``angle``: the angle alpha in the plane of the first two fused rotors'
@@ -248,12 +250,13 @@ class VectorFusion:
             var_v = UNOBSERVED_VARIANCE
         alpha, var_a = self._angle(q, cov_q)
         az, el, var_az, var_el = direction(vel, cov)
-        if status == WindStatus.OK and speed <= self.config.dead_zone:
+        if status == WindStatus.OK and rank < self.geometry_rank:
+            # |q| hangs on the unseen components (to second order: no first-order
+            # variance shows it), so the speed is not observed
+            status, var_v = WindStatus.PARTIAL, UNOBSERVED_VARIANCE
+        elif status == WindStatus.OK and speed <= self.config.dead_zone:
             status = WindStatus.NO_AIRFLOW
-        if status == WindStatus.NO_AIRFLOW:
             var_a = var_az = var_el = UNOBSERVED_VARIANCE
-        elif status == WindStatus.OK and rank < self.geometry_rank:
-            status = WindStatus.PARTIAL
         return WindSample(int(status), speed, alpha, vel, cov, var_v, var_a, az, el, var_az,
                           var_el, mask)
 
@@ -412,11 +415,12 @@ class VectorFusion:
                "velocity_covariance": cov_q.reshape(n, 9), "speed_variance": var_v,
                "angle_variance": var_a, "rotors_used": masks.astype(np.uint32)}
         add_direction(out)
-        calm = speed <= self.config.dead_zone
-        status = np.where(calm, WindStatus.NO_AIRFLOW,
-                          np.where(rank < self.geometry_rank, WindStatus.PARTIAL,
-                                   WindStatus.OK))
+        partial = rank < self.geometry_rank
+        calm = ~partial & (speed <= self.config.dead_zone)
+        status = np.where(partial, WindStatus.PARTIAL,
+                          np.where(calm, WindStatus.NO_AIRFLOW, WindStatus.OK))
         out["status"] = status.astype(np.uint8)
+        out["speed_variance"] = np.where(partial, UNOBSERVED_VARIANCE, out["speed_variance"])
         for name in ("angle_variance", "azimuth_variance", "elevation_variance"):
             out[name] = np.where(calm, UNOBSERVED_VARIANCE, out[name])
         return out

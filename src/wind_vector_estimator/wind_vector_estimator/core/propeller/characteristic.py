@@ -51,8 +51,10 @@ EDGE_TOLERANCE = 1e-12
 ABOVE_MARGIN = 3.0
 #: How a map is built from its points (see the module docstring).
 SMOOTHINGS = ("monotone", "none")
-#: A measured curve's slope is unknown farther than this from its nearest measured
-#: point [-] (e.g. between a static test at J = 0 and the first point of the sweep).
+#: A measured curve's slope is unknown farther than this from the measured points on
+#: both sides [-], i.e. between neighbouring points more than twice this apart (e.g.
+#: from a static test at J = 0 to the first point of a sweep, 0.12 to 0.2 for the APC
+#: 9x7.5E: also right next to the static point), and outside the measured points.
 DATA_GAP = 0.05
 
 
@@ -136,15 +138,13 @@ class Curve:
         return gj[k] + frac * (gj[k + 1] - gj[k])
 
     def slope_variance_scalar(self, J: float) -> float:
-        """Var of dC/dJ at J [-] (0 for a curve through raw points; inf in a gap of the
-        measured points wider than :data:`DATA_GAP`)."""
+        """Var of dC/dJ at J [-] (0 for a curve through raw points; inf farther than
+        :data:`DATA_GAP` from the measured points on both sides, and outside them)."""
         if self.fit is None:
             return 0.0
         m = self._measured
-        k = int(np.searchsorted(m, J))
-        near = min(abs(J - m[k]) if k < len(m) else math.inf,
-                   abs(J - m[k - 1]) if k > 0 else math.inf)
-        if near > DATA_GAP:
+        k = min(max(bisect_right(m, J), 1), len(m) - 1)  # m[k-1] <= J < m[k] inside
+        if not m[k - 1] <= J <= m[k] or m[k] - m[k - 1] > 2.0 * DATA_GAP:
             return math.inf
         xs = self._xs
         k = min(max(bisect_right(xs, J) - 1, 0), len(xs) - 2)
@@ -162,9 +162,9 @@ class Curve:
         var, cov = self.fit.slope_variance, self.fit.slope_covariance
         out = (1.0 - f) ** 2 * var[k] + 2.0 * f * (1.0 - f) * cov[k] + f * f * var[k + 1]
         m = self._measured
-        i = np.clip(np.searchsorted(m, J), 1, len(m) - 1)
-        near = np.minimum(np.abs(J - m[i]), np.abs(J - m[i - 1]))
-        return np.where(near > DATA_GAP, np.inf, out)
+        i = np.clip(np.searchsorted(m, J, side="right"), 1, len(m) - 1)
+        unsupported = (J < m[i - 1]) | (J > m[i]) | (m[i] - m[i - 1] > 2.0 * DATA_GAP)
+        return np.where(unsupported, np.inf, out)
 
 
 def _values_and_slopes(curve: Curve, J: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
