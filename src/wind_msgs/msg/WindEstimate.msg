@@ -20,8 +20,9 @@ uint8 STATUS_INVALID = 4      # no estimate possible (a rotor stalled, invalid i
                               #   are large
 uint8 STATUS_PARTIAL = 5      # fusion 'vector': the rotors usable at this sample (some give no
                               #   measurement) observe fewer directions than the fused rotors
-                              #   can; the observed components are fresh, the others relax to 0
-                              #   with variance 1e6 in velocity_covariance (read it first)
+                              #   can; the observed components are fresh, the others are 0 with
+                              #   variance 1e6 in velocity_covariance (read it first); the
+                              #   speed is not observed (variance 1e6)
 
 # stamp: the sample time of the rotor samples fused here.
 # frame_id: the body frame (REP-103: x forward, y left, z up), e.g. "base_link".
@@ -44,7 +45,7 @@ geometry_msgs/Vector3 velocity
 
 # Covariance of velocity, row-major 3x3 [m^2/s^2]. A direction that the rotors
 # used do not observe (with two rotors: the normal to their axes' plane) has the
-# variance 1e6 m^2/s^2, and its component is 0 (paper_rls) or relaxing to 0.
+# variance 1e6 m^2/s^2, and its component is 0.
 float64[9] velocity_covariance
 
 # Variance of speed [m^2/s^2].

@@ -36,7 +36,9 @@ NO_AIRFLOW when the speed is at most ``dead_zone`` (the direction is undefined).
 PARTIAL the speed is not observed either (|q| depends on the unseen components to
 second order, so no first-order variance shows it): its variance is 1e6.
 
-Outputs: V = |q|, the velocity -q and its 3x3 covariance, the azimuth and elevation of u
+Outputs: V = |q|, the velocity -q (its components in unobserved directions set to 0:
+the state keeps them, relaxing to 0, but they are no estimate) and its 3x3 covariance,
+the azimuth and elevation of u
 (body frame), and ``angle``: the angle alpha in the plane of the first two fused rotors'
 axes, defined as the paper's (0 with the unobserved variance if they are parallel).
 """
@@ -240,6 +242,7 @@ class VectorFusion:
         rank, unobserved = self._observed(mask)
         if rank < 3:
             cov_q = with_unobserved(cov_q, unobserved)
+            q = q - unobserved.T @ (unobserved @ q)  # the unseen components: 0
         cov = tuple(cov_q.ravel().tolist())
         speed = float(np.linalg.norm(q))
         vel = tuple((-q).tolist())
@@ -389,6 +392,7 @@ class VectorFusion:
 
     def _outputs_batch(self, q, cov_q, masks) -> dict[str, np.ndarray]:
         n = len(q)
+        q = q.copy()  # the published estimate (the state stays as it is)
         rank = np.zeros(n, dtype=int)
         for mask in np.unique(masks):
             r, unobserved = self._observed(int(mask))
@@ -396,6 +400,7 @@ class VectorFusion:
             rank[sel] = r
             if r < 3:
                 cov_q[sel] = with_unobserved(cov_q[sel], unobserved)
+                q[sel] = q[sel] - (q[sel] @ unobserved.T) @ unobserved
         speed = np.linalg.norm(q, axis=1)
         safe = np.where(speed > 0.0, speed, 1.0)
         u = q / safe[:, None]
