@@ -6,6 +6,11 @@ motor, propeller table, encoder and current noise) comes from the same
 the two cannot disagree by accident. What only the simulator has is below; the
 plant's true angular sensitivity (``plant.sensitivity_gain/phase``) and C_Q table
 (``plant.torque_coefficient_table``) may differ from what the estimator is told.
+
+Each rotor may have its own speed schedule (:data:`SIM_ROTOR`, nested under the rotor's
+name in the simulator's block: ``rotor3: {speed_command: {times: [...], values:
+[...]}}``), as the allocation of a multi-directional vehicle makes its rotors' speeds
+differ; a rotor without one follows the common ``speed_command``.
 """
 
 from __future__ import annotations
@@ -17,6 +22,7 @@ from typing import Any
 from propeller_sim.plant import PropellerModel
 from propeller_sim.scenario import Gust, Scenario, Schedule
 from propeller_sim.simulator import SimConfig, SimRotor
+from propeller_sim.truth import TruthDefinitions
 from wind_vector_estimator.config.build import (
     load_propeller_tables,
     motor_parameters,
@@ -86,12 +92,23 @@ SIMULATOR = spec_table(
     ParamSpec("truth_period", 0.01, "period of the ground truth topics in simulated time "
               "(a multiple of sample_period)", "s", Interval(0.0, 10.0)),
     ParamSpec("truth_angle_rotors", [], "the truth's airflow angle is measured in the plane "
-              "of these two rotors' axes, as the fusion's estimate is (wind_stack sets the "
-              "fused rotors); empty: the first two of rotor_names", element=str),
+              "of the first two of these rotors' axes, as the fusion's estimate is "
+              "(wind_stack sets the fused rotors); empty: rotor_names", element=str),
     ParamSpec("log_file", "", "write every published sample and its truth to this CSV at "
-              "the end (wind_replay's input format plus true_* columns); empty: no log"),
+              "the end (wind_replay's input format plus true_* columns: the air velocity "
+              "and direction as WindEstimate's); empty: no log"),
     ParamSpec("qos_depth", 2000, "history depth of the reliable sample topics", "messages",
               Interval(10, 1_000_000)),
+)
+
+#: Per rotor, nested under the rotor's name in the simulator's block (``<rotor>.``).
+SIM_ROTOR = spec_table(
+    ParamSpec("speed_command.times", [], "breakpoints of this rotor's own speed command "
+              "(empty: the common speed_command)", "s", element=float),
+    ParamSpec("speed_command.values", [], "this rotor's commanded speed at its breakpoints",
+              "rpm", element=float),
+    ParamSpec("speed_command.interpolation", "step", "between this rotor's breakpoints: hold "
+              "or ramp", choices=("step", "linear")),
 )
 
 #: What only the simulator node has (not the pure simulation).
@@ -110,12 +127,32 @@ def sim_parameters(rotor_names, rotor=None) -> dict[str, ParamSpec]:
     specs = {**RIG, **SIMULATOR, **SIM_NODE}
     for name in rotor_names or ():
         specs.update(rotor_specs(name))
+        specs.update(sim_rotor_specs(name))
     return specs
 
 
-def _schedule(values: Mapping[str, Any], name: str) -> Schedule:
+def sim_rotor_specs(rotor: str) -> dict[str, ParamSpec]:
+    """The simulator's own parameters of ``rotor`` (:data:`SIM_ROTOR`), by full name."""
+    return {f"{rotor}.{n}": spec for n, spec in SIM_ROTOR.items()}
+
+
+def _schedule(values: Mapping[str, Any], name: str, label: str | None = None) -> Schedule:
     return Schedule(tuple(values[f"{name}.times"]), tuple(values[f"{name}.values"]),
-                    values[f"{name}.interpolation"], name)
+                    values[f"{name}.interpolation"], label or name)
+
+
+def speed_commands(values: Mapping[str, Any], rotor_names,
+                   common: Schedule) -> tuple[Schedule, ...]:
+    """Each rotor's speed schedule [rpm]: its own ``<rotor>.speed_command`` if given (times
+    or values set), else ``common``."""
+    out = []
+    for name in rotor_names:
+        own = with_defaults(SIM_ROTOR, values, prefix=f"{name}.")
+        if own["speed_command.times"] or own["speed_command.values"]:
+            out.append(_schedule(own, "speed_command", f"{name}.speed_command"))
+        else:
+            out.append(common)
+    return tuple(out)
 
 
 def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
@@ -125,7 +162,7 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
     speed_command = _schedule(s, "speed_command")
     scenario = Scenario(s["duration"], _schedule(s, "wind.speed"), _schedule(s, "wind.angle"),
                         _schedule(s, "wind.elevation"),
-                        tuple(speed_command for _ in rig["rotor_names"]),
+                        speed_commands(values, rig["rotor_names"], speed_command),
                         Gust(s["wind.gust.type"], s["wind.gust.amplitude"],
                              s["wind.gust.frequency"], 0.0, s["wind.gust.length_scale"],
                              s["wind.gust.seed"]))
@@ -152,5 +189,6 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
 def check(values: Mapping[str, Any]) -> dict[str, Any]:
     """Validate the simulator's parameter values without ROS (for wind_stack)."""
     config, s = sim_config(values)
+    TruthDefinitions({r.name: r.axis for r in config.rotors}, s["truth_angle_rotors"])
     return {"samples": config.samples, "period": config.period,
             "rate_factor": s["rate_factor"]}

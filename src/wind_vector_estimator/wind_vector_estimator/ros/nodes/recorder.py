@@ -4,8 +4,14 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
 :meth:`write` produces
 
 * ``airflow.csv``: ``time``, per rotor Q_hat, V_p_hat, its variance, status;
-* ``wind.csv``: the wind estimate (speed, angle, velocity, variances, status) and the
-  wall-clock arrival time of each estimate.
+* ``wind.csv``: the wind estimate, one row per message: ``time`` [s] (its stamp),
+  ``wind_speed`` [m/s], ``airflow_angle`` [rad], ``velocity_x``, ``velocity_y``,
+  ``velocity_z`` [m/s], ``wind_speed_variance`` [m^2/s^2], ``airflow_angle_variance``
+  [rad^2], ``status``, ``azimuth``, ``elevation`` [rad], ``arrival_wall_time`` [s] (wall
+  clock when it arrived here), then ``azimuth_variance``, ``elevation_variance``
+  [rad^2], the velocity covariance's upper triangle ``velocity_covariance_xx``, ``_xy``,
+  ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2], and ``rotors_used`` (bit mask), as in
+  wind_msgs/WindEstimate.
 
 The motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
@@ -27,6 +33,16 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wind_msgs.msg import RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import stamp_ns
+
+#: The columns of wind.csv, in order (see the module docstring).
+WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
+                "velocity_z", "wind_speed_variance", "airflow_angle_variance", "status",
+                "azimuth", "elevation", "arrival_wall_time", "azimuth_variance",
+                "elevation_variance", "velocity_covariance_xx", "velocity_covariance_xy",
+                "velocity_covariance_xz", "velocity_covariance_yy", "velocity_covariance_yz",
+                "velocity_covariance_zz", "rotors_used")
+#: Positions (after time) of the integer columns.
+INTEGER_COLUMNS = tuple(WIND_COLUMNS.index(n) - 1 for n in ("status", "rotors_used"))
 
 
 class Columns:
@@ -57,7 +73,7 @@ class Recorder(Node):
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                          reliability=ReliabilityPolicy.RELIABLE)
         self.airflow = {r: Columns(4) for r in rotors}
-        self.wind = Columns(11)
+        self.wind = Columns(len(WIND_COLUMNS) - 1)
         self.subs = [self.create_subscription(
             RotorAirflow, f"{r}/airflow",
             lambda m, _r=r: self.airflow[_r].append(
@@ -66,9 +82,12 @@ class Recorder(Node):
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
 
     def on_wind(self, m: WindEstimate) -> None:
+        c = m.velocity_covariance
         self.wind.append(stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
                          m.velocity.z, m.speed_variance, m.angle_variance, m.status,
-                         m.azimuth, m.elevation, time.time())
+                         m.azimuth, m.elevation, time.time(), m.azimuth_variance,
+                         m.elevation_variance, c[0], c[1], c[2], c[4], c[5], c[8],
+                         m.rotors_used)
 
     @property
     def last_wind_stamp(self) -> int | None:
@@ -79,11 +98,10 @@ class Recorder(Node):
         files = {"wind": directory / "wind.csv"}
         with files["wind"].open("w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
-                        "velocity_z", "wind_speed_variance", "airflow_angle_variance",
-                        "status", "azimuth", "elevation", "arrival_wall_time"])
+            w.writerow(WIND_COLUMNS)
             for s, *row in self.wind.rows():
-                row[7] = int(row[7])  # status
+                for k in INTEGER_COLUMNS:
+                    row[k] = int(row[k])
                 w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
