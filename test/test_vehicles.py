@@ -178,8 +178,9 @@ def test_graph_wind_equals_wind_replay(vehicle, scenario, mode, truth, ros_domai
     log, its truth's angle is the estimate's, and its report has the 3D figure."""
     # One process per node is ten processes at 1 kHz, more than a shared two-core
     # machine keeps up with in real time: at half of it, and with a fusion that waits
-    # for a late rotor for 5 s instead of 0.25 s before it reports STALE.
-    files = params(vehicle, scenario, tmp_path, stale_timeout=5.0)
+    # for a late rotor for 5 s (instead of 0.25 s) before it reports STALE and buffers
+    # 10 s of samples (instead of 1 s) meanwhile.
+    files = params(vehicle, scenario, tmp_path, stale_timeout=5.0, max_pending=10000)
     out = tmp_path / "run"
     code, stack = run_stack(ros_domain_id, files, out, "--mode", mode, "--rate-factor",
                             "0.5" if mode == "multi" else "1.0")

@@ -24,9 +24,10 @@ The vector table (:func:`evaluate_vector`) takes the segments of constant true a
 velocity longer than ``settle_after`` (2 s), or, when the truth keeps changing (a
 rotation, gusts), everything from ``settle_after`` after the airflow starts, and gives
 the share of each status, the error |v_hat - v| / |v| (mean and worst), the reported
-2-sigma of the vector (the longest semi-axis of the reported 2-sigma ellipsoid, median)
-and the share of samples whose error lies within the reported 2-sigma along each
-principal axis of the reported covariance (coverage).
+2-sigma of the vector (the longest semi-axis of the reported 2-sigma ellipsoid among
+the observed principal axes, median; an axis with the unobserved variance 1e6, e.g.
+the normal of two rotors' plane, is not observed) and the share of samples whose error
+lies within the reported 2-sigma along each observed principal axis (coverage).
 """
 
 from __future__ import annotations
@@ -38,7 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.core.status import WindStatus
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, WindStatus
 from wind_vector_estimator.io.tables import read_table
 
 SPEED_BAND = 0.02                  # relative
@@ -177,13 +178,18 @@ class VectorResult:
     status_shares: dict            # WindStatus name -> share of samples
     error_mean_percent: float      # |v_hat - v| / |v|
     error_worst_percent: float
-    reported_two_sigma: float      # median longest semi-axis of the 2-sigma ellipsoid [m/s]
-    coverage: float                # share within 2 sigma on every principal axis (nan:
-                                   # no covariance recorded)
+    reported_two_sigma: float      # median longest observed semi-axis of the 2-sigma
+                                   # ellipsoid [m/s]
+    coverage: float                # share within 2 sigma on every observed principal axis
+                                   # (nan: no covariance recorded)
+    observed_axes: int             # principal axes with less than the unobserved variance
+                                   # (most samples)
 
 
 VELOCITY = ("velocity_x", "velocity_y", "velocity_z")
 TRUE_VELOCITY = ("true_velocity_x", "true_velocity_y", "true_velocity_z")
+#: A principal axis of the reported covariance is observed below this variance.
+OBSERVED_LIMIT = 0.1 * UNOBSERVED_VARIANCE
 COVARIANCE = ("velocity_covariance_xx", "velocity_covariance_xy", "velocity_covariance_xz",
               "velocity_covariance_yy", "velocity_covariance_yz", "velocity_covariance_zz")
 
@@ -236,25 +242,29 @@ def evaluate_vector(wind: dict[str, np.ndarray], settle_after: float = 2.0
         rel = np.linalg.norm(e, axis=1) / np.where(speed > 0, speed, np.inf)
         shares = {s.name: float(np.mean(status[a:b] == s)) for s in WindStatus
                   if np.any(status[a:b] == s)}
-        two_sigma, coverage = math.nan, math.nan
+        two_sigma, coverage, observed = math.nan, math.nan, 0
         if C is not None:
             lam, U = np.linalg.eigh(C[a:b])
             lam = np.maximum(lam, 1e-300)
-            two_sigma = float(np.median(2.0 * np.sqrt(lam[:, -1])))
+            seen = lam < OBSERVED_LIMIT
+            observed = int(np.bincount(seen.sum(axis=1), minlength=4).argmax())
+            two_sigma = float(np.median(2.0 * np.sqrt(np.max(np.where(seen, lam, 0.0),
+                                                             axis=1))))
             z = np.abs(np.einsum("nji,nj->ni", U, e)) / np.sqrt(lam)
-            coverage = float(np.mean(np.all(z <= 2.0, axis=1)))
+            coverage = float(np.mean(np.all((z <= 2.0) | ~seen, axis=1)))
         results.append(VectorResult(
             float(t[a]), float(t[b - 1]), steady, float(np.mean(speed)),
             float(wind.get("true_azimuth", np.zeros(len(t)))[a]),
             float(wind.get("true_elevation", np.zeros(len(t)))[a]), shares,
-            100 * float(np.mean(rel)), 100 * float(np.max(rel)), two_sigma, coverage))
+            100 * float(np.mean(rel)), 100 * float(np.max(rel)), two_sigma, coverage,
+            observed))
     return results
 
 
 def vector_table(results: list[VectorResult]) -> str:
     lines = [
         "| window [s] | truth |v| [m/s], azimuth, elevation [deg] | status shares | "
-        "error |v_hat - v| / |v| mean / worst [%] | reported 2-sigma [m/s] | "
+        "error |v_hat - v| / |v| mean / worst [%] | reported 2-sigma [m/s] (observed axes) | "
         "within 2-sigma [%] |",
         "|---|---|---|---|---|---|"]
     for r in results:
@@ -264,7 +274,8 @@ def vector_table(results: list[VectorResult]) -> str:
         shares = ", ".join(f"{k} {100 * v:.1f} %" for k, v in r.status_shares.items())
         lines.append(f"| {r.start:.3f}-{r.end:.3f} | {truth} | {shares} | "
                      f"{r.error_mean_percent:.2f} / {r.error_worst_percent:.2f} | "
-                     f"{r.reported_two_sigma:.3g} | {100 * r.coverage:.1f} |")
+                     f"{r.reported_two_sigma:.3g} ({r.observed_axes}) | "
+                     f"{100 * r.coverage:.1f} |")
     return "\n".join(lines)
 
 
