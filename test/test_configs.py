@@ -1,4 +1,6 @@
-"""Every shipped params file validates, alone or as an overlay on config/paper.yaml."""
+"""Every shipped params file validates: a vehicle alone, a scenario named after a vehicle
+(config/scenarios/<vehicle>_*.yaml) on that vehicle, any other overlay on
+config/paper.yaml."""
 
 from pathlib import Path
 
@@ -7,6 +9,19 @@ import pytest
 from wind_vector_estimator.cli.stack import check_configuration
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
+VEHICLES = {p.stem: p for p in (CONFIG / "vehicles").glob("*.yaml")}
+
+
+def base_of(path: Path) -> list[Path]:
+    """The params files ``path`` is used with."""
+    if path.parent.name == "vehicles":
+        return []
+    vehicle = path.stem.split("_")[0]
+    if path.parent.name == "scenarios" and vehicle in VEHICLES:
+        return [VEHICLES[vehicle]]
+    return [CONFIG / "paper.yaml"]
+
+
 OVERLAYS = sorted(p for p in CONFIG.rglob("*.yaml") if p.name != "paper.yaml")
 
 
@@ -17,9 +32,9 @@ def test_paper_configuration_is_complete():
 
 
 @pytest.mark.parametrize("overlay", OVERLAYS, ids=lambda p: str(p.relative_to(CONFIG)))
-def test_overlay_validates_on_the_paper_configuration(overlay):
+def test_every_params_file_validates_on_its_base(overlay):
     rotors, fused, samples, _ = check_configuration(
-        [str(CONFIG / "paper.yaml"), str(overlay)], "", True)
+        [str(p) for p in (*base_of(overlay), overlay)], "", True)
     assert set(fused) <= set(rotors) and samples > 0
 
 

@@ -195,14 +195,21 @@ def test_graph_wind_equals_wind_replay(vehicle, scenario, mode, truth, ros_domai
     assert result.returncode == 0, result.stderr
     replay = read_table(replayed)
     assert np.array_equal(replay["time"], wind["time"])
+    # Numbers to 1e-9; variances to 1e-3 relative: while a direction is barely observed
+    # (its information near the prior's 0.01) the covariance is R^-1 V R^-1 with R
+    # conditioned 1e7, and the nodes' and replay's rounding (per sample, and as linear
+    # filters) differ by up to 1.3e-4 relative in a variance (measured).
     for name in COMPARED:
-        np.testing.assert_allclose(wind[name], replay[name], rtol=1e-9, atol=1e-9, err_msg=name)
+        rtol = 1e-3 if name.endswith("variance") else 1e-9
+        np.testing.assert_allclose(wind[name], replay[name], rtol=rtol, atol=1e-9, err_msg=name)
     for name in ("status", "rotors_used"):
         assert np.array_equal(wind[name], replay[name]), name
     core = estimate(files, out / "motor_log.csv")
     for suffix, j in COVARIANCE.items():
-        np.testing.assert_allclose(wind[f"velocity_covariance_{suffix}"],
-                                   core["velocity_covariance"][:, j], rtol=1e-9, atol=1e-12)
+        name = f"velocity_covariance_{suffix}"
+        np.testing.assert_allclose(wind[name], core["velocity_covariance"][:, j], rtol=1e-9,
+                                   atol=1e-12)
+        np.testing.assert_allclose(replay[name], wind[name], rtol=1e-9, atol=1e-12)
     # the simulator's truth angle is in the plane of the first two fused rotors, as the
     # estimate's (wind_stack passes every fused rotor)
     log = read_table(out / "motor_log.csv")

@@ -7,7 +7,7 @@ Run inside the workspace: ``source setup.sh && python tools/param_docs.py --upda
 rewrites the README's section between its parameters markers.
 """
 
-from propeller_sim.params import SIM_NODE, SIMULATOR
+from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR
 from wind_vector_estimator.config.schema import (
     FUSION,
     FUSION_NODE,
@@ -24,6 +24,8 @@ SECTIONS = [
     ("Observer node (key `/**/observer`)", [OBSERVER, OBSERVER_NODE], ""),
     ("Fusion node (key `/**/fusion`)", [FUSION, FUSION_NODE], ""),
     ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
+    ("Simulator, per rotor (key `/**/propeller_sim`, nested under the rotor's name)",
+     [SIM_ROTOR], "<rotor>."),
     ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),
 ]
 

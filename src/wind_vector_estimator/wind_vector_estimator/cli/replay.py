@@ -11,8 +11,10 @@ Input CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names
 ``airflow_angle_variance`` [rad^2], ``status``, the airflow velocity in the body
 frame ``velocity_x``, ``velocity_y``, ``velocity_z`` [m/s], the direction the air comes
 from ``azimuth``, ``elevation`` [rad] with ``azimuth_variance``, ``elevation_variance``
-[rad^2], and ``rotors_used`` (bit i: the i-th fused rotor's V_p was used), as in
-wind_msgs/WindEstimate.
+[rad^2], ``rotors_used`` (bit i: the i-th fused rotor's V_p was used), as in
+wind_msgs/WindEstimate, and the velocity covariance's upper triangle
+``velocity_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (the
+recorder's names).
 
 Parameters are read from the params files as the nodes would read them (node
 ``/<rotor>/observer`` for each rotor, ``/fusion`` for the fusion). ``--cq-table``
@@ -40,6 +42,10 @@ from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
 from wind_vector_estimator.io.tables import write_table
 from wind_vector_estimator.ros.runtime.components import stack_nodes
+
+#: The velocity covariance's upper triangle: column suffixes and row-major indices.
+COVARIANCE_COLUMNS = ("xx", "xy", "xz", "yy", "yz", "zz")
+COVARIANCE_INDEX = (0, 1, 2, 4, 5, 8)
 
 
 def _stamps(t: np.ndarray) -> np.ndarray:
@@ -79,10 +85,13 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         cols += [r["counter_torque"], r["inflow_velocity"], r["status"]]
     header += ["wind_speed", "airflow_angle", "wind_speed_variance", "airflow_angle_variance",
                "status", "velocity_x", "velocity_y", "velocity_z", "azimuth", "elevation",
-               "azimuth_variance", "elevation_variance", "rotors_used"]
+               "azimuth_variance", "elevation_variance", "rotors_used",
+               *(f"velocity_covariance_{c}" for c in COVARIANCE_COLUMNS)]
+    cov = wind["velocity_covariance"]
     cols += [wind["speed"], wind["angle"], wind["speed_variance"], wind["angle_variance"],
              wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
-             wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"]]
+             wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
+             *(cov[:, k] for k in COVARIANCE_INDEX)]
     write_table(output_path, header, cols, integer=[h for h in header
                                                    if h.startswith("status")] +
                 ["rotors_used"])

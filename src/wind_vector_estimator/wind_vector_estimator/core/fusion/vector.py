@@ -55,8 +55,8 @@ from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.fusion.base import (
     EMPTY_SAMPLE,
     WindSample,
-    add_direction,
     direction,
+    direction_batch,
     first_order,
     hold_batch,
     last_sample,
@@ -238,21 +238,33 @@ class VectorFusion:
         return self._nullspace_cache[mask]
 
     def _publish(self, q, cov_q, mask: int, status: WindStatus) -> WindSample:
-        """The wind sample of estimate q with covariance cov_q, rotors ``mask`` used."""
+        """The wind sample of estimate q with covariance cov_q, rotors ``mask`` used.
+
+        Variances of functions of q are taken from the observed part of the covariance
+        and the unobserved part (1e6 U) separately and added: through the published
+        covariance they would be small differences of entries near 1e6."""
         rank, unobserved = self._observed(mask)
+        hidden = np.zeros((3, 3))
         if rank < 3:
-            cov_q = with_unobserved(cov_q, unobserved)
-            q = q - unobserved.T @ (unobserved @ q)  # the unseen components: 0
-        cov = tuple(cov_q.ravel().tolist())
+            U = unobserved.T @ unobserved
+            P = np.eye(3) - U
+            cov_q = P @ cov_q @ P
+            hidden = UNOBSERVED_VARIANCE * U
+            q = q - U @ q  # the unseen components: 0
+        cov = tuple((cov_q + hidden).ravel().tolist())
         speed = float(np.linalg.norm(q))
         vel = tuple((-q).tolist())
         if speed > 0.0:
             u = q / speed
-            var_v = min(float(u @ cov_q @ u), UNOBSERVED_VARIANCE)
+            var_v = min(float(u @ cov_q @ u + u @ hidden @ u), UNOBSERVED_VARIANCE)
         else:
             var_v = UNOBSERVED_VARIANCE
-        alpha, var_a = self._angle(q, cov_q)
-        az, el, var_az, var_el = direction(vel, cov)
+        alpha, var_a = self._angle(q, cov_q, hidden)
+        az, el, var_az, var_el = direction(vel, tuple(cov_q.ravel().tolist()))
+        if rank < 3:
+            _, _, hid_az, hid_el = direction(vel, tuple(hidden.ravel().tolist()))
+            var_az = min(var_az + hid_az, UNOBSERVED_VARIANCE)
+            var_el = min(var_el + hid_el, UNOBSERVED_VARIANCE)
         if status == WindStatus.OK and rank < self.geometry_rank:
             # |q| hangs on the unseen components (to second order: no first-order
             # variance shows it), so the speed is not observed
@@ -263,7 +275,7 @@ class VectorFusion:
         return WindSample(int(status), speed, alpha, vel, cov, var_v, var_a, az, el, var_az,
                           var_el, mask)
 
-    def _angle(self, q, cov_q) -> tuple[float, float]:
+    def _angle(self, q, cov_q, hidden) -> tuple[float, float]:
         if self._plane is None:
             return 0.0, UNOBSERVED_VARIANCE
         b, p = self._plane
@@ -272,7 +284,8 @@ class VectorFusion:
         if r2 < 1e-12:
             return 0.0, UNOBSERVED_VARIANCE
         g = (-y * b + x * p) / r2
-        return math.atan2(y, x), min(float(g @ cov_q @ g), UNOBSERVED_VARIANCE)
+        return math.atan2(y, x), min(float(g @ cov_q @ g + g @ hidden @ g),
+                                     UNOBSERVED_VARIANCE)
 
     # ------------------------------------------------------------------ per sample
     def update(self, estimates) -> WindSample:
@@ -391,20 +404,29 @@ class VectorFusion:
         return out
 
     def _outputs_batch(self, q, cov_q, masks) -> dict[str, np.ndarray]:
+        """:meth:`_publish` over arrays (observed and unobserved parts apart, as there)."""
         n = len(q)
         q = q.copy()  # the published estimate (the state stays as it is)
         rank = np.zeros(n, dtype=int)
+        hidden = np.zeros((n, 3, 3))
         for mask in np.unique(masks):
             r, unobserved = self._observed(int(mask))
             sel = masks == mask
             rank[sel] = r
             if r < 3:
-                cov_q[sel] = with_unobserved(cov_q[sel], unobserved)
-                q[sel] = q[sel] - (q[sel] @ unobserved.T) @ unobserved
+                U = unobserved.T @ unobserved
+                P = np.eye(3) - U
+                cov_q[sel] = P @ cov_q[sel] @ P
+                hidden[sel] = UNOBSERVED_VARIANCE * U
+                q[sel] = q[sel] - q[sel] @ U
+
+        def quadratic(g, C):
+            return np.einsum("ni,nij,nj->n", g, C, g)
+
         speed = np.linalg.norm(q, axis=1)
         safe = np.where(speed > 0.0, speed, 1.0)
         u = q / safe[:, None]
-        var_v = np.where(speed > 0.0, np.minimum(np.einsum("ni,nij,nj->n", u, cov_q, u),
+        var_v = np.where(speed > 0.0, np.minimum(quadratic(u, cov_q) + quadratic(u, hidden),
                                                  UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
         if self._plane is None:
             alpha, var_a = np.zeros(n), np.full(n, UNOBSERVED_VARIANCE)
@@ -415,11 +437,19 @@ class VectorFusion:
             g = (-y[:, None] * b + x[:, None] * p) / np.where(r2 < 1e-12, 1.0, r2)[:, None]
             alpha = np.where(r2 < 1e-12, 0.0, np.arctan2(y, x))
             var_a = np.where(r2 < 1e-12, UNOBSERVED_VARIANCE, np.minimum(
-                np.einsum("ni,nij,nj->n", g, cov_q, g), UNOBSERVED_VARIANCE))
+                quadratic(g, cov_q) + quadratic(g, hidden), UNOBSERVED_VARIANCE))
         out = {"speed": speed, "angle": alpha, "velocity": -q,
-               "velocity_covariance": cov_q.reshape(n, 9), "speed_variance": var_v,
-               "angle_variance": var_a, "rotors_used": masks.astype(np.uint32)}
-        add_direction(out)
+               "velocity_covariance": (cov_q + hidden).reshape(n, 9),
+               "speed_variance": var_v, "angle_variance": var_a,
+               "rotors_used": masks.astype(np.uint32)}
+        (out["azimuth"], out["elevation"], var_az, var_el) = direction_batch(
+            -q, cov_q.reshape(n, 9))
+        _, _, hid_az, hid_el = direction_batch(-q, hidden.reshape(n, 9))
+        some = rank < 3
+        out["azimuth_variance"] = np.where(some, np.minimum(var_az + hid_az,
+                                                            UNOBSERVED_VARIANCE), var_az)
+        out["elevation_variance"] = np.where(some, np.minimum(var_el + hid_el,
+                                                              UNOBSERVED_VARIANCE), var_el)
         partial = rank < self.geometry_rank
         calm = ~partial & (speed <= self.config.dead_zone)
         status = np.where(partial, WindStatus.PARTIAL,
