@@ -247,3 +247,28 @@ def test_bad_settings_are_refused(kwargs, match):
     base = {"axes": ((1, 0, 0), (0, 1, 0)), "names": ("a", "b")}
     with pytest.raises(ConfigError, match=match):
         VectorConfig(**{**base, **kwargs})
+
+
+def test_a_lagging_estimate_reports_its_lag_in_the_covariance():
+    """The air turning at 0.1 rad/s (8 m/s): the forgetting-factor average lags by about
+    |q| 0.1 rad/s x 0.2 s = 0.16 m/s, far beyond the noise's sigma of a few mm/s. The lag
+    enters the covariance: the error is within 2 sigma along itself."""
+    n, T = 6000, 1e-3
+    t = np.arange(n) * T
+    q = 8.0 * np.column_stack((np.cos(0.1 * t), np.sin(0.1 * t), np.full(n, 0.2)))
+    rng = np.random.default_rng(2)
+    vp = q @ np.array([unit(a) for a in HEX]).T + rng.normal(0, 0.02, (n, 6))
+    fusion = VectorFusion(VectorConfig(HEX, NAMES6))
+    out = fusion.update_batch([inflow_arrays(vp[:, i], 4e-4) for i in range(6)])
+    k = slice(3000, n)
+    err = out["velocity"][k] + q[k]
+    lag = np.linalg.norm(err, axis=1)
+    assert np.median(lag) > 0.1
+    cov = out["velocity_covariance"][k].reshape(-1, 3, 3)
+    u = err / lag[:, None]
+    sigma = np.sqrt(np.einsum("ni,nij,nj->n", u, cov, u))
+    assert np.mean(lag <= 2.0 * sigma) > 0.9
+    steady = run(VectorFusion(VectorConfig(HEX, NAMES6)), [float(unit(a) @ q[0]) for a in HEX],
+                 var=4e-4)
+    assert np.sqrt(np.max(np.linalg.eigvalsh(np.reshape(steady.velocity_covariance,
+                                                        (3, 3))))) < 0.02

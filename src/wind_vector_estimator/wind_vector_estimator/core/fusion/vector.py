@@ -25,6 +25,14 @@ rho_i) plus a persistent model part mu_i; with b_i = w_i H_i and x_i = sigma_i b
     c_i = lambda rho_i c_i + x_i            m_i = lambda m_i + mu_i b_i
     Cov q = R^-1 (V_S + M R_m M') R^-1      (M = [m_1 .. m_N], R_m: model correlation)
 
+Lag. The model above holds for a steady air velocity; when the air changes faster than
+the estimate follows (a step, a gust, a turning wind) the estimate lags, and the lag is
+no part of Cov q. The innovations r_i = z_i - h_i(q_prev) carry it: averaged as S is,
+D = lambda D + sum_i w_i H_i' r_i, the vector d = R^-1 D is the lag (for a ramp of rate
+q', d -> q' / (1 - lambda), the lag of the average) plus noise about as large as the
+estimate's own. Where d is beyond that noise (d' (2 Cov q)^-1 d > LAG_GATE, a 3-sigma
+test for three degrees of freedom) the published covariance is Cov q + d d'.
+
 Observability. The rotors used at this sample span the observed directions of q; in
 the others (no usable rotor sees them now, or the geometry never does) the published
 covariance has the unobserved variance 1e6. The status is OK when the usable axes span
@@ -74,8 +82,13 @@ _UNUSABLE = tuple(int(s) for s in ROTOR_UNUSABLE)
 #: A direction of q is observed when its information is at least this fraction of the
 #: best observed direction's (the rotors' axes span it well enough).
 RANK_TOLERANCE = 1e-2
+#: The lag d enters the covariance where d' (2 Cov q)^-1 d exceeds this (chi-square of 3
+#: degrees of freedom: 14 is its 0.3 % tail).
+LAG_GATE = 14.0
 #: Least variance used as a weight [m^2/s^2].
 MIN_VARIANCE = 1e-8
+#: Added to 2 Cov q in the lag test, so that a noiseless run does not divide by 0.
+_FLOOR = MIN_VARIANCE * np.eye(3)
 
 
 @dataclass(frozen=True)
@@ -205,6 +218,7 @@ class VectorFusion:
         self.VS = eps * np.eye(3)  # Var of S from the prior: Cov q[0] = 1 / eps
         self.c = np.zeros((self.n, 3))
         self.m = np.zeros((self.n, 3))
+        self.D = np.zeros(3)        # the innovations, averaged as S (the lag d = R^-1 D)
         self.last = EMPTY_SAMPLE
 
     def held(self, status: WindStatus) -> WindSample:
@@ -307,11 +321,13 @@ class VectorFusion:
         sd = np.zeros(self.n)
         mu = np.zeros(self.n)
         mask = 0
+        D = lam * self.D
         for i, e in enumerate(estimates):
             if not use[i]:
                 continue
             H, h = self._jacobian(q_prev, i)
             w = 1.0 / max(e.inflow_velocity_variance, MIN_VARIANCE)
+            D = D + w * H * (e.inflow_velocity - h)
             R = R + w * np.outer(H, H)
             S = S + w * H * (e.inflow_velocity - h + H @ q_prev)
             B[i] = w * H
@@ -328,7 +344,12 @@ class VectorFusion:
         Rinv = np.linalg.inv(R)
         M = self.m.T
         cov_q = Rinv @ (self.VS + M @ self._Rm @ M.T) @ Rinv
-        self.last = self._publish(self.q, 0.5 * (cov_q + cov_q.T), mask, WindStatus.OK)
+        cov_q = 0.5 * (cov_q + cov_q.T)
+        self.D = D
+        lag = Rinv @ D
+        if float(lag @ np.linalg.solve(2.0 * cov_q + _FLOOR, lag)) > LAG_GATE:
+            cov_q = cov_q + np.outer(lag, lag)
+        self.last = self._publish(self.q, cov_q, mask, WindStatus.OK)
         return self.last
 
     # ----------------------------------------------------------------------- batch
@@ -390,8 +411,19 @@ class VectorFusion:
         MRM = np.einsum("nij,ik,nkl->njl", m, self._Rm, m)
         cov_q = np.einsum("nij,njk,nlk->nil", Rinv, VS + MRM, Rinv)
         cov_q = 0.5 * (cov_q + cov_q.transpose(0, 2, 1))
+        # The lag: innovations against the previous sample's estimate, averaged as S.
+        q_prev = np.concatenate((self.q[None], q[:-1]))
+        r = np.where(use, z - (q_prev @ A.T).T, 0.0)                             # (n, N)
+        drive_D = np.einsum("in,ij->nj", w * r, A)
+        D = np.column_stack([first_order(decay, drive_D[:, j], float(self.D[j]))
+                             for j in range(3)])
+        lag = np.einsum("nij,nj->ni", Rinv, D)
+        gate = np.einsum("ni,ni->n", lag,
+                         np.linalg.solve(2.0 * cov_q + _FLOOR, lag[:, :, None])[:, :, 0])
+        published = cov_q + np.where((gate > LAG_GATE)[:, None, None],
+                                     np.einsum("ni,nj->nij", lag, lag), 0.0)
         masks = (use.astype(np.int64) << np.arange(n_r)[:, None]).sum(axis=0)
-        out = self._outputs_batch(q, cov_q, masks)
+        out = self._outputs_batch(q, published, masks)
         held = ~used
         if held.any():
             hold_batch(out, held, np.where(all_unusable, WindStatus.INVALID,
@@ -399,6 +431,7 @@ class VectorFusion:
         if n:
             self.q, self.R, self.S, self.VS = q[-1].copy(), R[-1].copy(), S[-1].copy(), \
                 VS[-1].copy()
+            self.D = D[-1].copy()
             self.c, self.m = c[-1].copy(), m[-1].copy()
             self.last = last_sample(out)
         return out
