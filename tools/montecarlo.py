@@ -7,9 +7,12 @@ angle measurement, 4096 counts, 5 mA current noise), ``--seeds`` runs with diffe
 sensor-noise seeds and a different *plant* C_Q per run: each rotor's table shifted by
 a constant drawn from N(0, torque_coefficient_std), the model error the estimator
 claims. From each run three instants after convergence (1.5, 2.0, 2.5 s: further apart
-than the fusion's memory of 0.2 s) are scored: the share of |error| <= 2 sigma and the
+than the fusion's memory of 0.2 s) are scored where the estimate claims to be one
+(status OK; a perturbed plant may move a rotor onto the flat part of C_Q, and a
+flagged sample is honest whatever its number): the share of |error| <= 2 sigma and the
 median 2 sigma against the RMS error, for each rotor's V_p, the speed V and the angle
-alpha. Target (issue 11): coverage in [90, 99] %, median 2 sigma <= 3x RMS.
+alpha, and the share of samples that were OK. Target (issue 11): coverage in
+[90, 99] %, median 2 sigma <= 3x RMS.
 """
 
 from __future__ import annotations
@@ -24,6 +27,7 @@ import numpy as np
 from propeller_sim.evaluation import simulate_and_estimate, two_sigma_coverage
 from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.loading import load_params_file
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
@@ -44,7 +48,8 @@ def claimed_std(files, rotors) -> list[float]:
 
 
 def errors(point, seeds: int, files=(PAPER,)):
-    """Errors and variances at the scored instants of every seed: dict name -> (e, var)."""
+    """Errors and variances at the scored instants of every seed where the status is OK:
+    dict name -> (e, var, share of the instants that were OK)."""
     _, V, alpha_deg, rpm = point
     names = load_params_file(list(files), "/fusion")["rotor_names"]
     std = claimed_std(list(files), names)
@@ -63,24 +68,28 @@ def errors(point, seeds: int, files=(PAPER,)):
             r = run.rotors[name]
             acc.setdefault(f"V_p {name}", []).append(
                 (r["inflow_velocity"][idx] - run.true_inflow[idx, i],
-                 r["inflow_velocity_variance"][idx]))
+                 r["inflow_velocity_variance"][idx], r["status"][idx] == RotorStatus.OK))
         w = run.wind
+        ok = w["status"][idx] == WindStatus.OK
         acc.setdefault("V", []).append((w["speed"][idx] - run.true_speed[idx],
-                                        w["speed_variance"][idx]))
+                                        w["speed_variance"][idx], ok))
         acc.setdefault("alpha", []).append((w["angle"][idx] - run.true_angle[idx],
-                                            w["angle_variance"][idx]))
-    return {k: (np.concatenate([e for e, _ in v]), np.concatenate([s for _, s in v]))
-            for k, v in acc.items()}
+                                            w["angle_variance"][idx], ok))
+    out = {}
+    for k, v in acc.items():
+        e, var, ok = (np.concatenate([x[j] for x in v]) for j in range(3))
+        out[k] = (e[ok], var[ok], float(np.mean(ok)))
+    return out
 
 
 def table(seeds: int) -> str:
-    rows = ["| operating point | quantity | 2-sigma coverage | median 2 sigma | RMS error | "
-            "ratio |", "|---|---|---|---|---|---|"]
+    rows = ["| operating point | quantity | OK | 2-sigma coverage | median 2 sigma | RMS error "
+            "| ratio |", "|---|---|---|---|---|---|---|"]
     for point in POINTS:
-        for name, (e, var) in errors(point, seeds).items():
+        for name, (e, var, ok) in errors(point, seeds).items():
             cov, two_sigma, rms = two_sigma_coverage(e, var)
             scale, unit = (math.degrees(1.0), "deg") if name == "alpha" else (1.0, "m/s")
-            rows.append(f"| {point[0]} | {name} | {100 * cov:.1f} % | "
+            rows.append(f"| {point[0]} | {name} | {100 * ok:.0f} % | {100 * cov:.1f} % | "
                         f"{scale * two_sigma:.4f} {unit} | {scale * rms:.4f} {unit} | "
                         f"{two_sigma / rms:.2f} |")
     return "\n".join(rows)

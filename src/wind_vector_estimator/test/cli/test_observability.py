@@ -99,7 +99,7 @@ def test_a_partial_point_says_what_is_missing(tmp_path, capsys):
     text = capsys.readouterr().out
     assert "| rz | 6000 | 0.000 | 0.000 | SATURATED |" in text
     assert "Status **PARTIAL**" in text and "span 2 of the 3" in text
-    assert "is missing, from the speed" in text
+    assert "the speed, which hangs on them, is reported as unobserved" in text
 
 
 def test_a_scenario_point_is_the_simulator_block_at_that_time(tmp_path, capsys):

@@ -426,9 +426,9 @@ def point_report(vehicle: Vehicle, point: OperatingPoint, p: Prediction) -> str:
               f"speed {p.speed_two_sigma[0]:.4g} m/s.", "",
               "Covariance of the air velocity [m^2/s^2] (1e6: unobserved):", "", "```"]
     if p.status[0] == WindStatus.PARTIAL:  # before the covariance block
-        lines[-3:-3] = ["The estimate lies in the observed directions: its component in the "
-                        "unobserved ones (variance 1e6) is missing, from the speed and its "
-                        "2σ too.", ""]
+        lines[-3:-3] = ["The estimate lies in the observed directions: its components in "
+                        "the unobserved ones are 0 with variance 1e6, and the speed, which "
+                        "hangs on them, is reported as unobserved (variance 1e6).", ""]
     lines += ["  ".join(f"{x:12.5g}" for x in row) for row in cov]
     lines += ["```", ""]
     return "\n".join(lines)
