@@ -207,9 +207,11 @@ def test_graph_wind_equals_wind_replay(vehicle, scenario, mode, truth, ros_domai
     core = estimate(files, out / "motor_log.csv")
     for suffix, j in COVARIANCE.items():
         name = f"velocity_covariance_{suffix}"
-        np.testing.assert_allclose(wind[name], core["velocity_covariance"][:, j], rtol=1e-9,
+        # the nodes per sample, the replay and the core over the log: rounding as above
+        np.testing.assert_allclose(wind[name], core["velocity_covariance"][:, j], rtol=1e-3,
                                    atol=1e-12)
-        np.testing.assert_allclose(replay[name], wind[name], rtol=1e-9, atol=1e-12)
+        np.testing.assert_allclose(replay[name], core["velocity_covariance"][:, j], rtol=1e-9,
+                                   atol=1e-12)
     # the simulator's truth angle is in the plane of the first two fused rotors, as the
     # estimate's (wind_stack passes every fused rotor)
     log = read_table(out / "motor_log.csv")

@@ -280,7 +280,7 @@ def main(argv: list[str] | None = None) -> int:
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()
-    import rclpy
+    from wind_vector_estimator.ros.runtime.runner import shutdown
     try:
         if args.mode == "single":
             recorder, codes, complete = run_single(args.params_file, ns, run, with_sim,
@@ -294,7 +294,7 @@ def main(argv: list[str] | None = None) -> int:
             recorder.write(out)
         recorder.destroy_node()
     finally:
-        rclpy.try_shutdown()
+        shutdown()
     elapsed = time.monotonic() - start
     bad = {name: code for name, code in codes.items() if code != 0}
     print(f"wind_stack: {args.mode} mode, {elapsed:.1f} s; wind estimates {winds}"

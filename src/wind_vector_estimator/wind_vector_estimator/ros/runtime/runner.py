@@ -14,6 +14,7 @@ import sys
 from collections.abc import Callable
 
 import rclpy
+from rclpy._rclpy_pybind11 import RCLError
 from rclpy.executors import ExternalShutdownException
 from rclpy.node import Node
 
@@ -26,6 +27,16 @@ from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
 
 #: Exit code of a node refused at start-up for an invalid configuration.
 EXIT_CONFIG_ERROR = 2
+
+
+def shutdown() -> None:
+    """Shut the default context down unless it is already (SIGINT's handler may shut it
+    down between ``try_shutdown``'s check and its call: that race is not an error)."""
+    try:
+        rclpy.try_shutdown()
+    except RCLError:
+        if rclpy.ok():
+            raise
 
 
 def params_files(argv: list[str]) -> list[str]:
@@ -80,5 +91,5 @@ def run(factory: Callable[[], Node], argv: list[str] | None = None) -> int:
     finally:
         if node is not None:
             node.destroy_node()
-        rclpy.try_shutdown()
+        shutdown()
     return code
