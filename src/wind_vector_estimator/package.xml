@@ -17,6 +17,9 @@
   <exec_depend>python3-scipy</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
+  <!-- CSV in/out of wind_replay and ROS 2 bags without rosbag2 (requirements-system.txt) -->
+  <exec_depend>python3-pyarrow</exec_depend>
+  <exec_depend>python3-rosbags</exec_depend>
   <!-- the node-graph test library (wind_vector_estimator.testing) ships with the package -->
   <exec_depend>python3-pytest</exec_depend>
   <exec_depend>domain_coordinator</exec_depend>

@@ -1,0 +1,358 @@
+"""ROS 2 bags (rosbag2 storage: MCAP ``.mcap`` or sqlite3 ``.db3``) in and out.
+
+Pure Python with the `rosbags <https://pypi.org/project/rosbags/>`_ library: no rclpy,
+no rosbag2. The wind_msgs types are registered in rosbags' typestore from the
+package's own ``.msg`` files (found through the ament index, or given as a directory),
+so the definitions are never written twice; std_msgs and geometry_msgs come with
+rosbags' Jazzy store.
+
+* :func:`read_motor_bag`: the ``<namespace>/<rotor>/motor_state`` topics
+  (wind_msgs/MotorState) as the columns of a motor log (:mod:`.motor_log`), one row per
+  stamp, with each sample's sequence and frame. The bag's own message definitions are
+  used to decode it (a bag recorded before a field was added still reads).
+* :class:`BagWriter`: messages (rosbags objects or CDR bytes, e.g. from rclpy's
+  ``serialize_message``) into one ``.mcap`` or ``.db3`` file.
+
+rosbags is imported when a bag is read or written, not with this module (its import
+costs a few tenths of a second that a CSV replay does not pay).
+"""
+
+from __future__ import annotations
+
+import shutil
+import tempfile
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+
+import numpy as np
+
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.timebase import NS_PER_S
+from wind_vector_estimator.io.motor_log import LogError
+
+MOTOR_STATE = "wind_msgs/msg/MotorState"
+ROTOR_AIRFLOW = "wind_msgs/msg/RotorAirflow"
+WIND_ESTIMATE = "wind_msgs/msg/WindEstimate"
+TWIST = "geometry_msgs/msg/TwistWithCovarianceStamped"
+#: Bag file suffixes and their rosbag2 storage.
+STORAGE = {".mcap": "MCAP", ".db3": "SQLITE3"}
+
+
+class BagError(LogError):
+    """A bag that cannot be read or written; the message says what and where."""
+
+
+def is_bag(path: str | Path) -> bool:
+    """Is ``path`` a bag file (by its suffix) or a rosbag2 directory?"""
+    p = Path(path)
+    return p.suffix in STORAGE or (p.is_dir() and (p / "metadata.yaml").is_file())
+
+
+def topic_name(namespace: str, name: str) -> str:
+    """The absolute topic ``name`` in ``namespace`` ('' or '/' for the root)."""
+    ns = namespace.strip("/")
+    return f"/{ns}/{name}" if ns else f"/{name}"
+
+
+def wind_msgs_directory() -> Path:
+    """The installed wind_msgs ``msg`` directory (ament index)."""
+    from ament_index_python.packages import (
+        PackageNotFoundError,
+        get_package_share_directory,
+    )
+
+    try:
+        return Path(get_package_share_directory("wind_msgs")) / "msg"
+    except (PackageNotFoundError, LookupError, ValueError) as exc:
+        raise BagError("the wind_msgs package is not installed (source the workspace): "
+                       f"{exc}") from None
+
+
+@lru_cache(maxsize=4)
+def typestore(msg_directory: Path | None = None):
+    """rosbags' Jazzy typestore with the wind_msgs types of ``msg_directory`` (default:
+    the installed package's) registered."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    directory = Path(msg_directory) if msg_directory is not None else wind_msgs_directory()
+    files = sorted(directory.glob("*.msg"))
+    if not files:
+        raise BagError(f"no .msg files in {directory}")
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for f in files:
+        types.update(get_types_from_msg(f.read_text(), f"wind_msgs/msg/{f.stem}"))
+    store.register(types)
+    return store
+
+
+def twist_covariance(velocity_covariance) -> list[float]:
+    """TwistWithCovariance's 6x6 covariance (row-major) of a linear velocity with the 3x3
+    ``velocity_covariance`` (row-major, 9 numbers); the angular part is unknown
+    (:data:`UNOBSERVED_VARIANCE` on its diagonal)."""
+    cov = [0.0] * 36
+    for i in range(3):
+        for j in range(3):
+            cov[6 * i + j] = float(velocity_covariance[3 * i + j])
+        cov[6 * (i + 3) + i + 3] = UNOBSERVED_VARIANCE
+    return cov
+
+
+# ------------------------------------------------------------------------ reading
+@dataclass
+class MotorBag:
+    """The motor samples of a bag as motor-log columns.
+
+    Attributes
+    ----------
+    columns : dict of str to ndarray
+        ``time`` [s] (the stamps, as the observer node converts them), per rotor i
+        (1-based, the order of ``rotors``) ``current_i`` [A], ``omega_i`` [rad/s],
+        ``angle_i`` [rad], and ``voltage_i`` [V] where the bag's MotorState has that
+        field; NaN where rotor i has no sample at a row's stamp.
+    stamps : ndarray of int64
+        Each row's stamp [ns].
+    sequence : dict of str to ndarray of int64
+        Each rotor's MotorState.sequence per row (-1 where it has no sample).
+    frame_id : dict of str to str
+        Each rotor's frame (of its first sample).
+    missing : int
+        Rotor samples missing: rows where a rotor has no message with the row's stamp
+        (its cells are NaN, so the estimator flags them).
+    duplicates : int
+        Samples dropped because their rotor had one with the same stamp already.
+    """
+
+    columns: dict[str, np.ndarray]
+    stamps: np.ndarray
+    sequence: dict[str, np.ndarray]
+    frame_id: dict[str, str]
+    missing: int = 0
+    duplicates: int = 0
+    topics: dict[str, str] = field(default_factory=dict)  # rotor -> its topic
+
+
+def _reader_typestore(connections):
+    """A typestore that decodes the bag's connections with the bag's own definitions
+    (falling back to the installed wind_msgs for a bag that has none)."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    store = get_typestore(Stores.ROS2_JAZZY)
+    types = {}
+    for c in connections:
+        if c.msgdef is not None and c.msgdef.data and c.msgdef.format.name == "MSG":
+            types.update(get_types_from_msg(c.msgdef.data, c.msgtype))
+    if MOTOR_STATE not in types:
+        return typestore()
+    store.register({k: v for k, v in types.items() if k not in store.types})
+    return store
+
+
+def read_motor_bag(path: str | Path, rotors: list[str], namespace: str = ""
+                   ) -> MotorBag:
+    """The ``<namespace>/<rotor>/motor_state`` samples of the bag ``path`` (a ``.mcap``
+    or ``.db3`` file, or a rosbag2 directory), one row per stamp in the order the
+    stamps first appear in the bag (as the nodes receive them: a stamp that goes back
+    gives a row whose time goes back, which the estimator flags)."""
+    from rosbags.rosbag2 import Reader
+
+    path = Path(path)
+    if not path.exists():
+        raise BagError(f"input file not found: {path}")
+    topics = {topic_name(namespace, f"{r}/motor_state"): k for k, r in enumerate(rotors)}
+    try:
+        with Reader(path) as reader:
+            found = {c.topic: c for c in reader.connections}
+            missing = [t for t in topics if t not in found]
+            if missing:
+                have = ", ".join(sorted(found)) or "none"
+                raise BagError(f"{path}: no topic {', '.join(missing)} (the params give "
+                               f"rotors {', '.join(rotors)}, namespace "
+                               f"'{namespace or '/'}'; topics in the bag: {have})")
+            wrong = [f"{t} is {found[t].msgtype}" for t in topics
+                     if found[t].msgtype != MOTOR_STATE]
+            if wrong:
+                raise BagError(f"{path}: {', '.join(wrong)}, not {MOTOR_STATE}")
+            conns = [c for c in reader.connections if c.topic in topics]
+            store = _reader_typestore(conns)
+            fields = store.types[MOTOR_STATE].__dataclass_fields__
+            has_voltage = "voltage" in fields
+            rows = []
+            for conn, _, raw in reader.messages(connections=conns):
+                m = store.deserialize_cdr(raw, MOTOR_STATE)
+                s = m.header.stamp
+                rows.append((topics[conn.topic], s.sec * NS_PER_S + s.nanosec, m.sequence,
+                             m.current, m.angular_velocity, m.angle,
+                             m.voltage if has_voltage else np.nan, m.header.frame_id))
+    except BagError:
+        raise
+    except Exception as exc:  # rosbags raises its own errors, OSError, KeyError...
+        raise BagError(f"{path}: cannot read the bag: {exc}") from None
+    return _align(rows, rotors, has_voltage, {rotors[k]: t for t, k in topics.items()})
+
+
+def _align(rows, rotors, has_voltage, topics) -> MotorBag:
+    """One row per stamp (in the order the stamps first appear), each rotor's sample in
+    its row; a rotor's second sample with a stamp it had already is dropped."""
+    n_msgs = len(rows)
+    rotor = np.fromiter((r[0] for r in rows), dtype=np.int64, count=n_msgs)
+    stamp = np.fromiter((r[1] for r in rows), dtype=np.int64, count=n_msgs)
+    values = np.array([r[2:7] for r in rows], dtype=float).reshape(n_msgs, 5)
+    sequence_all = np.fromiter((r[2] for r in rows), dtype=np.int64, count=n_msgs)
+    # first sample of each (rotor, stamp): the others are duplicates
+    _, first = np.unique(np.column_stack([stamp, rotor]), axis=0, return_index=True)
+    keep = np.sort(first)
+    duplicates = n_msgs - len(keep)
+    unique, first_at, inverse = np.unique(stamp, return_index=True, return_inverse=True)
+    by_appearance = np.argsort(first_at, kind="stable")
+    row_of_unique = np.empty(len(unique), dtype=np.int64)
+    row_of_unique[by_appearance] = np.arange(len(unique))
+    row = row_of_unique[inverse.ravel()]
+    n = len(unique)
+    stamps = unique[by_appearance]
+    sec, nsec = np.divmod(stamps, NS_PER_S)
+    columns = {"time": sec.astype(float) + nsec.astype(float) * 1e-9}
+    sequence, frame_id = {}, {}
+    names = ("current", "omega", "angle") + (("voltage",) if has_voltage else ())
+    missing = 0
+    for k, name in enumerate(rotors):
+        mine = keep[rotor[keep] == k]
+        seq = np.full(n, -1, dtype=np.int64)
+        seq[row[mine]] = sequence_all[mine]
+        for c, name_c in enumerate(names):
+            col = np.full(n, np.nan)
+            col[row[mine]] = values[mine, 1 + c]
+            columns[f"{name_c}_{k + 1}"] = col
+        sequence[name] = seq
+        frame_id[name] = rows[mine[0]][7] if len(mine) else name
+        missing += n - len(mine)
+    return MotorBag(columns, stamps, sequence, frame_id, missing, duplicates, topics)
+
+
+# ------------------------------------------------------------------------ writing
+class BagWriter:
+    """Messages into one bag file, ``.mcap`` (MCAP) or ``.db3`` (sqlite3), replaced if it
+    exists. rosbags writes a rosbag2 directory; it is made next to ``path`` and its
+    storage file moved to ``path`` on :meth:`close` (a single file that the bag tools
+    open, ``ros2 bag play`` included), so an aborted run leaves no partial file.
+
+    Use as a context manager; :meth:`write` takes a rosbags message object,
+    :meth:`write_raw` its CDR bytes (as rclpy's ``serialize_message`` gives them)."""
+
+    def __init__(self, path: str | Path, store=None):
+        self.path = Path(path)
+        if self.path.suffix not in STORAGE:
+            raise BagError(f"{self.path}: a bag file is .mcap or .db3")
+        self.store = store if store is not None else typestore()
+        self._tmp: Path | None = None
+        self._writer = None
+        self._connections: dict[str, object] = {}
+
+    def __enter__(self) -> BagWriter:
+        from rosbags.rosbag2 import StoragePlugin, Writer
+
+        self.path.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = Path(tempfile.mkdtemp(prefix=".bag-", dir=self.path.parent))
+        self._writer = Writer(self._tmp / self.path.stem, version=9,
+                              storage_plugin=getattr(StoragePlugin,
+                                                     STORAGE[self.path.suffix]))
+        self._writer.open()
+        return self
+
+    def connection(self, topic: str, msgtype: str):
+        """The connection of ``topic`` (added on first use)."""
+        conn = self._connections.get(topic)
+        if conn is None:
+            conn = self._writer.add_connection(topic, msgtype, typestore=self.store)
+            self._connections[topic] = conn
+        return conn
+
+    def write_raw(self, topic: str, msgtype: str, timestamp: int, data: bytes) -> None:
+        """CDR bytes of one message, logged at ``timestamp`` [ns]."""
+        self._writer.write(self.connection(topic, msgtype), int(timestamp), data)
+
+    def write(self, topic: str, msgtype: str, timestamp: int, msg) -> None:
+        self.write_raw(topic, msgtype, timestamp, self.store.serialize_cdr(msg, msgtype))
+
+    def __exit__(self, exc_type, exc, tb) -> None:
+        try:
+            if exc_type is None:
+                self._writer.close()
+                written = self._tmp / self.path.stem / f"{self.path.stem}{self.path.suffix}"
+                written.replace(self.path)
+        finally:
+            shutil.rmtree(self._tmp, ignore_errors=True)
+
+
+def stamp(store, ns: int, frame_id: str):
+    """A std_msgs/Header of the stamp ``ns`` [ns] and ``frame_id``."""
+    sec, nanosec = divmod(int(ns), NS_PER_S)
+    types = store.types
+    return types["std_msgs/msg/Header"](
+        stamp=types["builtin_interfaces/msg/Time"](sec=sec, nanosec=nanosec),
+        frame_id=frame_id)
+
+
+def _fields(store, msgtype: str) -> list[str]:
+    """The data fields of ``msgtype`` (no constants), in definition order."""
+    return [f for f in store.types[msgtype].__dataclass_fields__
+            if f != "__msgtype__" and not f.isupper()]
+
+
+def write_estimate_bag(path: str | Path, stamps: np.ndarray, rotors: dict[str, dict],
+                       wind: dict[str, np.ndarray], body_frame: str, namespace: str = "",
+                       twist: bool = True, store=None) -> dict[str, int]:
+    """The estimates as the nodes publish them, logged at their stamps: per rotor
+    ``<namespace>/<rotor>/airflow`` (wind_msgs/RotorAirflow), ``<namespace>/wind``
+    (wind_msgs/WindEstimate) and, with ``twist``, ``<namespace>/wind/twist``
+    (geometry_msgs/TwistWithCovarianceStamped).
+
+    ``rotors`` maps each rotor to its estimate arrays (named as the RotorAirflow
+    fields) plus ``sequence`` (int array; a sample with a negative sequence had no
+    input and is not written) and ``frame_id``; ``wind`` holds the arrays named as
+    WindEstimate's fields (``velocity`` (n, 3), ``velocity_covariance`` (n, 9)).
+    Returns the number of messages per topic."""
+    store = store if store is not None else typestore()
+    types = store.types
+    vector3 = types["geometry_msgs/msg/Vector3"]
+    airflow = types[ROTOR_AIRFLOW]
+    estimate = types[WIND_ESTIMATE]
+    twist_stamped = types[TWIST]
+    with_covariance = types["geometry_msgs/msg/TwistWithCovariance"]
+    plain_twist = types["geometry_msgs/msg/Twist"]
+    airflow_fields = [f for f in _fields(store, ROTOR_AIRFLOW)
+                      if f not in ("header", "sequence")]
+    wind_fields = [f for f in _fields(store, WIND_ESTIMATE)
+                   if f not in ("header", "velocity", "velocity_covariance")]
+    per_rotor = [(topic_name(namespace, f"{r}/airflow"), est["frame_id"],
+                  est["sequence"].tolist(), [est[f].tolist() for f in airflow_fields])
+                 for r, est in rotors.items()]
+    scalars = [wind[f].tolist() for f in wind_fields]
+    velocity = np.asarray(wind["velocity"], dtype=float).tolist()
+    covariance = np.ascontiguousarray(wind["velocity_covariance"], dtype=float)
+    wind_topic, twist_topic = topic_name(namespace, "wind"), topic_name(namespace, "wind/twist")
+    counts = dict.fromkeys([t for t, *_ in per_rotor] + [wind_topic]
+                           + ([twist_topic] if twist else []), 0)
+    with BagWriter(path, store) as bag:
+        for k, ns in enumerate(int(s) for s in stamps):
+            for topic, frame, sequence, cols in per_rotor:  # as the observers publish
+                if sequence[k] < 0:
+                    continue
+                bag.write(topic, ROTOR_AIRFLOW, ns, airflow(
+                    header=stamp(store, ns, frame), sequence=sequence[k],
+                    **{f: c[k] for f, c in zip(airflow_fields, cols, strict=True)}))
+                counts[topic] += 1
+            header = stamp(store, ns, body_frame)  # as the fusion publishes
+            v = vector3(x=velocity[k][0], y=velocity[k][1], z=velocity[k][2])
+            bag.write(wind_topic, WIND_ESTIMATE, ns, estimate(
+                header=header, velocity=v, velocity_covariance=covariance[k].copy(),
+                **{f: c[k] for f, c in zip(wind_fields, scalars, strict=True)}))
+            counts[wind_topic] += 1
+            if twist:
+                bag.write(twist_topic, TWIST, ns, twist_stamped(
+                    header=header, twist=with_covariance(
+                        twist=plain_twist(linear=v, angular=vector3(x=0.0, y=0.0, z=0.0)),
+                        covariance=np.array(twist_covariance(covariance[k])))))
+                counts[twist_topic] += 1
+    return counts
