@@ -14,7 +14,7 @@ test: build  ## lint, then every test (unit, property-based, node graph)
 	$(IN_WS) ruff check . && python -m pytest
 
 demo: build  ## the main job
-	$(IN_WS) wind_stack --params-file config/paper.yaml --mode single --record-airflow --output $(DEMO_OUT)
+	$(IN_WS) wind_stack --params-file config/paper.yaml --mode single --record-airflow --output $(DEMO_OUT) --bag $(DEMO_OUT)/run.mcap
 
 lint: build
 	$(IN_WS) ruff check .

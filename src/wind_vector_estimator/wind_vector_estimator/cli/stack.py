@@ -2,7 +2,7 @@
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
                [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
-               [--no-sim] [--timeout S]
+               [--no-sim] [--timeout S] [--bag RUN.mcap]
 
 ``--mode multi`` (default) runs one process per node; ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
@@ -17,7 +17,10 @@ With the simulator, the estimator nodes start first; the simulator starts once t
 the scenario's last sample has arrived (non-zero if a node failed or samples were
 lost). ``--output DIR`` writes the simulator's log ``motor_log.csv`` (every sample and
 its truth; wind_replay's input format), the recorded estimates ``airflow.csv`` and
-``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs.
+``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs. ``--bag RUN.mcap`` (or
+``.db3``) writes a ROS 2 bag of what the recorder receives: every ``<rotor>/motor_state``
+sample (the recorder subscribes them for this), ``wind`` and, with
+``--record-airflow``, ``<rotor>/airflow`` (``wind_replay --input RUN.mcap`` replays it).
 """
 
 from __future__ import annotations
@@ -76,22 +79,28 @@ def check_configuration(files: list[str], ns: str, with_sim: bool):
 class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
-    def __init__(self, rotors, samples, period, timeout, fused, record_airflow):
+    def __init__(self, rotors, samples, period, timeout, fused, record_airflow, bag=False):
         self.rotors = rotors
         self.fused = fused
         # airflow readers per rotor: the fusion (its two rotors) and the recorder (all)
         self.airflow_readers = {r: (r in fused) + bool(record_airflow) for r in rotors}
+        # motor_state readers per rotor: the observer, and the recorder for a bag
+        self.bag = bag
+        self.motor_readers = 1 + bool(bag)
         self.samples = samples
         self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
         self.deadline = time.monotonic() + timeout
 
     def complete(self, recorder) -> bool:
+        """The last sample's wind estimate arrived (and, for a bag, every sample)."""
         return self.last_ns is not None and recorder.last_wind_stamp is not None and \
-            recorder.last_wind_stamp >= self.last_ns
+            recorder.last_wind_stamp >= self.last_ns and (
+                not self.bag or all(recorder.motor_samples[r] >= self.samples
+                                    for r in self.rotors))
 
     def estimator_ready(self, recorder) -> bool:
         return (recorder.count_publishers("wind") > 0
-                and all(recorder.count_subscribers(f"{r}/motor_state") > 0
+                and all(recorder.count_subscribers(f"{r}/motor_state") >= self.motor_readers
                         for r in self.rotors)
                 and all(recorder.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
                         for r in self.rotors))
@@ -135,7 +144,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
     nodes = [*observers.values(), fusion]
-    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    recorder = Recorder(run.rotors, airflow=airflow, bag=run.bag, namespace=ns or "/")
     for n in nodes + [recorder]:
         executor.add_node(n)
 
@@ -151,7 +160,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if not spin_until(executor, recorder_connected, run.deadline):
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
-        overrides = [Parameter("wait_for_subscribers", value=0),
+        # the observers are wired directly; a bag's recorder subscribes motor_state
+        overrides = [Parameter("wait_for_subscribers", value=int(run.bag)),
                      Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
@@ -204,7 +214,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         start(f"observer_{r}", "observer", namespaced(ns, r))
     start("fusion", "fusion", ns or "/")
     rclpy.init(args=ros_args(files))
-    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    recorder = Recorder(run.rotors, airflow=airflow, bag=run.bag, namespace=ns or "/")
     executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
@@ -223,7 +233,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         # Seeing both ends of a topic in the graph does not mean the two processes have
         # matched each other yet (with many participants this takes longer): settle.
         spin_until(executor, lambda: False, time.monotonic() + SETTLE_TIME, failed)
-        extra = ["-p", "wait_for_subscribers:=1",
+        extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
                  "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
@@ -264,7 +274,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-sim", action="store_true",
                         help="estimator only (real motor drivers), until Ctrl-C")
     parser.add_argument("--timeout", type=float, help="give up after this many seconds")
+    parser.add_argument("--bag", help="also write a ROS 2 bag (.mcap or .db3) of the motor "
+                        "samples and the recorded estimates")
     args = parser.parse_args(argv)
+    if args.bag and Path(args.bag).suffix not in (".mcap", ".db3"):
+        parser.error(f"--bag {args.bag}: give a .mcap or .db3 file")
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
     with_sim = not args.no_sim
@@ -276,7 +290,7 @@ def main(argv: list[str] | None = None) -> int:
     rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
-    run = Run(rotors, samples, period, timeout, fused, args.record_airflow)
+    run = Run(rotors, samples, period, timeout, fused, args.record_airflow, bool(args.bag))
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()
@@ -292,6 +306,9 @@ def main(argv: list[str] | None = None) -> int:
         winds = len(recorder.wind)
         if out is not None:
             recorder.write(out)
+        if args.bag:
+            messages = recorder.write_bag(Path(args.bag))
+            print(f"wind_stack: {messages} messages -> {args.bag}")
         recorder.destroy_node()
     finally:
         shutdown()

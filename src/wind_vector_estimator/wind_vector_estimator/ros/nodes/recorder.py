@@ -13,7 +13,13 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
   ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2], and ``rotors_used`` (bit mask), as in
   wind_msgs/WindEstimate.
 
-The motor samples and the truth are logged by the simulator itself (its
+With ``bag=True`` it also keeps every message it receives as CDR bytes, with the wall
+time of arrival [ns], and subscribes ``<rotor>/motor_state`` too (raw: the bytes are
+not decoded), so that :meth:`write_bag` writes an MCAP (or sqlite3) bag of the run:
+``<rotor>/motor_state``, ``wind`` and, with ``airflow=True``, ``<rotor>/airflow``
+(wind_replay replays such a bag as it replays the simulator's CSV log).
+
+Otherwise the motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
 Callbacks only append numbers to ``array.array`` columns (which the garbage collector
 does not track, so a long recording does not slow down collections); everything else
@@ -29,8 +35,9 @@ from pathlib import Path
 
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.serialization import serialize_message
 
-from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import stamp_ns
 
@@ -66,7 +73,7 @@ class Columns:
 
 class Recorder(Node):
     def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
-                 **kwargs):
+                 bag: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
         self.rotors = rotors
         self.record_airflow = airflow
@@ -74,14 +81,43 @@ class Recorder(Node):
                          reliability=ReliabilityPolicy.RELIABLE)
         self.airflow = {r: Columns(4) for r in rotors}
         self.wind = Columns(len(WIND_COLUMNS) - 1)
+        #: With ``bag``: (topic index, arrival wall time [ns], CDR bytes) per message.
+        self.bag = [] if bag else None
+        self.bag_topics: list[tuple[str, str]] = []  # (relative name, type)
+        self.motor_samples = {r: 0 for r in rotors}
         self.subs = [self.create_subscription(
-            RotorAirflow, f"{r}/airflow",
-            lambda m, _r=r: self.airflow[_r].append(
-                stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
-                m.inflow_velocity_variance, m.status), qos) for r in rotors if airflow]
+            RotorAirflow, f"{r}/airflow", lambda m, _r=r: self.on_airflow(_r, m), qos)
+            for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+        if bag:
+            self._wind_topic = self._bag_topic("wind", WindEstimate)
+            self._airflow_topic = {r: self._bag_topic(f"{r}/airflow", RotorAirflow)
+                                   for r in rotors if airflow}
+            motor = {r: self._bag_topic(f"{r}/motor_state", MotorState) for r in rotors}
+            self.subs += [self.create_subscription(
+                MotorState, f"{r}/motor_state",
+                lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
+                for r in rotors]
+
+    def _bag_topic(self, name: str, msg_type) -> int:
+        self.bag_topics.append((name, msg_type.__module__.split(".")[0] + "/msg/"
+                                + msg_type.__name__))
+        return len(self.bag_topics) - 1
+
+    def on_motor_state(self, rotor: str, topic: int, raw: bytes) -> None:
+        self.motor_samples[rotor] += 1
+        self.bag.append((topic, time.time_ns(), raw))
+
+    def on_airflow(self, rotor: str, m: RotorAirflow) -> None:
+        self.airflow[rotor].append(stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
+                                   m.inflow_velocity_variance, m.status)
+        if self.bag is not None:
+            self.bag.append((self._airflow_topic[rotor], time.time_ns(),
+                             serialize_message(m)))
 
     def on_wind(self, m: WindEstimate) -> None:
+        if self.bag is not None:
+            self.bag.append((self._wind_topic, time.time_ns(), serialize_message(m)))
         c = m.velocity_covariance
         self.wind.append(stamp_ns(m.header), m.speed, m.angle, m.velocity.x, m.velocity.y,
                          m.velocity.z, m.speed_variance, m.angle_variance, m.status,
@@ -92,6 +128,18 @@ class Recorder(Node):
     @property
     def last_wind_stamp(self) -> int | None:
         return self.wind.stamps[-1] if len(self.wind) else None
+
+    def write_bag(self, path: Path) -> int:
+        """The recorded messages as a bag (``.mcap`` or ``.db3``); returns their number."""
+        from wind_vector_estimator.io.bag import BagWriter, topic_name
+
+        names = [(topic_name(self.get_namespace(), n), t) for n, t in self.bag_topics]
+        with BagWriter(path) as bag:
+            for topic, msg_type in names:
+                bag.connection(topic, msg_type)  # every topic, even one without messages
+            for k, ns, raw in self.bag:
+                bag.write_raw(names[k][0], names[k][1], ns, raw)
+        return len(self.bag)
 
     def write(self, directory: Path) -> dict[str, Path]:
         directory.mkdir(parents=True, exist_ok=True)
