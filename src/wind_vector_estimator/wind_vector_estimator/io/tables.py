@@ -1,30 +1,75 @@
-"""Numeric CSV tables: estimates out (exact round trip), any numeric CSV in."""
+"""Numeric CSV tables: estimates out (exact round trip), any numeric CSV in.
+
+Both directions use pyarrow's CSV writer and reader (C++, multi-threaded reading).
+The writer formats a double as the shortest decimal that reads back as the same
+double (``0.1``, ``1e-07``, ``-0``, ``inf``, ``nan``): every double round-trips exactly,
+through pyarrow, Python's ``float`` or numpy alike (test/io/test_tables.py).
+"""
 
 from __future__ import annotations
 
-import csv
 from collections.abc import Sequence
 from pathlib import Path
 
 import numpy as np
 
+#: Cells read as missing (NaN): only the empty cell; ``nan`` is a number (NaN).
+NULL_VALUES = [""]
+
+
+def csv_modules():
+    """pyarrow's ``pyarrow`` and ``pyarrow.csv`` (imported on first use)."""
+    import pyarrow
+    import pyarrow.csv
+
+    return pyarrow, pyarrow.csv
+
 
 def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.ndarray],
                 integer: Sequence[str] = ()) -> None:
-    """Columns as CSV; ``%.17g`` round-trips every double exactly, ``integer`` columns
-    (e.g. statuses) are written as integers."""
-    fmt = ",".join("%d" if h in integer else "%.17g" for h in header) + "\n"
-    table = np.column_stack([np.asarray(c, dtype=float) for c in columns]) if columns else \
-        np.zeros((0, 0))
-    with Path(path).open("w") as f:
-        f.write(",".join(header) + "\n")
-        f.writelines(fmt % tuple(row) for row in table.tolist())
+    """Columns as CSV (a header row, then one row per element); doubles in their
+    shortest exact form, ``integer`` columns (e.g. statuses) as integers."""
+    pa, pacsv = csv_modules()
+    names = list(header)
+    if len(names) != len(columns):
+        raise ValueError(f"{len(names)} names for {len(columns)} columns")
+    arrays = []
+    for name, c in zip(names, columns, strict=True):
+        values = np.asarray(c)
+        if name in integer:
+            arrays.append(pa.array(values.astype(np.int64)))
+        else:
+            arrays.append(pa.array(values.astype(float, copy=False)))
+    with Path(path).open("wb") as f:
+        f.write((",".join(names) + "\n").encode())
+        if arrays and len(arrays[0]):
+            table = pa.Table.from_arrays(arrays, names=[f"c{k}" for k in range(len(names))])
+            pacsv.write_csv(table, f, pacsv.WriteOptions(include_header=False,
+                                                          quoting_style="none"))
+
+
+def read_columns(path: str | Path, names: Sequence[str], column_names: Sequence[str]
+                 ) -> dict[str, np.ndarray]:
+    """Columns ``names`` of the CSV ``path`` (header row ``column_names``) as float arrays,
+    empty cells as NaN. Raises ``pyarrow.ArrowInvalid`` if a cell is not a number or a
+    row has too few cells."""
+    pa, pacsv = csv_modules()
+    table = pacsv.read_csv(
+        path, read_options=pacsv.ReadOptions(skip_rows=1, column_names=list(column_names)),
+        convert_options=pacsv.ConvertOptions(
+            include_columns=list(names), column_types={n: pa.float64() for n in names},
+            null_values=NULL_VALUES, strings_can_be_null=False))
+    out = {}
+    for n in names:
+        column = table.column(n)
+        if column.null_count:
+            column = column.fill_null(np.nan)
+        out[n] = column.to_numpy()
+    return out
 
 
 def read_table(path: str | Path) -> dict[str, np.ndarray]:
     """Every column of a numeric CSV as a float array (empty cells as NaN)."""
-    with Path(path).open(newline="") as f:
-        rows = list(csv.reader(f))
-    header, body = rows[0], rows[1:]
-    return {name: np.array([float(r[k]) if k < len(r) and r[k] != "" else np.nan
-                            for r in body]) for k, name in enumerate(header)}
+    with Path(path).open() as f:
+        header = f.readline().rstrip("\r\n").split(",")
+    return read_columns(path, header, header)
