@@ -3,12 +3,15 @@
 
     make bench                      # or: source setup.sh && python tools/benchmark.py
     python tools/benchmark.py --quick   # shorter runs, same tables
+    python tools/benchmark.py --only replay  # the wind_replay rows (tools/replay_benchmark.py)
 
 Writes docs/benchmarks.md (machine, date, command, every figure) and prints it.
 
 Offline: the batch core (RotorEstimator.process_batch + WindPipeline.run_batch),
 the per-sample core (what the nodes run per message), and wind_replay end to end
-(CSV in and out), for 2 and 8 rotors. Online: wind_stack with the simulator at
+(CSV in and out), for 2 and 8 rotors; then wind_replay as a user runs it on the
+simulator's logs of the paper and the octorotor (tools/replay_benchmark.py, with the
+reference of the code before pyarrow I/O). Online: wind_stack with the simulator at
 1 kHz in real time, one process per node and all composed in one process, 2 and 8
 rotors: samples published against wind estimates published (drops), STALE estimates,
 latency from the wall time a sample was published by the simulator to the arrival of
@@ -316,14 +319,51 @@ def report(args, offline_results, online_results, sweeps) -> str:
     return "\n".join(lines) + "\n"
 
 
+REPLAY_HEADING = "## Offline: wind_replay, whole process"
+
+
+def replay_section(quick: bool) -> list[str]:
+    sys.path.insert(0, str(ROOT / "tools"))
+    import replay_benchmark
+
+    return [REPLAY_HEADING, "", "`python tools/benchmark.py --only replay` regenerates this "
+            "section alone; what is measured: the docstring of tools/replay_benchmark.py.", "",
+            *replay_benchmark.table(replay_benchmark.run(quick))]
+
+
+def replace_section(text: str, heading: str, section: list[str]) -> str:
+    """``text`` with the section under ``heading`` (to the next ``## ``) replaced by
+    ``section`` (inserted before the online tables if there is none)."""
+    lines = text.rstrip("\n").split("\n")
+    if heading in lines:
+        start = lines.index(heading)
+        end = next((k for k in range(start + 1, len(lines)) if lines[k].startswith("## ")),
+                   len(lines))
+        lines[start:end] = section + ([""] if end < len(lines) else [])
+    else:
+        at = next((k for k, line in enumerate(lines) if line.startswith("## Online")),
+                  len(lines))
+        lines[at:at] = section + [""] if at < len(lines) else [""] + section
+    return "\n".join(lines) + "\n"
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
     parser.add_argument("--output", default=str(ROOT / "docs" / "benchmarks.md"))
+    parser.add_argument("--only", choices=("all", "replay"), default="all",
+                        help="'replay': only the wind_replay section of the output file")
     args = parser.parse_args()
     if shutil.which("wind_stack") is None:
         print("run inside the workspace: source setup.sh", file=sys.stderr)
         return 2
+    if args.only == "replay":
+        section = replay_section(args.quick)
+        out = Path(args.output)
+        out.write_text(replace_section(out.read_text() if out.exists() else "# Benchmarks\n",
+                                       REPLAY_HEADING, section))
+        print("\n".join(section))
+        return 0
     work = Path(tempfile.mkdtemp(prefix="windvec-bench-"))
     domain = 40 + os.getpid() % 50
     long_run, short_run = (10.0, 5.0) if args.quick else (60.0, 20.0)
@@ -345,7 +385,8 @@ def main() -> int:
                                    work, domain))
             sweeps[(rotors, mode)] = sorted(runs, key=lambda o: o["rate"])
             print(f"sweep {rotors} rotors {mode} done", flush=True)
-    text = report(args, offline_results, online_results, sweeps)
+    text = replace_section(report(args, offline_results, online_results, sweeps),
+                           REPLAY_HEADING, replay_section(args.quick))
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)
     Path(args.output).write_text(text)
     print(text)
