@@ -644,30 +644,48 @@ class CoefficientMap:
         outcome[c > c_top + tol] = Inversion.ABOVE
         outcome[c < c_hi - tol] = Inversion.BELOW
         guess = self._blend(groups, t, c, _guess)[0]
-        J = np.minimum(np.maximum(guess, lo), hi)
-        b_lo, b_hi = lo.copy(), hi.copy()
-        active = outcome == Inversion.SOLVED
-        evaluate = self._tracked_evaluator(groups, t, J)
-        for _ in range(INVERSE_MAX_ITERATIONS):
-            if not active.any():
-                break
-            f, fp = evaluate(J)
-            f -= c
-            # The blend is decreasing on the branch: f > 0 means the root is above J.
-            np.copyto(b_lo, J, where=active & (f > 0.0))
-            np.copyto(b_hi, J, where=active & (f < 0.0))
-            with np.errstate(divide="ignore", invalid="ignore"):
-                newton = J - f / fp
-            inside = (fp < 0.0) & (newton > b_lo) & (newton < b_hi)
-            J_new = np.where(inside, newton, 0.5 * (b_lo + b_hi))
-            np.copyto(J_new, J, where=f == 0.0)
-            done = np.abs(J_new - J) <= INVERSE_TOLERANCE
-            np.copyto(J, J_new, where=active)
-            active &= ~done
+        flat_J = np.array(np.minimum(np.maximum(guess, lo), hi), dtype=float).reshape(-1)
+        self._solve(flat_J, c.reshape(-1), np.array(lo, dtype=float).reshape(-1),
+                    np.array(hi, dtype=float).reshape(-1), rpm.reshape(-1),
+                    np.flatnonzero(outcome.reshape(-1) == Inversion.SOLVED))
+        J = flat_J.reshape(c.shape)
         J = np.where(outcome == Inversion.FLAT, lo, J)
         J = np.where(outcome == Inversion.ABOVE, jmin, J)
         J = np.where(outcome == Inversion.BELOW, jmax, J)
         return J, outcome
+
+    def _solve(self, J, c, b_lo, b_hi, rpm, work) -> None:
+        """Safeguarded Newton on the elements ``work`` of the flat arrays, in place: ``J``
+        (start in, root out) with the bracket [``b_lo``, ``b_hi``] of the root of
+        coefficient(J, rpm) = c. Converged elements leave the working set (it is compacted
+        when it halves), so the late iterations cost only the slow elements; each
+        element's arithmetic is that of the plain loop over all elements."""
+        iterations = 0
+        while len(work) and iterations < INVERSE_MAX_ITERATIONS:
+            groups, t = self._bracket(rpm[work])
+            Jw, cw, lo_w, hi_w = J[work], c[work], b_lo[work], b_hi[work]
+            evaluate = self._tracked_evaluator(groups, t, Jw)
+            active = np.ones(len(work), dtype=bool)
+            while iterations < INVERSE_MAX_ITERATIONS:
+                iterations += 1
+                f, fp = evaluate(Jw)
+                f -= cw
+                # The blend is decreasing on the branch: f > 0 means the root is above J.
+                np.copyto(lo_w, Jw, where=active & (f > 0.0))
+                np.copyto(hi_w, Jw, where=active & (f < 0.0))
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    newton = Jw - f / fp
+                inside = (fp < 0.0) & (newton > lo_w) & (newton < hi_w)
+                J_new = np.where(inside, newton, 0.5 * (lo_w + hi_w))
+                np.copyto(J_new, Jw, where=f == 0.0)
+                done = np.abs(J_new - Jw) <= INVERSE_TOLERANCE
+                np.copyto(Jw, J_new, where=active)
+                active &= ~done
+                left = int(np.count_nonzero(active))
+                if left == 0 or 2 * left < len(work):
+                    break
+            J[work], b_lo[work], b_hi[work] = Jw, lo_w, hi_w
+            work = work[active]
 
     def invert_scalar(self, value: float, rpm: float = 0.0) -> tuple[float, int]:
         """One-point :meth:`invert` in plain floats (same arithmetic)."""
