@@ -173,3 +173,25 @@ def test_estimates_are_written_as_the_nodes_publish_them(tmp_path):
         assert np.array_equal(cov[:3, :3], wind["velocity_covariance"][k].reshape(3, 3))
         assert np.array_equal(np.diag(cov)[3:], [UNOBSERVED_VARIANCE] * 3)
         assert not math.isnan(cov.sum())
+
+
+def test_any_layout_decodes_as_rosbags_does(tmp_path):
+    """Messages are read in blocks of one length (frames of different lengths give
+    different layouts); big-endian CDR goes through rosbags message by message."""
+    store = typestore()
+    path = tmp_path / "mixed.mcap"
+    rng = np.random.default_rng(5)
+    sent = []
+    with BagWriter(path) as bag:
+        for k in range(30):
+            frame = ["r", "rotor_with_a_long_frame", "ab"][k % 3]
+            msg = motor_state(store, k * 1_000_000, frame, k, *rng.normal(size=3))
+            raw = store.serialize_cdr(msg, MOTOR_STATE, little_endian=k % 4 != 0)
+            bag.write_raw("/r/motor_state", MOTOR_STATE, k, bytes(raw))
+            sent.append(msg)
+    bag = read_motor_bag(path, ["r"])
+    assert bag.sequence["r"].tolist() == list(range(30))
+    assert bag.columns["current_1"].tolist() == [m.current for m in sent]
+    assert bag.columns["omega_1"].tolist() == [m.angular_velocity for m in sent]
+    assert bag.columns["angle_1"].tolist() == [m.angle for m in sent]
+    assert bag.frame_id["r"] == "r"

@@ -176,30 +176,87 @@ def read_motor_bag(path: str | Path, rotors: list[str], namespace: str = ""
                 raise BagError(f"{path}: {', '.join(wrong)}, not {MOTOR_STATE}")
             conns = [c for c in reader.connections if c.topic in topics]
             store = _reader_typestore(conns)
-            fields = store.types[MOTOR_STATE].__dataclass_fields__
-            has_voltage = "voltage" in fields
-            rows = []
-            for conn, _, raw in reader.messages(connections=conns):
-                m = store.deserialize_cdr(raw, MOTOR_STATE)
-                s = m.header.stamp
-                rows.append((topics[conn.topic], s.sec * NS_PER_S + s.nanosec, m.sequence,
-                             m.current, m.angular_velocity, m.angle,
-                             m.voltage if has_voltage else np.nan, m.header.frame_id))
+            numbers = [f for f in _fields(store, MOTOR_STATE) if f not in ("header",
+                                                                          "sequence")]
+            raws: list[list[bytes]] = [[] for _ in rotors]
+            position: list[list[int]] = [[] for _ in rotors]
+            for i, (conn, _, raw) in enumerate(reader.messages(connections=conns)):
+                k = topics[conn.topic]
+                raws[k].append(bytes(raw))
+                position[k].append(i)
+            decoded = [_decode_motor_states(store, r, numbers) for r in raws]
     except BagError:
         raise
     except Exception as exc:  # rosbags raises its own errors, OSError, KeyError...
         raise BagError(f"{path}: cannot read the bag: {exc}") from None
-    return _align(rows, rotors, has_voltage, {rotors[k]: t for t, k in topics.items()})
+    return _align(decoded, position, rotors, numbers,
+                  {rotors[k]: t for t, k in topics.items()})
 
 
-def _align(rows, rotors, has_voltage, topics) -> MotorBag:
+#: The MotorState number fields and their motor-log column names.
+COLUMN = {"current": "current", "angular_velocity": "omega", "angle": "angle",
+          "voltage": "voltage"}
+
+
+def _decode_motor_states(store, raws: list[bytes], numbers: list[str]):
+    """(stamps [ns], sequences, numbers (n, len(numbers)), first frame_id) of MotorState
+    CDR messages. Messages of one length share one layout (header, uint64, float64s,
+    little-endian CDR): they are read as a numpy array at the offsets of that layout,
+    after checking the offsets against rosbags' decoding of the group's first message;
+    a group that fails the check is decoded message by message."""
+    n = len(raws)
+    stamps = np.empty(n, dtype=np.int64)
+    sequence = np.empty(n, dtype=np.int64)
+    values = np.empty((n, len(numbers)))
+    if not n:
+        return stamps, sequence, values, None
+    lengths = np.fromiter((len(r) for r in raws), dtype=np.int64, count=n)
+    for length in np.unique(lengths):
+        idx = np.flatnonzero(lengths == length)
+        first = store.deserialize_cdr(raws[idx[0]], MOTOR_STATE)
+        block = np.frombuffer(b"".join(raws[i] for i in idx), dtype=np.uint8).reshape(
+            len(idx), int(length))
+        text = int(block[0, 12:16].view("<u4")[0])  # frame_id length with its NUL
+        seq_at = 4 + -(-(12 + text) // 8) * 8       # uint64 aligned in the CDR body
+        fast = (int(length) == seq_at + 8 * (1 + len(numbers))
+                and np.all(block[:, 1] == 1))       # CDR little-endian everywhere
+        if fast:
+            sec = block[:, 4:8].copy().view("<i4")[:, 0].astype(np.int64)
+            nsec = block[:, 8:12].copy().view("<u4")[:, 0].astype(np.int64)
+            body = block[:, seq_at:].copy()
+            seq = body[:, :8].view("<u8")[:, 0].astype(np.int64)
+            nums = body[:, 8:].view("<f8")
+            s = first.header.stamp
+            fast = (sec[0] == s.sec and nsec[0] == s.nanosec and seq[0] == first.sequence
+                    and all(nums[0, j] == getattr(first, f) or (
+                        np.isnan(nums[0, j]) and np.isnan(getattr(first, f)))
+                        for j, f in enumerate(numbers)))
+        if fast:
+            stamps[idx] = sec * NS_PER_S + nsec
+            sequence[idx] = seq
+            values[idx] = nums
+            continue
+        for i in idx:
+            m = store.deserialize_cdr(raws[i], MOTOR_STATE)
+            stamps[i] = m.header.stamp.sec * NS_PER_S + m.header.stamp.nanosec
+            sequence[i] = m.sequence
+            values[i] = [getattr(m, f) for f in numbers]
+    frame = store.deserialize_cdr(raws[0], MOTOR_STATE).header.frame_id
+    return stamps, sequence, values, frame
+
+
+def _align(decoded, position, rotors, numbers, topics) -> MotorBag:
     """One row per stamp (in the order the stamps first appear), each rotor's sample in
     its row; a rotor's second sample with a stamp it had already is dropped."""
-    n_msgs = len(rows)
-    rotor = np.fromiter((r[0] for r in rows), dtype=np.int64, count=n_msgs)
-    stamp = np.fromiter((r[1] for r in rows), dtype=np.int64, count=n_msgs)
-    values = np.array([r[2:7] for r in rows], dtype=float).reshape(n_msgs, 5)
-    sequence_all = np.fromiter((r[2] for r in rows), dtype=np.int64, count=n_msgs)
+    rotor = np.concatenate([np.full(len(d[0]), k, dtype=np.int64)
+                            for k, d in enumerate(decoded)])
+    order = np.argsort(np.concatenate([np.asarray(p, dtype=np.int64) for p in position]),
+                       kind="stable")  # bag order
+    rotor = rotor[order]
+    stamp = np.concatenate([d[0] for d in decoded])[order]
+    sequence_all = np.concatenate([d[1] for d in decoded])[order]
+    values = np.concatenate([d[2] for d in decoded])[order]
+    n_msgs = len(stamp)
     # first sample of each (rotor, stamp): the others are duplicates
     _, first = np.unique(np.column_stack([stamp, rotor]), axis=0, return_index=True)
     keep = np.sort(first)
@@ -214,18 +271,17 @@ def _align(rows, rotors, has_voltage, topics) -> MotorBag:
     sec, nsec = np.divmod(stamps, NS_PER_S)
     columns = {"time": sec.astype(float) + nsec.astype(float) * 1e-9}
     sequence, frame_id = {}, {}
-    names = ("current", "omega", "angle") + (("voltage",) if has_voltage else ())
     missing = 0
     for k, name in enumerate(rotors):
         mine = keep[rotor[keep] == k]
         seq = np.full(n, -1, dtype=np.int64)
         seq[row[mine]] = sequence_all[mine]
-        for c, name_c in enumerate(names):
+        for j, field_name in enumerate(numbers):
             col = np.full(n, np.nan)
-            col[row[mine]] = values[mine, 1 + c]
-            columns[f"{name_c}_{k + 1}"] = col
+            col[row[mine]] = values[mine, j]
+            columns[f"{COLUMN.get(field_name, field_name)}_{k + 1}"] = col
         sequence[name] = seq
-        frame_id[name] = rows[mine[0]][7] if len(mine) else name
+        frame_id[name] = decoded[k][3] or name
         missing += n - len(mine)
     return MotorBag(columns, stamps, sequence, frame_id, missing, duplicates, topics)
 
