@@ -5,9 +5,27 @@ from pathlib import Path
 import pytest
 
 from wind_vector_estimator.cli.stack import check_configuration
+from wind_vector_estimator.config.loading import load_params_file, read_params_files
 
 CONFIG = Path(__file__).resolve().parents[1] / "config"
-OVERLAYS = sorted(p for p in CONFIG.rglob("*.yaml") if p.name != "paper.yaml")
+FILES = sorted(p for p in CONFIG.rglob("*.yaml") if p.name != "paper.yaml")
+
+
+def _rotor_names(path: Path):
+    return load_params_file(path, "/fusion").get("rotor_names")
+
+
+#: Vehicles with fewer rotors than the paper's stand are complete rigs of their own
+#: (overlaid on paper.yaml, its rotor2 would be a parameter of no rotor).
+RIGS = [p for p in FILES if _rotor_names(p) is not None and len(_rotor_names(p)) < 2]
+OVERLAYS = [p for p in FILES if p not in RIGS]
+
+
+@pytest.mark.parametrize("rig", RIGS, ids=lambda p: str(p.relative_to(CONFIG)))
+def test_small_vehicle_validates_on_its_own(rig):
+    with_sim = any(b.key.endswith("propeller_sim") for b in read_params_files(rig))
+    rotors, fused, samples, _ = check_configuration([str(rig)], "", with_sim)
+    assert fused == tuple(rotors) and (samples > 0 if with_sim else samples is None)
 
 
 def test_paper_configuration_is_complete():

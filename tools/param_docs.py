@@ -9,6 +9,7 @@ rewrites the README's section between its parameters markers.
 
 from propeller_sim.params import SIM_NODE, SIMULATOR
 from wind_vector_estimator.config.schema import (
+    CALIBRATE,
     FUSION,
     FUSION_NODE,
     OBSERVER,
@@ -25,6 +26,7 @@ SECTIONS = [
     ("Fusion node (key `/**/fusion`)", [FUSION, FUSION_NODE], ""),
     ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
     ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),
+    ("Calibration (wind_calibrate; key `/**/wind_calibrate`)", [CALIBRATE], ""),
 ]
 
 

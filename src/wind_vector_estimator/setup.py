@@ -25,6 +25,7 @@ setup(
             "fusion_node = wind_vector_estimator.ros.nodes.fusion:main",
             "wind_stack = wind_vector_estimator.cli.stack:main",
             "wind_replay = wind_vector_estimator.cli.replay:main",
+            "wind_calibrate = wind_vector_estimator.cli.calibrate:main",
             "wind_player = wind_vector_estimator.ros.nodes.player:main",
             "windvec_ping = wind_vector_estimator.cli.ping:main",
         ],

@@ -3,9 +3,11 @@
     wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv \\
                 --output EST.csv [--cq-table CQ.csv]
 
-Input CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``),
-``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i`` [rad] (needed for
-``measurement: angle``). Output CSV: ``time``, per rotor ``counter_torque_i`` [N m],
+Input CSV (or CSV.gz): ``time`` [s] and, for each rotor i = 1..N (the order of
+``rotor_names``), ``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i``
+[rad] (needed for ``measurement: angle``) and ``voltage_i`` [V] (the bus voltage,
+needed for a rotor whose ``torque_input`` is ``electrical_power``; ``current_i`` is
+then the battery-side current). Output CSV: ``time``, per rotor ``counter_torque_i`` [N m],
 ``inflow_velocity_i`` [m/s], ``status_i``, then ``wind_speed`` [m/s],
 ``airflow_angle`` [rad], ``wind_speed_variance`` [m^2/s^2],
 ``airflow_angle_variance`` [rad^2], ``status``, the airflow velocity in the body
@@ -63,13 +65,15 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     setups = [rotor_setup(merged(blocks, f"/{n}/observer"), n, cq_table) for n in names]
     config = pipeline_config(fusion_values)
     need_angle = any(s.measurement == "angle" for s in setups)
-    columns, bad = read_motor_log(Path(input_path), len(names), need_angle)
+    need_voltage = [i for i, s in enumerate(setups, start=1) if s.observer.drive.needs_voltage]
+    columns, bad = read_motor_log(Path(input_path), len(names), need_angle, need_voltage)
     t = columns["time"]
     rotor_out = {}
     for i, setup in enumerate(setups, start=1):
         # No angle column: no encoder angle (NaN), so "auto" uses the speed measurement.
         rotor_out[setup.name] = setup.estimator().process_batch(
-            t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"))
+            t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
+            columns.get(f"voltage_{i}"))
     wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
     header = ["time"]
     cols = [t]
@@ -97,8 +101,8 @@ def main(argv: list[str] | None = None) -> int:
         "(same core as the nodes, no ROS graph).")
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
-    parser.add_argument("--input", required=True, help="log CSV: time, current_i, omega_i "
-                        "[, angle_i]")
+    parser.add_argument("--input", required=True, help="log CSV (or .csv.gz): time, "
+                        "current_i, omega_i [, angle_i] [, voltage_i]")
     parser.add_argument("--output", required=True, help="estimate CSV to write")
     parser.add_argument("--cq-table", help="C_Q CSV replacing every rotor's table")
     args = parser.parse_args(argv)

@@ -97,6 +97,15 @@ class Run:
                         for r in self.rotors))
 
 
+def truth_angle_rotors(fused) -> list[str]:
+    """The rotors whose axes' plane the simulator measures the true angle in: the fused
+    rotors' (the estimate's plane). One fused rotor has no plane: the rotor twice, which
+    the simulator treats as parallel axes (the truth's angle is then the body azimuth,
+    while the one-rotor estimate reports its angle as unobserved)."""
+    fused = list(fused)
+    return fused if len(fused) != 1 else fused * 2
+
+
 def ros_args(files: list[str]) -> list[str]:
     args = ["--ros-args"]
     for f in files:
@@ -152,7 +161,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
         overrides = [Parameter("wait_for_subscribers", value=0),
-                     Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
+                     Parameter("truth_angle_rotors", value=truth_angle_rotors(
+                         fusion.config.rotors))]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
         if record is not None:
@@ -224,7 +234,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         # matched each other yet (with many participants this takes longer): settle.
         spin_until(executor, lambda: False, time.monotonic() + SETTLE_TIME, failed)
         extra = ["-p", "wait_for_subscribers:=1",
-                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
+                 "-p", f"truth_angle_rotors:=[{','.join(truth_angle_rotors(run.fused))}]"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
         if record is not None:

@@ -26,6 +26,7 @@ from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
 from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, TableError
 from wind_vector_estimator.core.propeller.uiuc import load_uiuc
+from wind_vector_estimator.core.rotor.drive import DriveConfig
 from wind_vector_estimator.core.rotor.estimator import RotorEstimator
 from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
@@ -123,6 +124,11 @@ def motor_parameters(r: Mapping[str, Any]) -> MotorParameters:
                            r["torque_constant"])
 
 
+def drive_config(r: Mapping[str, Any]) -> DriveConfig:
+    """The drive torque settings of one rotor's (checked) parameter values."""
+    return DriveConfig(r["torque_input"], r["efficiency"], r["winding_resistance"])
+
+
 def rotor_axis(values: Mapping[str, Any], name: str) -> tuple[float, float, float]:
     """A rotor's thrust axis, normalised (ConfigError names ``<rotor>.axis``)."""
     axis = with_defaults({"axis": ROTOR["axis"]}, values, prefix=f"{name}.")["axis"]
@@ -151,7 +157,7 @@ def rotor_setup(values: Mapping[str, Any], name: str,
         try:
             observer = ObserverConfig(motor_parameters(r), rig["sample_period"], poles, m,
                                       0.0, r["current_noise_std"],
-                                      r["encoder_counts_per_revolution"])
+                                      r["encoder_counts_per_revolution"], drive_config(r))
         except ConfigError as exc:  # "poles[1] = -5: ..." -> "parameter 'angle_poles[1]' = -5"
             name, _, rest = str(exc).partition(" = ")
             name = name.replace("poles", "poles" if m == "speed" else "angle_poles", 1)

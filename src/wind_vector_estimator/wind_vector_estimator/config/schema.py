@@ -27,9 +27,11 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from wind_vector_estimator.core.calibration.segments import SelectionConfig
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
+from wind_vector_estimator.core.rotor.drive import TORQUE_INPUTS, DriveConfig
 from wind_vector_estimator.core.rotor.gate import InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import (
@@ -132,7 +134,22 @@ ROTOR = spec_table(
     ParamSpec.of(MotorParameters, "coulomb_friction", 1.5e-3, "T_c, Coulomb friction "
                  "(Table 1)", required=True),
     ParamSpec.of(MotorParameters, "torque_constant", 30.2e-3, "K, motor torque constant "
-                 "(Table 1)", required=True),
+                 "(Table 1); with torque_input electrical_power the torque per phase current "
+                 "K_e = 60 / (2 pi Kv), which with winding_resistance sets the copper loss",
+                 required=True),
+    ParamSpec("torque_input", "current", "what the observer's drive torque is computed from: "
+              "'current' (the paper: K I, MotorState.current the motor phase current) or "
+              "'electrical_power' (ESC telemetry: MotorState.current the battery-side current "
+              "and MotorState.voltage the bus voltage; the torque of a DC motor model, "
+              "Q = 2 P / (omega + sqrt(omega^2 + 4 r P)), P = efficiency U I, "
+              "r = winding_resistance / torque_constant^2; a sample without a voltage is "
+              "invalid input)", choices=TORQUE_INPUTS),
+    ParamSpec.of(DriveConfig, "efficiency", 1.0, "electrical_power: share of the electrical "
+                 "input power U I that reaches the motor (the ESC's efficiency; with "
+                 "winding_resistance 0, the whole drive's)"),
+    ParamSpec.of(DriveConfig, "winding_resistance", 0.0, "electrical_power: resistance in "
+                 "series with the motor after the voltage measurement (windings, ESC, wiring); "
+                 "its copper loss grows with the torque (0: constant efficiency)"),
     ParamSpec.of(InflowConfig, "diameter", 0.2, "D_p, propeller diameter (Table 1)",
                  required=True),
     ParamSpec("torque_coefficient_table", DEFAULT_TABLE,
@@ -243,6 +260,38 @@ PLAYER_NODE = spec_table(
     ParamSpec("max_burst", 200, "most rows published per timer callback when behind",
               "rows", Interval(1, 100_000)),
     _qos_depth(),
+)
+
+#: The calibration tool (wind_calibrate; not a node: its block is ignored by the stack).
+CALIBRATE = spec_table(
+    ParamSpec("rotor", "", "rotor calibrated (empty: the first of rotor_names); the log's "
+              "columns of its index i (current_i, omega_i, voltage_i) are used"),
+    ParamSpec.of(SelectionConfig, "min_shaft_power", 20.0, "a steady segment is used when its "
+                 "mean shaft power (drive torque x speed) is at least this: no windmilling, "
+                 "current well above the telemetry's floor"),
+    ParamSpec.of(SelectionConfig, "max_speed", 1.0e4, "... and its mean speed at most this "
+                 "(e.g. 1047.2 = 10 000 rpm, for a motor whose resistance drifts as it heats "
+                 "at high load)"),
+    ParamSpec.of(SelectionConfig, "settle_time", 0.5, "a segment starts this long after a speed "
+                 "step, a label change or a gap"),
+    ParamSpec.of(SelectionConfig, "min_duration", 1.0, "shortest segment"),
+    ParamSpec.of(SelectionConfig, "max_speed_span", 0.02, "largest (max - min) / mean of the "
+                 "2 Hz low-passed speed over a used segment"),
+    ParamSpec.of(SelectionConfig, "step_rate", 150.0, "the 2 Hz low-passed speed changing "
+                 "faster than this is a speed step (segments lie between steps)"),
+    ParamSpec.of(SelectionConfig, "max_advance_ratio", 1.5, "a segment whose label gives a "
+                 "larger advance ratio is refused (a label that makes no sense)"),
+    ParamSpec("degree", 3, "degree of the polynomial ln C_Q(J) (lowered until C_Q falls "
+              "strictly over the table)", "-", Interval(1, 6)),
+    ParamSpec("rpm_dependence", "auto", "C_Q's speed term ln C_Q = p(J) + k (rpm - rpm_0): "
+              "'none', 'linear', or 'auto' (linear when it lowers the airspeed error of a "
+              "left-out tunnel speed by 10 %; needs three or more speeds)",
+              choices=("auto", "none", "linear")),
+    ParamSpec("extrapolation", 0.1, "the table extends this far in J beyond the calibrated "
+              "range, ln C_Q continued linearly (beyond it: OUT_OF_RANGE)", "-",
+              Interval(0.0, 2.0)),
+    ParamSpec("fit_inertia", True, "estimate J_w from the log's spin-up steps and set it "
+              "(else the rotor's inertia is kept)"),
 )
 
 #: Parameters every rclpy node declares by itself.

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from geometry_msgs.msg import TwistWithCovarianceStamped
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
@@ -17,6 +19,13 @@ def stamp_ns(header) -> int:
 
 def set_stamp(header, ns: int) -> None:
     header.stamp.sec, header.stamp.nanosec = divmod(ns, NS_PER_S)
+
+
+def motor_sample(msg) -> tuple[float, float, float, float]:
+    """(current [A], angular velocity [rad/s], angle [rad], bus voltage [V]) of a
+    MotorState, as RotorEstimator.process takes them (a voltage of 0 is unknown: NaN)."""
+    voltage = msg.voltage if msg.voltage != 0.0 else math.nan
+    return msg.current, msg.angular_velocity, msg.angle, voltage
 
 
 def airflow_msg(est: RotorEstimate, header, sequence: int) -> RotorAirflow:

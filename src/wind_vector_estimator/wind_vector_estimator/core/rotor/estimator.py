@@ -6,7 +6,8 @@ before the previous one) gives INVALID_INPUT with the last numbers held and the 
 unchanged; an unusable sample (non-finite, out of limits, or a jump against the
 prediction) gives the observer's prediction, flagged INVALID_INPUT. When no usable
 sample came for ``max_gap`` the observer restarts with the next usable one (so a real
-change of regime is accepted, flagged CONVERGING).
+change of regime is accepted, flagged CONVERGING). With the electrical power input
+(:mod:`drive`) a sample also needs a known bus voltage (finite, > 0) to be usable.
 """
 
 from __future__ import annotations
@@ -59,11 +60,14 @@ class RotorEstimator:
         if alternative is not None:
             other = alternative[0]
             if other.measurement == observer.measurement or \
-                    other.sample_period != observer.sample_period:
-                raise ValueError("the alternative must be the other measurement, same period")
+                    other.sample_period != observer.sample_period or \
+                    other.drive != observer.drive:
+                raise ValueError("the alternative must be the other measurement, same period "
+                                 "and drive")
             self._models[other.measurement] = (CounterTorqueObserver(other),
                                                InflowModel(alternative[1]), other)
         self.auto = alternative is not None
+        self.needs_voltage = observer.drive.needs_voltage
         self.limits = limits or InputLimits()
         self.period = observer.sample_period
         self.t_last: float | None = None
@@ -106,9 +110,10 @@ class RotorEstimator:
         return self.limits.jumped(measured_speed, self.observer.prior_speed())
 
     def process(self, t: float, current: float, angular_velocity: float,
-                angle: float = math.nan) -> RotorEstimate:
+                angle: float = math.nan, voltage: float = math.nan) -> RotorEstimate:
         """Estimate for the sample stamped ``t`` [s] (current [A], omega [rad/s], encoder
-        angle [rad], NaN if the sample has none)."""
+        angle [rad], NaN if the sample has none; bus voltage [V], 0 or NaN if unknown,
+        used by the electrical power input only)."""
         steps = self.limits.periods(t, self.t_last, self.period)
         if steps is None:
             return self.last._replace(status=int(RotorStatus.INVALID_INPUT))
@@ -116,7 +121,8 @@ class RotorEstimator:
             self.reset()
             if self.auto:
                 self._use("angle" if math.isfinite(angle) else "speed")
-        usable = self.limits.usable(current, angular_velocity, angle if self._angle else 0.0)
+        usable = self.limits.usable(current, angular_velocity, angle if self._angle else 0.0,
+                                    voltage if self.needs_voltage else 1.0)
         if steps == NEW_RUN:
             if not usable:
                 return EMPTY_ESTIMATE
@@ -126,7 +132,7 @@ class RotorEstimator:
         if usable and steps > 0 and self._jump(t, angular_velocity, angle):
             usable = False
         if usable:
-            omega, q = self.observer.update(current, angular_velocity, angle)
+            omega, q = self.observer.update(current, angular_velocity, angle, voltage)
             self.t_good = t
         else:
             omega, q = self.observer.predict()
@@ -135,7 +141,8 @@ class RotorEstimator:
                 return EMPTY_ESTIMATE
         return self._finish(t, omega, q, not usable)
 
-    def process_batch(self, t, current, angular_velocity, angle=None) -> dict[str, np.ndarray]:
+    def process_batch(self, t, current, angular_velocity, angle=None,
+                      voltage=None) -> dict[str, np.ndarray]:
         """:meth:`process` over arrays; a dict of arrays named as :class:`RotorEstimate`.
 
         Runs of regular samples (usable, one period apart) go through the vectorised
@@ -145,18 +152,22 @@ class RotorEstimator:
         current = np.asarray(current, dtype=float)
         angular_velocity = np.asarray(angular_velocity, dtype=float)
         angle = np.full_like(t, np.nan) if angle is None else np.asarray(angle, dtype=float)
+        voltage = np.full_like(t, np.nan) if voltage is None else \
+            np.asarray(voltage, dtype=float)
         n = len(t)
         out = {name: np.empty(n) for name in RotorEstimate._fields}
         out["status"] = np.empty(n, dtype=np.uint8)
+        volts = voltage if self.needs_voltage else np.ones_like(voltage)
         usable_by = {m: np.isfinite(t) & self.limits.usable_batch(
-            current, angular_velocity, angle if m == "angle" else np.zeros_like(angle))
+            current, angular_velocity, angle if m == "angle" else np.zeros_like(angle), volts)
             for m in self._models}
         regular = self.limits.regular_batch(t, self.period)
         k = 0
         while k < n:
             # A run starts with one sample through process() and continues while regular.
             self._store(out, k, self.process(float(t[k]), float(current[k]),
-                                             float(angular_velocity[k]), float(angle[k])))
+                                             float(angular_velocity[k]), float(angle[k]),
+                                             float(voltage[k])))
             k += 1
             usable = usable_by[self.measurement]  # the measurement of this run
             if not (k < n and regular[k] and usable[k] and self.observer.initialized
@@ -176,7 +187,7 @@ class RotorEstimator:
             # dropped at the rewind, and the causal filters leave earlier samples intact.
             with np.errstate(over="ignore", invalid="ignore"):
                 omega, q, prior = self.observer.run_batch_with_priors(
-                    current[seg], angular_velocity[seg], angle[seg])
+                    current[seg], angular_velocity[seg], angle[seg], voltage[seg])
                 jumps = self.limits.jumped(measured, prior)
             if jumps.any():  # rewind; the samples up to the jump, then the jump per sample
                 stop = k + int(np.argmax(jumps))
@@ -185,7 +196,7 @@ class RotorEstimator:
                     continue
                 seg = slice(k, stop)
                 omega, q = self.observer.run_batch(current[seg], angular_velocity[seg],
-                                                   angle[seg])
+                                                   angle[seg], voltage[seg])
             f = self.inflow.inflow_batch(omega, q)
             converging = (f.status != RotorStatus.STALLED) & (t[seg] - self.t_init
                                                                 < self.settling_time)

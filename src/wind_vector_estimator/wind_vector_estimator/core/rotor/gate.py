@@ -7,7 +7,8 @@ preceded by k - 1 open-loop predictions (missing samples). A gap longer than
 and its correction would be fused as if valid). A sample at or before the previous
 one is rejected, unless the stamps jumped back by more than ``restart_jump``: that is
 a new run (e.g. a simulator restart). A sample with a non-finite or out-of-limit value
-is not usable, and neither is one whose speed (or, in angle mode, angle increment per
+(or, for the electrical power input, an unknown bus voltage: 0 or NaN) is not
+usable, and neither is one whose speed (or, in angle mode, angle increment per
 time) differs from the observer's prediction by more than ``max_speed_jump`` (an
 encoder glitch: the rotor cannot do that in one sample).
 """
@@ -65,19 +66,25 @@ class InputLimits:
     def __post_init__(self):
         v.check_ranges(self, self.RANGES)
 
-    def usable(self, current: float, angular_velocity: float, angle: float) -> bool:
-        """Finite values within the limits."""
+    def usable(self, current: float, angular_velocity: float, angle: float,
+               voltage: float = 1.0) -> bool:
+        """Finite values within the limits, and a known (finite, > 0) voltage [V] (pass
+        any positive value where the drive torque does not use it)."""
         return (math.isfinite(current) and math.isfinite(angular_velocity)
                 and math.isfinite(angle) and abs(current) <= self.max_current
-                and abs(angular_velocity) <= self.max_speed)
+                and abs(angular_velocity) <= self.max_speed
+                and voltage > 0.0 and math.isfinite(voltage))
 
     def usable_batch(self, current: np.ndarray, angular_velocity: np.ndarray,
-                     angle: np.ndarray) -> np.ndarray:
-        """:meth:`usable` over arrays."""
+                     angle: np.ndarray, voltage: np.ndarray | None = None) -> np.ndarray:
+        """:meth:`usable` over arrays (``voltage`` None: not used)."""
         with np.errstate(invalid="ignore"):
-            return (np.isfinite(current) & np.isfinite(angular_velocity) & np.isfinite(angle)
-                    & (np.abs(current) <= self.max_current)
-                    & (np.abs(angular_velocity) <= self.max_speed))
+            ok = (np.isfinite(current) & np.isfinite(angular_velocity) & np.isfinite(angle)
+                  & (np.abs(current) <= self.max_current)
+                  & (np.abs(angular_velocity) <= self.max_speed))
+            if voltage is not None:
+                ok &= np.isfinite(voltage) & (voltage > 0.0)
+            return ok
 
     def periods(self, t: float, t_last: float | None, period: float) -> int | None:
         """Sample periods from the last sample to ``t``: :data:`NEW_RUN` (0) starts a new

@@ -9,8 +9,10 @@ estimated by a full-order observer of x = (omega, Q) (eq. 13)::
 
     A = [[-B_w/J_w, -1/J_w], [0, 0]],   B = [1/J_w, 0]^T,   y = omega
 
-with the Coulomb friction a known input, u = K I - T_c sign(omega_meas). The paper
-writes the output as n = omega / (2 pi) (C = [1/(2 pi), 0]); measuring omega instead
+with the Coulomb friction a known input, u = K I - T_c sign(omega_meas). With
+``drive.torque_input = "electrical_power"`` (ESC telemetry: battery-side current and
+bus voltage) the drive torque K I is replaced by the motor model of :mod:`drive`. The
+paper writes the output as n = omega / (2 pi) (C = [1/(2 pi), 0]); measuring omega instead
 only rescales the gain, the observer and its poles are the same.
 
 Option ``measurement="angle"`` (beyond the paper, see method.md section 7): the
@@ -49,6 +51,7 @@ from scipy.linalg import expm, solve_discrete_lyapunov
 from scipy.signal import lfilter
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.rotor.drive import CURRENT_DRIVE, DriveConfig, DriveTorque
 
 MEASUREMENTS = ("speed", "angle")
 
@@ -66,7 +69,8 @@ class MotorParameters:
     coulomb_friction : float
         T_c [N m], acting against the rotation; in [0, 10].
     torque_constant : float
-        K, motor torque per current (T* = K I) [N m/A]; in (0, 10].
+        K, motor torque per current (T* = K I) [N m/A]; in (0, 10]. For the electrical
+        power input: K_e, the torque per phase current (60 / (2 pi Kv)).
     """
 
     inertia: float
@@ -115,6 +119,10 @@ class ObserverConfig:
         Counts per revolution of the encoder whose quantisation the measurement carries
         (q = 2 pi / counts: the angle's error is uniform, variance q^2/12; the speed,
         a count difference over one period, has a differenced, zero-DC error); 0: none.
+    drive : DriveConfig
+        How the drive torque u is computed (default: K I from the phase current). The
+        error statistics take the current noise through the gain K in both modes (for
+        the electrical power input, K_e: exact at full duty, low by the duty otherwise).
     """
 
     motor: MotorParameters
@@ -124,6 +132,7 @@ class ObserverConfig:
     measurement_noise_std: float = 0.0
     current_noise_std: float = 0.0
     encoder_counts: int = 0
+    drive: DriveConfig = CURRENT_DRIVE
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "sample_period": (v.Interval(0.0, 1.0, low_open=True), "s"),
@@ -141,6 +150,8 @@ class ObserverConfig:
                 f"rotor's time constant J_w/B_w = {m.inertia / m.viscous_friction:.3g} s is "
                 f"shorter than two sample periods ({2.0 * self.sample_period:g} s); check both")
         v.one_of("measurement", self.measurement, MEASUREMENTS)
+        if not isinstance(self.drive, DriveConfig):
+            raise v.ConfigError(f"drive = {self.drive!r}: must be a DriveConfig")
         if self.poles is None:
             object.__setattr__(self, "poles", DEFAULT_POLES[self.measurement])
         poles = tuple(self.poles)
@@ -411,8 +422,8 @@ class CounterTorqueObserver:
         self._Wl = self._W.tolist()
         self._open_loop = (U.T @ m.Ad_scaled @ U).tolist()  # Ad in these coordinates
         self._M = m.M.tolist()
-        self._K = config.motor.torque_constant
-        self._Tc = config.motor.coulomb_friction
+        self.drive = DriveTorque(config.drive, config.motor.torque_constant,
+                                 config.motor.coulomb_friction)
         self._B = config.motor.viscous_friction
         self.s: list[float] | None = None
         self.last_angle = 0.0  # angle mode: the angle the prior's theta is relative to
@@ -450,15 +461,18 @@ class CounterTorqueObserver:
         s, self.last_angle, self.last_input = state
         self.s = None if s is None else list(s)
 
-    def input_torque(self, current: float, angular_velocity: float) -> float:
-        """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input)."""
-        sign = 1.0 if angular_velocity > 0.0 else (-1.0 if angular_velocity < 0.0 else 0.0)
-        return self._K * current - self._Tc * sign
+    def input_torque(self, current: float, angular_velocity: float,
+                     voltage: float = math.nan) -> float:
+        """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input), or
+        its electrical-power form (:mod:`drive`; ``voltage`` the bus voltage [V])."""
+        return self.drive.torque(current, angular_velocity, voltage)
 
-    def _initialize(self, current: float, angular_velocity: float, angle: float) -> None:
+    def _initialize(self, current: float, angular_velocity: float, angle: float,
+                    voltage: float) -> None:
         """State at the first sample: measured speed (and angle), and Q from the torque
         balance of eq. 1 assuming a steady speed (Q = K I - B_w omega - T_c sign omega)."""
-        q0 = self.input_torque(current, angular_velocity) - self._B * angular_velocity
+        q0 = self.input_torque(current, angular_velocity, voltage) - \
+            self._B * angular_velocity
         self.prior = [0.0, angular_velocity, q0] if self._angle else [angular_velocity, q0]
         self.last_angle = angle
 
@@ -467,10 +481,10 @@ class CounterTorqueObserver:
         self.s = None
 
     def update(self, current: float, angular_velocity: float,
-               angle: float = 0.0) -> tuple[float, float]:
+               angle: float = 0.0, voltage: float = math.nan) -> tuple[float, float]:
         """Correct with sample k and predict k + 1; returns (omega_hat, Q_hat) at k."""
         if self.s is None:
-            self._initialize(current, angular_velocity, angle)
+            self._initialize(current, angular_velocity, angle, voltage)
         s, n = self.s, len(self.s)
         if self._angle:
             y = angle - self.last_angle
@@ -480,7 +494,7 @@ class CounterTorqueObserver:
         innovation = y - self._row(0, s)
         omega = self._row(n - 2, s) + self._M[-2] * innovation
         q = self._row(n - 1, s) + self._M[-1] * innovation
-        u = self.input_torque(current, angular_velocity)
+        u = self.input_torque(current, angular_velocity, voltage)
         self.last_input = u
         new = [0.0] * n
         for i in self._order:
@@ -503,28 +517,32 @@ class CounterTorqueObserver:
 
     # ----------------------------------------------------------------------- batch
     def run_batch(self, current: np.ndarray, angular_velocity: np.ndarray,
-                  angle: np.ndarray | None = None) -> tuple[np.ndarray, np.ndarray]:
+                  angle: np.ndarray | None = None, voltage: np.ndarray | None = None
+                  ) -> tuple[np.ndarray, np.ndarray]:
         """Vectorised :meth:`update` over all-valid samples (continuing from the state).
 
         Returns (omega_hat, Q_hat) arrays and leaves the observer exactly where the
         per-sample path would be after the same samples.
         """
-        omega, q, _ = self.run_batch_with_priors(current, angular_velocity, angle)
+        omega, q, _ = self.run_batch_with_priors(current, angular_velocity, angle, voltage)
         return omega, q
 
     def run_batch_with_priors(self, current: np.ndarray, angular_velocity: np.ndarray,
-                              angle: np.ndarray | None = None
+                              angle: np.ndarray | None = None,
+                              voltage: np.ndarray | None = None
                               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`run_batch`, also returning the predicted speed before each sample."""
         current = np.asarray(current, dtype=float)
         angular_velocity = np.asarray(angular_velocity, dtype=float)
         n = len(current)
         angle = np.zeros(n) if angle is None else np.asarray(angle, dtype=float)
+        voltage = np.full(n, math.nan) if voltage is None else np.asarray(voltage, dtype=float)
         if n == 0:
             return np.zeros(0), np.zeros(0), np.zeros(0)
         if self.s is None:
-            self._initialize(float(current[0]), float(angular_velocity[0]), float(angle[0]))
-        u = self._K * current - self._Tc * np.sign(angular_velocity)
+            self._initialize(float(current[0]), float(angular_velocity[0]), float(angle[0]),
+                             float(voltage[0]))
+        u = self.drive.torque_batch(current, angular_velocity, voltage)
         if self._angle:
             y = np.diff(angle, prepend=self.last_angle)
             self.last_angle = float(angle[-1])

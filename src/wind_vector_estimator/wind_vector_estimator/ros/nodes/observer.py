@@ -19,7 +19,7 @@ from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
-from wind_vector_estimator.ros.conversions import airflow_msg
+from wind_vector_estimator.ros.conversions import airflow_msg, motor_sample
 from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
@@ -53,12 +53,12 @@ class ObserverNode(Node):
         self.get_logger().info(
             f"rotor {rotor}: measurement {setup.measurement}, poles " + ", ".join(
                 f"{m} {list(o.poles)}" for m, (o, _) in setup.models.items())
-            + f" rad/s, T = {setup.observer.sample_period * 1e3:g} ms")
+            + f" rad/s, T = {setup.observer.sample_period * 1e3:g} ms, drive torque from "
+            + setup.observer.drive.torque_input.replace("_", " "))
 
     def on_sample(self, msg: MotorState) -> None:
         stamp = msg.header.stamp
-        est = self.estimator.process(seconds(stamp.sec, stamp.nanosec), msg.current,
-                                     msg.angular_velocity, msg.angle)
+        est = self.estimator.process(seconds(stamp.sec, stamp.nanosec), *motor_sample(msg))
         self.counts[est.status] += 1
         self.outlet.emit(airflow_msg(est, msg.header, msg.sequence))
 

@@ -3,7 +3,8 @@
     wind_player --ros-args --params-file P.yaml -p input:=LOG.csv [-p rate_factor:=2.0]
 
 Reads a log in wind_replay's input format (``time``, ``current_i``, ``omega_i``,
-optionally ``angle_i``; rotor i is the i-th of ``rotor_names``) and publishes each row
+optionally ``angle_i`` and ``voltage_i``; rotor i is the i-th of ``rotor_names``; CSV or
+CSV.gz) and publishes each row
 as one MotorState per rotor, stamped with the row's time, paced by ``rate_factor``
 (samples are never dropped or reordered). Rows with a bad cell are skipped and
 counted. Exits 0 after the last row once subscribers acknowledged everything.
@@ -69,8 +70,11 @@ class PlayerNode(Node):
             # a log without angle columns has no encoder angle: NaN (see MotorState.angle)
             logged = [columns[f"angle_{i}"][k] for i in range(1, n + 1) if f"angle_{i}" in columns]
             angles = logged if len(logged) == n else [math.nan] * n
-            if all(math.isfinite(x) for x in [t, *values, *logged]):
-                rows.append((t, values, angles))
+            # ... and one without voltage columns no bus voltage: 0 (unknown)
+            volts = [columns[f"voltage_{i}"][k] if f"voltage_{i}" in columns else 0.0
+                     for i in range(1, n + 1)]
+            if all(math.isfinite(x) for x in [t, *values, *logged, *volts]):
+                rows.append((t, values, angles, volts))
         return rows
 
     def tick(self) -> None:
@@ -81,11 +85,12 @@ class PlayerNode(Node):
             self.start_wall = time.monotonic()
         for _ in range(self.pacer.due(time.monotonic() - self.start_wall, self.published,
                                       len(self.rows))):
-            t, values, angles = self.rows[self.published]
+            t, values, angles, volts = self.rows[self.published]
             ns = int(round(t * 1e9))
             for i, (name, pub) in enumerate(zip(self.names, self.pubs, strict=True)):
                 msg = MotorState(sequence=self.published, current=values[2 * i],
-                                 angular_velocity=values[2 * i + 1], angle=angles[i])
+                                 angular_velocity=values[2 * i + 1], angle=angles[i],
+                                 voltage=volts[i])
                 set_stamp(msg.header, ns)
                 msg.header.frame_id = name
                 pub.publish(msg)
