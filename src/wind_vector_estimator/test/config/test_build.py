@@ -153,3 +153,20 @@ def test_restart_jump_is_one_rig_parameter_for_observers_and_fusion(paper, tmp_p
     rotor = rotor_setup(load_params_file([paper, more], "/rotor1/observer"), "rotor1")
     fusion = pipeline_config(load_params_file([paper, more], "/fusion"))
     assert rotor.limits.restart_jump == fusion.restart_jump == 2.0
+
+
+def test_the_torque_input_builds_the_drive_and_its_errors_name_the_parameter(paper):
+    values = load_params_file(paper, "/rotor1/observer")
+    assert rotor_setup(values, "rotor1").observer.drive.torque_input == "current"
+    esc = {**values, "rotor1.torque_input": "electrical_power", "rotor1.efficiency": 0.9,
+           "rotor1.winding_resistance": 0.2}
+    setup = rotor_setup(esc, "rotor1")
+    for observer, _ in setup.models.values():  # auto: both measurements, one drive
+        assert (observer.drive.torque_input, observer.drive.efficiency,
+                observer.drive.winding_resistance) == ("electrical_power", 0.9, 0.2)
+    assert setup.estimator().needs_voltage
+    with pytest.raises(ConfigError, match=r"parameter 'rotor1.efficiency' = 1.5: .*\(0, 1\]"):
+        rotor_setup({**esc, "rotor1.efficiency": 1.5}, "rotor1")
+    with pytest.raises(ConfigError, match=r"'rotor1.torque_input' = 'power': must be one of "
+                                          r"current, electrical_power"):
+        rotor_setup({**esc, "rotor1.torque_input": "power"}, "rotor1")

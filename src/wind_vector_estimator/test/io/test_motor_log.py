@@ -33,6 +33,32 @@ def test_unusable_logs_are_clear_errors(tmp_path, content, need_angle, match):
         read_motor_log(tmp_path / "none.csv", 1, False)
 
 
+def test_voltage_and_extra_columns_and_gzip(tmp_path):
+    import gzip
+
+    text = ("time,current_1,voltage_1,omega_1,airspeed,note\n"
+            "0.0,1.5,15.2,900.0,10.0,7\n0.002,1.6,15.1,901.0,10.0,7\n")
+    plain = tmp_path / "log.csv"
+    plain.write_text(text)
+    packed = tmp_path / "log.csv.gz"
+    with gzip.open(packed, "wt") as f:
+        f.write(text)
+    for path in (plain, packed):
+        cols, bad = read_motor_log(path, 1, False, need_voltage=[1], need_extra=["airspeed"])
+        assert bad == 0 and cols["voltage_1"].tolist() == [15.2, 15.1]
+        assert cols["airspeed"].tolist() == [10.0, 10.0] and "note" not in cols
+    cols, _ = read_motor_log(plain, 1, False)  # voltage read when present, not required
+    assert "voltage_1" in cols and "airspeed" not in cols
+    with pytest.raises(LogError, match=r"missing column\(s\) current_2, omega_2, voltage_2"):
+        read_motor_log(plain, 2, False, need_voltage=[2])
+    with pytest.raises(LogError, match=r"missing column\(s\) airflow"):
+        read_motor_log(plain, 1, False, need_extra=["airflow"])
+    broken = tmp_path / "broken.csv.gz"
+    broken.write_bytes(b"not gzip")
+    with pytest.raises(LogError, match="cannot be read"):
+        read_motor_log(broken, 1, False)
+
+
 def test_tables_round_trip_every_double_exactly(tmp_path):
     rng = np.random.default_rng(0)
     x = rng.normal(size=100) * 10.0 ** rng.integers(-300, 300, 100)

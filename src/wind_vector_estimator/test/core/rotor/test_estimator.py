@@ -212,3 +212,34 @@ def test_auto_measures_the_angle_when_the_samples_carry_one(table1_motor, apce_9
     ref = single.process_batch(t, i, w)
     again = est.process_batch(t, i, w)  # jumped back: new run, no angle column
     np.testing.assert_array_equal(again["counter_torque"], ref["counter_torque"])
+
+
+def test_the_electrical_power_input_needs_a_known_voltage(apce_9x75):
+    """With torque_input electrical_power, a sample without a bus voltage (0 or NaN, the
+    MotorState default) is invalid input; with the current input the voltage is ignored;
+    per-sample and batch agree."""
+    from wind_vector_estimator.core.rotor.drive import DriveConfig
+    from wind_vector_estimator.core.rotor.observer import MotorParameters
+
+    motor = MotorParameters(2.2e-5, 0.0, 0.0, 8.06e-3)
+    inflow = InflowConfig(apce_9x75[0], 0.2032, 1.225)
+    n = 400
+    t = 0.002 * np.arange(n)
+    current, omega = np.full(n, 6.0), np.full(n, 900.0)
+    voltage = np.full(n, 15.5)
+    voltage[[200, 201]] = [0.0, math.nan]
+    for drive, flagged in ((DriveConfig("electrical_power", 1.0, 0.173), {200, 201}),
+                           (DriveConfig(), set())):
+        def make_one(drive=drive):
+            return RotorEstimator(ObserverConfig(motor, 0.002, (15.0, 30.0), drive=drive),
+                                  inflow)
+        scalar = make_one()
+        ref = [scalar.process(tk, ik, wk, math.nan, uk) for tk, ik, wk, uk in
+               zip(t.tolist(), current.tolist(), omega.tolist(), voltage.tolist(),
+                   strict=True)]
+        out = make_one().process_batch(t, current, omega, None, voltage)
+        invalid = {k for k, r in enumerate(ref) if r.status == RotorStatus.INVALID_INPUT}
+        assert invalid == flagged
+        for name in RotorEstimate._fields:
+            col = np.array([getattr(r, name) for r in ref])
+            np.testing.assert_allclose(out[name], col, rtol=1e-12, atol=1e-15, err_msg=name)

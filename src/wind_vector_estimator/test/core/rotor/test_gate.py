@@ -38,6 +38,16 @@ def test_batch_twins_agree_with_the_per_sample_rules():
     assert lim.jumped(150.0, 0.0) and not lim.jumped(99.0, 0.0)
 
 
+def test_a_needed_voltage_must_be_known():
+    lim = InputLimits()
+    voltage = np.array([15.0, 0.0, math.nan, -1.0, math.inf])
+    ones = np.ones(5)
+    per_sample = [lim.usable(1.0, 100.0, 0.0, u) for u in voltage]
+    assert lim.usable_batch(ones, 100 * ones, 0 * ones, voltage).tolist() == per_sample == \
+        [True, False, False, False, False]
+    assert lim.usable(1.0, 100.0, 0.0) and lim.usable_batch(ones, ones, ones).all()
+
+
 @pytest.mark.parametrize("field", ["max_current", "max_speed", "max_gap", "max_speed_jump",
                                    "restart_jump"])
 def test_limits_must_be_positive_and_name_the_field(field):

@@ -212,3 +212,28 @@ def test_small_and_large_rotors_are_designed_without_ill_conditioning(inertia, m
     np.testing.assert_allclose(eig, np.sort(np.exp(-np.array(cfg.poles) * T)), atol=1e-9)
     assert model.counter_torque_variance() > 0.0
     CounterTorqueObserver(cfg).update(0.5, 300.0, 0.0)
+
+
+def test_the_electrical_power_input_runs_batch_and_per_sample_alike():
+    """ESC telemetry: battery current and bus voltage drive the observer through the DC
+    motor model; both paths are equal bit for bit, and Q_hat settles at the motor's torque
+    minus the inertia's share (here a constant speed: all of it)."""
+    from wind_vector_estimator.core.rotor.drive import DriveConfig, DriveTorque
+    from wind_vector_estimator.core.rotor.observer import MotorParameters
+
+    motor = MotorParameters(2.2e-5, 0.0, 0.0, 8.06e-3)
+    drive = DriveConfig("electrical_power", 1.0, 0.173)
+    cfg = ObserverConfig(motor, 0.002, (15.0, 30.0), "speed", drive=drive)
+    rng = np.random.default_rng(3)
+    n = 5000
+    current = 6.0 + rng.normal(0, 0.03, n)
+    voltage = 15.5 + rng.normal(0, 0.05, n)
+    omega = 900.0 + rng.normal(0, 5.0, n)
+    scalar = CounterTorqueObserver(cfg)
+    ref = np.array([scalar.update(i, w, 0.0, u) for i, w, u in
+                    zip(current.tolist(), omega.tolist(), voltage.tolist(), strict=True)])
+    batch = CounterTorqueObserver(cfg)
+    w_b, q_b = batch.run_batch(current, omega, None, voltage)
+    assert np.array_equal(q_b, ref[:, 1]) and np.array_equal(w_b, ref[:, 0])
+    torque = DriveTorque(drive, 8.06e-3, 0.0).torque(6.0, 900.0, 15.5)
+    assert np.mean(q_b[2000:]) == pytest.approx(torque, rel=2e-3)

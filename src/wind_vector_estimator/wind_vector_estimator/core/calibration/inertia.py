@@ -12,12 +12,14 @@ and, integrated from the window's start (no differentiated speed)::
     sum_k u_k T = a (t - t_0) + b sum_k omega_k T + J_w (omega - omega_0) + c_0
 
 is linear in (a, b, J_w, c_0): least squares per step. The load line is fitted per
-window, so neither friction nor a C_Q error enters. The speed regressor is the measured
-speed low-passed without phase at ``SPEED_FILTER`` Hz: the raw telemetry jitter would
-be an error in a regressor, which biases J_w low. The window is ``BEFORE`` before the
-step to ``AFTER`` after it. A step is used when both steady segments beside it are
-(see :mod:`segments`: the drive does real work on both sides), at the same label, and
-the speed rises (a spin-up: the drive torque is reported; a spin-down may be braked by
+window, so neither friction nor a C_Q error enters; its straightness is the method's
+error (a load growing as omega^2 over a 15 % speed step biases J_w ~4 % low; a
+quadratic load term instead is collinear with the line and unstable). The speed
+regressor is the measured speed low-passed without phase at ``SPEED_FILTER`` Hz: the raw
+telemetry jitter would be an error in a regressor, which biases J_w low. The window is
+``BEFORE`` before the step to ``AFTER`` after it. A step is used when both steady
+segments beside it are (see :mod:`segments`: the drive does real work on both sides),
+at the same label, and the speed rises (a spin-up: the drive torque is reported; a spin-down may be braked by
 the ESC, unreported), the segments at most ``MAX_SEPARATION`` apart.
 """
 

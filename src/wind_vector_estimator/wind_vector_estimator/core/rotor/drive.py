@@ -17,10 +17,10 @@ Two ways to get it from what the motor driver reports:
   (the root of the quadratic that is continuous at r = 0, where it is P_m / omega, the
   constant-efficiency torque). The copper loss R I_m^2 = r Q_em^2 grows with the
   torque, so the share of the power reaching the shaft falls with load, as it does for a
-  real motor; a constant efficiency misses that. At omega -> 0 the torque stays finite
-  (sqrt(P_m / r), the stall torque); with r = 0 the speed is floored at
-  ``DriveConfig.min_speed`` so that P / omega stays bounded while the rotor is stopped
-  (its estimate is STALLED there anyway). A negative power (regeneration) passes the
+  real motor; a constant efficiency misses that. The speed in the formula is floored at
+  ``DriveConfig.min_speed`` (so that P / omega stays bounded while the rotor is stopped
+  or reversed, where the estimate is STALLED anyway; with r > 0 the torque would tend to
+  the stall torque sqrt(P_m / r)). A negative power (regeneration) passes the
   converter the other way, P_m = U I / eta_e, and the root is taken with the
   discriminant floored at 0 (its largest regenerative torque).
 
@@ -60,7 +60,7 @@ class DriveConfig:
         (windings, ESC switches, wiring) [Ohm]; with the torque constant K_e it sets the
         copper loss, r = R / K_e^2; in [0, 100]. Default 0 (constant efficiency).
     min_speed : float
-        Floor of the speed in P / omega when R = 0 [rad/s]; in (0, 1e4]. Default 30.
+        Floor of the speed in the power formula [rad/s]; in (0, 1e4]. Default 30.
     """
 
     torque_input: str = "current"
