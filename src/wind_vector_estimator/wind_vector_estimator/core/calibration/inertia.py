@@ -19,8 +19,9 @@ regressor is the measured speed low-passed without phase at ``SPEED_FILTER`` Hz:
 telemetry jitter would be an error in a regressor, which biases J_w low. The window is
 ``BEFORE`` before the step to ``AFTER`` after it. A step is used when both steady
 segments beside it are (see :mod:`segments`: the drive does real work on both sides),
-at the same label, and the speed rises (a spin-up: the drive torque is reported; a spin-down may be braked by
-the ESC, unreported), the segments at most ``MAX_SEPARATION`` apart.
+at the same label, and the speed rises (a spin-up: the drive torque is reported; a
+spin-down may be braked by the ESC, unreported), the segments at most
+``MAX_SEPARATION`` apart.
 """
 
 from __future__ import annotations
