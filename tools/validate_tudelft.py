@@ -61,9 +61,10 @@ class Log:
             J = self.V / (self.w_f / (2 * math.pi) * D)
         self.selection = ((ETA_AUTHORS * self.P_f > 20.0) & (np.abs(drpm) < 500.0)
                           & (rpm_f < 10000.0) & (J > 0.2) & np.isfinite(J))
-        # rpm step k of a block: after the end of the k-th speed step from its first one
-        in_step = speed_steps(self.w, 1 / FS, 150.0)
-        starts = self.t[np.flatnonzero(np.diff(in_step.astype(int)) == -1) + 1]
+        # rpm step k of a block: after the middle of its k-th speed step
+        in_step = speed_steps(self.w, 1 / FS, 150.0).astype(int)
+        up, down = np.flatnonzero(np.diff(in_step) == 1), np.flatnonzero(np.diff(in_step) == -1)
+        starts = self.t[(up + down[np.searchsorted(down, up)]) // 2]
         self.block = np.full(len(self.t), np.nan)
         self.step = np.zeros(len(self.t), int)
         for v, t0 in BLOCKS.items():
@@ -81,13 +82,14 @@ class Log:
                        delimiter=",")
 
 
-def run_fold(log: Log, keep: np.ndarray, work: Path, name: str) -> np.ndarray:
+def run_fold(log: Log, keep: np.ndarray, work: Path, name: str, extra: list[str],
+             keep_dir: Path | None) -> np.ndarray:
     fold = work / f"{name}.csv"
     log.write_fold(fold, keep)
-    cal_dir = work / name
-    calibrate([str(RIG)], str(fold), str(cal_dir))
+    cal_dir = (keep_dir or work) / name
+    calibrate([str(RIG), *extra], str(fold), str(cal_dir))
     out = work / f"{name}_est.csv"
-    replay([str(RIG), str(cal_dir / "calibrated.yaml")], str(DATA), str(out))
+    replay([str(RIG), *extra, str(cal_dir / "calibrated.yaml")], str(DATA), str(out))
     return read_table(out)["inflow_velocity_1"]
 
 
@@ -107,6 +109,10 @@ def main() -> None:
     parser = argparse.ArgumentParser()
     parser.add_argument("--data", default=str(DATA))
     parser.add_argument("--out", default=str(ROOT / "docs" / "figures"))
+    parser.add_argument("--extra", action="append", default=[], help="params overlay for "
+                        "calibration and estimation (a variant)")
+    parser.add_argument("--keep", help="keep each fold's calibration directory here")
+    parser.add_argument("--no-figure", action="store_true")
     args = parser.parse_args()
     log = Log(Path(args.data))
     sel, blk, step = log.selection, log.block, log.step
@@ -122,12 +128,10 @@ def main() -> None:
         for kind, pairs in folds.items():
             ours[kind], theirs[kind] = [], []
             for k, (train, test) in enumerate(pairs):
-                V_hat = run_fold(log, train, work, f"{kind}{k}")
+                V_hat = run_fold(log, train, work, f"{kind}{k}", args.extra,
+                                 Path(args.keep) if args.keep else None)
                 ours[kind].append((V_hat, test))
                 theirs[kind].append((authors_fit(log, sel & train), test))
-                if kind == "IN":
-                    (Path(args.out)).mkdir(parents=True, exist_ok=True)
-                    np.save(work / "in.npy", V_hat)
         published = PUBLISHED[0] * log.w_f + PUBLISHED[1] * (ETA_AUTHORS * log.P_f) ** 2 \
             / np.maximum(log.w_f, 1.0) ** 5
         print("## Overall (RMSE (bias) [m/s] on the authors' selection of the held-out part)\n")
@@ -156,7 +160,9 @@ def main() -> None:
                     cells.append(stats((Vo - log.V)[m]))
                 print(f"| {v:g} | {s} | {rpm:.0f} | {J:.3f} | {int(m.sum())} | "
                       + " | ".join(cells) + " |")
-        figure(log, ours, published, Path(args.out) / "tudelft_estimate_vs_time.png")
+        if not args.no_figure:
+            Path(args.out).mkdir(parents=True, exist_ok=True)
+            figure(log, ours, published, Path(args.out) / "tudelft_estimate_vs_time.png")
 
 
 def figure(log: Log, ours, published, path: Path) -> None:
@@ -185,9 +191,10 @@ def figure(log: Log, ours, published, path: Path) -> None:
         ax.set_ylabel("V_p [m/s]")
         ax.grid(True, alpha=0.3)
         ax.set_title(f"{v:g} m/s: rpm steps every 10 s (causal estimate at 500 Hz)", fontsize=9)
-    axes[0].legend(fontsize=7, loc="upper right", ncol=2)
+    handles, labels = axes[0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=5, fontsize=8)
     axes[-1].set_xlabel("time [s]")
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0.04, 1, 1))
     fig.savefig(path, dpi=100)
     plt.close(fig)
     print(f"\nfigure: {path}")
