@@ -65,6 +65,13 @@ def test_the_overlay_makes_wind_replay_estimate_the_tunnel_airspeed(tunnel, tmp_
     err = (e["inflow_velocity_1"] - columns["airspeed"])[steady]
     assert math.sqrt(np.mean(err ** 2)) < 0.3 and abs(np.mean(err)) < 0.1
     assert np.all(e["status_1"][steady] == 0)
+    # one rotor: the fusion gives the axial airspeed, OK, and no angle (variance 1e6)
+    late = steady & (np.arange(len(steady)) % 1500 > 1000)  # the RLS settled
+    assert np.all(e["status"][late] == 0) and np.all(e["rotors_used"][late] == 1)
+    assert np.allclose(e["wind_speed"][late], columns["airspeed"][late], atol=0.4)
+    assert np.all(e["airflow_angle_variance"][steady] == 1e6)
+    assert np.all(e["airflow_angle"][steady] == 0.0)
+    assert np.all(e["azimuth_variance"][late] > 1e3) and np.all(e["velocity_y"] == 0.0)
 
 
 def test_without_the_overlay_the_placeholder_table_is_far_off(tunnel, tmp_path):
