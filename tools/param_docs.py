@@ -9,6 +9,7 @@ rewrites the README's section between its parameters markers.
 
 from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR
 from wind_vector_estimator.config.schema import (
+    CALIBRATE,
     FUSION,
     FUSION_NODE,
     OBSERVER,
@@ -27,6 +28,7 @@ SECTIONS = [
     ("Simulator, per rotor (key `/**/propeller_sim`, nested under the rotor's name)",
      [SIM_ROTOR], "<rotor>."),
     ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),
+    ("Calibration (wind_calibrate; key `/**/wind_calibrate`)", [CALIBRATE], ""),
 ]
 
 

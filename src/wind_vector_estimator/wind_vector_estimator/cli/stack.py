@@ -37,8 +37,6 @@ from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
 from wind_vector_estimator.ros.runtime.processes import NodeProcess
 
 EXIT_INCOMPLETE = 3
-#: Seconds to let the node processes match each other before the simulator starts.
-SETTLE_TIME = 1.0
 #: The simulator's component name (registered by the propeller_sim package).
 SIMULATOR = "propeller_sim"
 COMPONENTS_MODULE = "wind_vector_estimator.ros.runtime.components"
@@ -97,6 +95,23 @@ class Run:
                         for r in self.rotors))
 
 
+    def outputs_matched(self, recorder, ns: str) -> bool:
+        """Every node process reports (on /diagnostics) that its output's writer has
+        matched all its readers here: a sample published earlier would be lost."""
+        need = {f"{namespaced(ns, r)}/observer": self.airflow_readers[r] for r in self.rotors}
+        need[namespaced(ns, "fusion")] = 1
+        return all(recorder.matched.get(node, -1) >= n for node, n in need.items())
+
+
+def truth_angle_rotors(fused) -> list[str]:
+    """The rotors whose axes' plane the simulator measures the true angle in: the fused
+    rotors' (the estimate's plane). One fused rotor has no plane: the rotor twice, which
+    the simulator treats as parallel axes (the truth's angle is then the body azimuth,
+    while the one-rotor estimate reports its angle as unobserved)."""
+    fused = list(fused)
+    return fused if len(fused) != 1 else fused * 2
+
+
 def ros_args(files: list[str]) -> list[str]:
     args = ["--ros-args"]
     for f in files:
@@ -152,7 +167,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
         overrides = [Parameter("wait_for_subscribers", value=0),
-                     Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
+                     Parameter("truth_angle_rotors", value=truth_angle_rotors(
+                         fusion.config.rotors))]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
         if record is not None:
@@ -221,10 +237,15 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
             print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
         # Seeing both ends of a topic in the graph does not mean the two processes have
-        # matched each other yet (with many participants this takes longer): settle.
-        spin_until(executor, lambda: False, time.monotonic() + SETTLE_TIME, failed)
+        # matched each other yet (with many participants, or a loaded machine, this takes
+        # seconds): wait until each node's writer reports its readers matched.
+        if not spin_until(executor, lambda: run.outputs_matched(recorder, ns), run.deadline,
+                          failed):
+            print("wind_stack: the estimator nodes did not match their readers",
+                  file=sys.stderr)
+            return recorder, _stop(procs), False
         extra = ["-p", "wait_for_subscribers:=1",
-                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
+                 "-p", f"truth_angle_rotors:=[{','.join(truth_angle_rotors(run.fused))}]"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
         if record is not None:
@@ -311,6 +332,11 @@ def main(argv: list[str] | None = None) -> int:
               f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, logs/)")
     if bad:
         return next(iter(bad.values())) or 1
+    if with_sim and samples and winds < samples:
+        print(f"wind_stack: {samples - winds} of {samples} wind estimates were lost "
+              "(the machine did not keep up, or a node matched its readers late)",
+              file=sys.stderr)
+        return EXIT_INCOMPLETE
     if with_sim and not complete:
         print("wind_stack: the scenario did not complete (timeout or lost samples)",
               file=sys.stderr)
