@@ -35,8 +35,12 @@ def test_a_silent_rotor_becomes_missing_but_a_late_one_does_not():
         if k < 100:
             events += p.add("b", k * MS, k, now=k * 1e-3)
     missing = [e for e in events if isinstance(e, Missing)]
-    assert missing and missing[0].rotors == ("b",)
-    assert missing[0].stamp == 150 * MS  # first stamp more than 50 ms behind and silent
+    assert missing and {e.rotors for e in missing} == {("b",)}
+    # b is stale at a's stamp 150 (more than 50 ms behind and silent): every stamp of a
+    # from b's last (99) on gets an output, in order, none lost
+    assert [e.stamp // MS for e in events] == list(range(200))
+    assert [e.stamp // MS for e in missing] == list(range(100, 200))
+    assert p.unpaired == {"a": 0, "b": 0}
     # b falls behind (half rate: 150 ms of stamps) but keeps arriving, then catches up.
     late = SamplePairer(("a", "b"), 50 * MS, max_pending=1000)
     sent_b = 0
@@ -65,9 +69,15 @@ def test_never_published_rotor_counts_from_the_first_sample():
 
 def test_buffers_are_bounded():
     p = pairer()
+    events = []
     for k in range(500):
-        p.add("a", k * MS, k, now=0.0)  # b never comes, no time passes
-    assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 400
+        events += p.add("a", k * MS, k, now=0.0)  # b never comes, no time passes
+    assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 0
+    # the oldest 400 come out as missing b (buffer full), in order
+    assert events == [Missing(k * MS, ("b",), full=True) for k in range(400)]
+    # b's samples for those stamps are late now; the buffered ones still pair
+    assert p.add("b", 10 * MS, 10, now=0.0) == [] and p.late["b"] == 1
+    assert p.add("b", 400 * MS, 400, now=0.0) == [Paired(400 * MS, (400, 400))]
 
 
 def test_samples_reordered_within_one_rotor_pair_in_stamp_order():
@@ -87,5 +97,7 @@ def test_a_full_buffer_drops_its_oldest_sample_not_the_newest():
     p = SamplePairer(("a", "b"), 50 * MS, max_pending=3)
     for k in (5, 2, 4, 3):
         p.add("a", k * MS, f"a{k}", now=0.0)
-    assert list(p.pending["a"]) == [3 * MS, 4 * MS, 5 * MS] and p.unpaired["a"] == 1
+    assert list(p.pending["a"]) == [3 * MS, 4 * MS, 5 * MS]
+    assert p.late == {"a": 0, "b": 0} and p.add("b", 2 * MS, "b2", now=0.0) == []
+    assert p.late["b"] == 1  # stamp 2 went out as missing b when the buffer was full
     assert p.add("b", 5 * MS, "b5", now=0.0)[0].items == ("a5", "b5")

@@ -33,6 +33,7 @@ import time
 from array import array
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -40,6 +41,7 @@ from rclpy.serialization import serialize_message
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import stamp_ns
+from wind_vector_estimator.ros.diagnostics import MATCHED
 
 #: The columns of wind.csv, in order (see the module docstring).
 WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
@@ -89,6 +91,10 @@ class Recorder(Node):
             RotorAirflow, f"{r}/airflow", lambda m, _r=r: self.on_airflow(_r, m), qos)
             for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+        #: The last ``matched subscribers`` each node reported on /diagnostics, by node name.
+        self.matched: dict[str, int] = {}
+        self.subs.append(self.create_subscription(DiagnosticArray, "/diagnostics",
+                                                  self.on_diagnostics, 10))
         if bag:
             self._wind_topic = self._bag_topic("wind", WindEstimate)
             self._airflow_topic = {r: self._bag_topic(f"{r}/airflow", RotorAirflow)
@@ -98,6 +104,12 @@ class Recorder(Node):
                 MotorState, f"{r}/motor_state",
                 lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
                 for r in rotors]
+
+    def on_diagnostics(self, m: DiagnosticArray) -> None:
+        for status in m.status:
+            for kv in status.values:
+                if kv.key == MATCHED:
+                    self.matched[status.hardware_id] = int(kv.value)
 
     def _bag_topic(self, name: str, msg_type) -> int:
         self.bag_topics.append((name, msg_type.__module__.split(".")[0] + "/msg/"
