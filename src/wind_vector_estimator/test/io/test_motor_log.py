@@ -66,3 +66,33 @@ def test_tables_round_trip_every_double_exactly(tmp_path):
     write_table(tmp_path / "t.csv", ["x", "status"], [x, status], integer=["status"])
     back = read_table(tmp_path / "t.csv")
     assert np.array_equal(back["x"], x) and np.array_equal(back["status"], status)
+
+
+def test_the_fast_reader_gives_the_numbers_pythons_float_gives(tmp_path):
+    """pyarrow's parser against float() of every cell: doubles of every magnitude in
+    repr, %.17g and short forms; empty cells NaN and counted; time going backwards
+    kept as it is (the estimator flags it); columns in any order, extras ignored."""
+    rng = np.random.default_rng(7)
+    n = 3000
+    values = rng.normal(size=(n, 3)) * 10.0 ** rng.integers(-300, 300, (n, 3))
+    t = np.arange(n) * 1e-3
+    t[1000], t[1001] = t[1001], t[1000]
+    lines = ["true_x,omega_1,time,current_1"]
+    for k in range(n):
+        form = ("{!r}", "{:.17g}", "{:.6g}")[k % 3]
+        cells = [form.format(float(x)) for x in values[k]]
+        if k == 17:
+            cells[0] = ""
+        if k == 18:
+            cells[1] = ""
+        lines.append(",".join([cells[2], cells[0], repr(float(t[k])), cells[1]]))
+    path = tmp_path / "log.csv"
+    path.write_text("\n".join(lines) + "\n")
+    cols, bad = read_motor_log(path, 1, need_angle=False)
+    assert bad == 2 and set(cols) == {"time", "current_1", "omega_1"}
+    rows = [line.split(",") for line in lines[1:]]
+    for name, j in (("omega_1", 1), ("time", 2), ("current_1", 3)):
+        want = np.array([float(r[j]) if r[j] else np.nan for r in rows])
+        assert np.array_equal(cols[name], want, equal_nan=True), name
+    assert np.isnan(cols["omega_1"][17]) and np.isnan(cols["current_1"][18])
+    assert cols["time"][1000] > cols["time"][1001]

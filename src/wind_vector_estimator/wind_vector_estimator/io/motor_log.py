@@ -5,7 +5,12 @@ Columns: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``
 ``voltage_i`` [V] (the bus voltage of an ESC that reports its battery-side current);
 other columns (e.g. the simulator's ``true_*``) are ignored unless asked for as
 ``extra``. Bad cells (non-numeric or empty) are read as NaN and counted, so that the
-estimator flags their rows. A file whose name ends in ``.gz`` is read as gzip.
+estimator flags their rows. A file whose name ends in ``.gz`` is read as gzip. Rows
+whose time goes backwards are kept as they are: the estimator flags them.
+
+A clean file is parsed by pyarrow's CSV reader (:func:`.tables.read_columns`: C++,
+multi-threaded, only the wanted columns converted); a file it refuses (a non-numeric
+cell, a short row) is read again cell by cell, where every bad cell becomes NaN.
 """
 
 from __future__ import annotations
@@ -13,11 +18,12 @@ from __future__ import annotations
 import csv
 import gzip
 import math
-import warnings
 from collections.abc import Iterable
 from pathlib import Path
 
 import numpy as np
+
+from wind_vector_estimator.io.tables import csv_modules, read_columns
 
 
 class LogError(Exception):
@@ -72,14 +78,10 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
         wanted = list(dict.fromkeys(c for c in header if c in required or c in rotor_columns
                                     or c in optional))
         index = {c: header.index(c) for c in wanted}
-    try:  # fast path: numpy's C parser, for a clean file
-        with warnings.catch_warnings():
-            warnings.simplefilter("error")  # an empty file body is not a clean file
-            data = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2,
-                              usecols=[index[c] for c in wanted])
-        if data.shape[1] == len(wanted):
-            return {c: data[:, k] for k, c in enumerate(wanted)}, 0
-    except (ValueError, UserWarning):
+    pa, _ = csv_modules()
+    try:  # fast path: pyarrow's parser; empty cells are NaN and counted
+        return read_columns(path, wanted, _unique(header))
+    except pa.ArrowInvalid:
         pass
     with _open(path) as f:  # slow path: cell by cell, bad cells become NaN
         reader = csv.reader(f)
@@ -100,3 +102,14 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
             rows.append(values)
     data = np.array(rows, dtype=float).reshape(len(rows), len(wanted))
     return {c: data[:, k] for k, c in enumerate(wanted)}, bad
+
+
+def _unique(header: list[str]) -> list[str]:
+    """The header with repeated names made distinct (the first one keeps its name, as
+    ``header.index`` finds it)."""
+    seen: dict[str, int] = {}
+    out = []
+    for h in header:
+        out.append(h if h not in seen else f"{h}#{seen[h]}")
+        seen[h] = seen.get(h, 0) + 1
+    return out

@@ -49,27 +49,29 @@ def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.nd
 
 
 def read_columns(path: str | Path, names: Sequence[str], column_names: Sequence[str]
-                 ) -> dict[str, np.ndarray]:
-    """Columns ``names`` of the CSV ``path`` (header row ``column_names``) as float arrays,
-    empty cells as NaN. Raises ``pyarrow.ArrowInvalid`` if a cell is not a number or a
-    row has too few cells."""
+                 ) -> tuple[dict[str, np.ndarray], int]:
+    """Columns ``names`` of the CSV ``path`` (its header row read as ``column_names``;
+    ``.gz`` is decompressed) as float arrays, empty cells as NaN, and the number of
+    empty cells. Raises ``pyarrow.ArrowInvalid`` if a cell is not a number or a row has
+    too few cells."""
     pa, pacsv = csv_modules()
     table = pacsv.read_csv(
         path, read_options=pacsv.ReadOptions(skip_rows=1, column_names=list(column_names)),
         convert_options=pacsv.ConvertOptions(
             include_columns=list(names), column_types={n: pa.float64() for n in names},
             null_values=NULL_VALUES, strings_can_be_null=False))
-    out = {}
+    out, empty = {}, 0
     for n in names:
         column = table.column(n)
         if column.null_count:
+            empty += column.null_count
             column = column.fill_null(np.nan)
         out[n] = column.to_numpy()
-    return out
+    return out, empty
 
 
 def read_table(path: str | Path) -> dict[str, np.ndarray]:
     """Every column of a numeric CSV as a float array (empty cells as NaN)."""
     with Path(path).open() as f:
         header = f.readline().rstrip("\r\n").split(",")
-    return read_columns(path, header, header)
+    return read_columns(path, header, header)[0]
