@@ -143,3 +143,81 @@ def test_cq_table_overrides_every_rotor(params, tmp_path):
     a, b = read(tmp_path / "a.csv"), read(tmp_path / "b.csv")
     assert np.array_equal(a["counter_torque_1"], b["counter_torque_1"])  # same observer
     assert not np.allclose(a["inflow_velocity_1"], b["inflow_velocity_1"])  # other C_Q
+
+
+def bag_of(cols, path, namespace="", skip=()):
+    """The log's samples as a bag of <rotor>/motor_state (what a recorder writes); the
+    samples ``skip`` of rotor2 left out."""
+    from wind_vector_estimator.io.bag import MOTOR_STATE, BagWriter, stamp, typestore
+
+    store = typestore()
+    make = store.types[MOTOR_STATE]
+    with BagWriter(path) as bag:
+        for k, t in enumerate(cols["time"]):
+            ns = int(round(t * 1e9))
+            for i, rotor in ((1, "rotor1"), (2, "rotor2")):
+                if i == 2 and k in skip:
+                    continue
+                bag.write(f"{namespace}/{rotor}/motor_state", MOTOR_STATE, ns, make(
+                    header=stamp(store, ns, rotor), sequence=k, current=cols[f"current_{i}"][k],
+                    angular_velocity=cols[f"omega_{i}"][k], angle=cols[f"angle_{i}"][k],
+                    voltage=0.0))
+
+
+@pytest.mark.parametrize("suffix", [".mcap", ".db3"])
+def test_a_bag_replays_as_its_csv(params, tmp_path, suffix):
+    from rosbags.rosbag2 import Reader
+
+    from wind_vector_estimator.core.timebase import seconds_from_ns
+    from wind_vector_estimator.io.bag import typestore
+
+    cols = write_log(tmp_path / "raw.csv", n=1500)
+    # the CSV's time as the nodes convert the bag's stamps (the simulator writes it so)
+    cols["time"] = np.array([seconds_from_ns(k * 1_000_000) for k in range(1500)])
+    with (tmp_path / "log.csv").open("w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(cols)
+        for row in zip(*cols.values(), strict=True):
+            w.writerow([repr(float(x)) for x in row])
+    bag_of(cols, tmp_path / f"run{suffix}", namespace="/uav")
+    args = ["--params-file", str(params)]
+    assert main([*args, "--input", str(tmp_path / "log.csv"), "--output",
+                 str(tmp_path / "a.csv")]) == 0
+    assert main([*args, "--input", str(tmp_path / f"run{suffix}"), "--namespace", "uav",
+                 "--output", str(tmp_path / "b.csv")]) == 0
+    assert (tmp_path / "a.csv").read_text() == (tmp_path / "b.csv").read_text()
+    # estimates as a bag: the CSV's numbers, the nodes' topics, sequence and frames
+    assert main([*args, "--input", str(tmp_path / "log.csv"), "--output",
+                 str(tmp_path / f"est{suffix}")]) == 0
+    store, out = typestore(), read(tmp_path / "a.csv")
+    msgs: dict[str, list] = {}
+    with Reader(tmp_path / f"est{suffix}") as reader:
+        for conn, t, raw in reader.messages():
+            msgs.setdefault(conn.topic, []).append((t, store.deserialize_cdr(raw,
+                                                                            conn.msgtype)))
+    assert sorted(msgs) == ["/rotor1/airflow", "/rotor2/airflow", "/wind", "/wind/twist"]
+    airflow = [m for _, m in msgs["/rotor2/airflow"]]
+    assert [m.sequence for m in airflow] == list(range(1500))
+    assert [m.inflow_velocity for m in airflow] == out["inflow_velocity_2"].tolist()
+    assert {m.header.frame_id for m in airflow} == {"rotor2"}
+    wind = msgs["/wind"]
+    assert [t for t, _ in wind] == [k * 1_000_000 for k in range(1500)]
+    assert [m.speed for _, m in wind] == out["wind_speed"].tolist()
+    assert [m.status for _, m in wind] == out["status"].tolist()
+    assert [m.velocity_covariance[4] for _, m in wind] == \
+        out["velocity_covariance_yy"].tolist()
+
+
+def test_missing_samples_and_topics_of_a_bag(params, tmp_path, capsys):
+    cols = write_log(tmp_path / "log.csv", n=1000)
+    bag_of(cols, tmp_path / "run.mcap", skip=(500,))
+    args = ["--params-file", str(params), "--output", str(tmp_path / "est.csv")]
+    assert main([*args, "--input", str(tmp_path / "run.mcap")]) == 0
+    assert "1000 samples -> " in (printed := capsys.readouterr().out)
+    assert "1 rotor samples missing (flagged)" in printed
+    out = read(tmp_path / "est.csv")
+    assert out["status_2"][500] == RotorStatus.INVALID_INPUT
+    assert all(np.all(np.isfinite(v)) for v in out.values())
+    assert main([*args, "--input", str(tmp_path / "run.mcap"), "--namespace", "uav9"]) == 2
+    err = capsys.readouterr().err
+    assert "no topic /uav9/rotor1/motor_state" in err and "Traceback" not in err

@@ -37,10 +37,12 @@ import numpy as np
 
 from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
+from wind_vector_estimator.config.schema import FUSION_NODE
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.io.bag import is_bag, read_motor_bag, write_estimate_bag
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
 from wind_vector_estimator.io.tables import write_table
 from wind_vector_estimator.ros.runtime.components import stack_nodes
@@ -61,18 +63,50 @@ def _stamps(t: np.ndarray) -> np.ndarray:
     return np.rint(filled * NS_PER_S).astype(np.int64)
 
 
+def namespaced(ns: str, name: str) -> str:
+    """The node ``name`` in the vehicle namespace ``ns`` (as wind_stack names it)."""
+    ns = ns.strip("/")
+    return f"/{ns}/{name}" if ns else f"/{name}"
+
+
+def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list[int],
+               namespace: str):
+    """(columns, stamps [ns], per-rotor sequence and frame, bad count, note) of a CSV log
+    or a bag."""
+    if is_bag(path):
+        bag = read_motor_bag(path, names, namespace)
+        lacking = [names[i - 1] for i in need_voltage if f"voltage_{i}" not in bag.columns]
+        if lacking:
+            raise LogError(f"{path}: rotors {', '.join(lacking)} need the bus voltage "
+                           "(torque_input electrical_power), and this bag's MotorState has "
+                           "no voltage field")
+        note = [f"{bag.missing} rotor samples missing (flagged)"] if bag.missing else []
+        if bag.duplicates:
+            note.append(f"{bag.duplicates} repeated samples dropped")
+        return bag.columns, bag.stamps, bag.sequence, bag.frame_id, bag.missing, note
+    columns, bad = read_motor_log(Path(path), len(names), need_angle, need_voltage)
+    n = len(columns["time"])
+    # as the simulator publishes them: sequence = row, frame = the rotor's name
+    sequence = {r: np.arange(n, dtype=np.int64) for r in names}
+    note = [f"{bad} non-numeric cells flagged"] if bad else []
+    return columns, _stamps(columns["time"]), sequence, {r: r for r in names}, bad, note
+
+
 def replay(params_files: list[str], input_path: str, output_path: str,
-           cq_table: str | None = None) -> dict[str, float]:
+           cq_table: str | None = None, namespace: str = "") -> dict[str, float]:
     """Run the estimator over a log; returns a summary (rows, bad cells, status counts)."""
     blocks = read_params_files(params_files)
-    fusion_values = merged(blocks, "/fusion")
+    ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
+    fusion_values = merged(blocks, namespaced(ns, "fusion"))
     names = rig_values(fusion_values)["rotor_names"]
-    check_keys(blocks, stack_nodes("", names))
-    setups = [rotor_setup(merged(blocks, f"/{n}/observer"), n, cq_table) for n in names]
+    check_keys(blocks, stack_nodes(ns, names))
+    setups = [rotor_setup(merged(blocks, namespaced(ns, f"{n}/observer")), n, cq_table)
+              for n in names]
     config = pipeline_config(fusion_values)
     need_angle = any(s.measurement == "angle" for s in setups)
     need_voltage = [i for i, s in enumerate(setups, start=1) if s.observer.drive.needs_voltage]
-    columns, bad = read_motor_log(Path(input_path), len(names), need_angle, need_voltage)
+    columns, stamps, sequence, frames, bad, note = read_input(
+        input_path, names, need_angle, need_voltage, ns)
     t = columns["time"]
     rotor_out = {}
     for i, setup in enumerate(setups, start=1):
@@ -80,7 +114,21 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         rotor_out[setup.name] = setup.estimator().process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
             columns.get(f"voltage_{i}"))
-    wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
+    wind = WindPipeline(config).run_batch(stamps, [rotor_out[r] for r in config.rotors])
+    if is_bag(output_path):
+        twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
+        write_estimate_bag(output_path, stamps, {
+            r: {**rotor_out[r], "sequence": sequence[r], "frame_id": frames[r]}
+            for r in names}, wind, rig_values(fusion_values)["body_frame"], ns, bool(twist))
+    else:
+        write_csv(output_path, t, names, rotor_out, wind)
+    statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
+    return {"rows": len(t), "bad_cells": bad, "note": ", ".join(note),
+            **{f"wind_status_{k}": int(c) for k, c in enumerate(statuses)}}
+
+
+def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind: dict) -> None:
+    """The estimate CSV (columns: the module docstring)."""
     header = ["time"]
     cols = [t]
     for i, name in enumerate(names, start=1):
@@ -96,12 +144,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
              wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
              wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
              *(cov[:, k] for k in COVARIANCE_INDEX)]
-    write_table(output_path, header, cols, integer=[h for h in header
-                                                   if h.startswith("status")] +
-                ["rotors_used"])
-    statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
-    return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
-                                                 for k, c in enumerate(statuses)}}
+    write_table(path, header, cols, integer=[h for h in header if h.startswith("status")]
+                + ["rotors_used"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -111,16 +155,21 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
     parser.add_argument("--input", required=True, help="log CSV (or .csv.gz): time, "
-                        "current_i, omega_i [, angle_i] [, voltage_i]")
-    parser.add_argument("--output", required=True, help="estimate CSV to write")
+                        "current_i, omega_i [, angle_i] [, voltage_i]; or a ROS 2 bag "
+                        "(.mcap, .db3, or a rosbag2 directory) with <rotor>/motor_state")
+    parser.add_argument("--output", required=True, help="estimates to write: CSV, or a "
+                        "bag (.mcap, .db3) of the nodes' topics")
+    parser.add_argument("--namespace", default="", help="the vehicle's namespace: of the "
+                        "bag's topics and of the nodes in the params files (as wind_stack's)")
     parser.add_argument("--cq-table", help="C_Q CSV replacing every rotor's table")
     args = parser.parse_args(argv)
     try:
-        summary = replay(args.params_file, args.input, args.output, args.cq_table)
+        summary = replay(args.params_file, args.input, args.output, args.cq_table,
+                         args.namespace)
     except (ConfigError, LogError, OSError) as exc:
         print(f"wind_replay: error: {exc}", file=sys.stderr)
         return 2
-    note = f", {summary['bad_cells']} non-numeric cells flagged" if summary["bad_cells"] else ""
+    note = f", {summary['note']}" if summary["note"] else ""
     print(f"wind_replay: {summary['rows']} samples -> {args.output}{note}")
     return 0
 

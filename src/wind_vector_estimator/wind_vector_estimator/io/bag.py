@@ -110,7 +110,7 @@ class MotorBag:
         ``time`` [s] (the stamps, as the observer node converts them), per rotor i
         (1-based, the order of ``rotors``) ``current_i`` [A], ``omega_i`` [rad/s],
         ``angle_i`` [rad], and ``voltage_i`` [V] where the bag's MotorState has that
-        field; NaN where rotor i has no sample at a row's stamp.
+        field (0, unknown, as NaN); NaN where rotor i has no sample at a row's stamp.
     stamps : ndarray of int64
         Each row's stamp [ns].
     sequence : dict of str to ndarray of int64
@@ -279,6 +279,8 @@ def _align(decoded, position, rotors, numbers, topics) -> MotorBag:
         for j, field_name in enumerate(numbers):
             col = np.full(n, np.nan)
             col[row[mine]] = values[mine, j]
+            if field_name == "voltage":  # 0 is unknown, as the observer node reads it
+                col[col == 0.0] = np.nan
             columns[f"{COLUMN.get(field_name, field_name)}_{k + 1}"] = col
         sequence[name] = seq
         frame_id[name] = decoded[k][3] or name

@@ -9,8 +9,8 @@ from geometry_msgs.msg import TwistWithCovarianceStamped
 from wind_msgs.msg import RotorAirflow, WindEstimate
 from wind_vector_estimator.core.fusion.base import WindSample
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
 from wind_vector_estimator.core.timebase import NS_PER_S
+from wind_vector_estimator.io.bag import twist_covariance
 
 
 def stamp_ns(header) -> int:
@@ -54,10 +54,5 @@ def twist_msg(sample: WindSample, ns: int, frame_id: str) -> TwistWithCovariance
     msg.header.frame_id = frame_id
     lin = msg.twist.twist.linear
     lin.x, lin.y, lin.z = sample.velocity
-    cov = [0.0] * 36
-    for i in range(3):
-        for j in range(3):
-            cov[6 * i + j] = sample.velocity_covariance[3 * i + j]
-        cov[6 * (i + 3) + i + 3] = UNOBSERVED_VARIANCE
-    msg.twist.covariance = cov
+    msg.twist.covariance = twist_covariance(sample.velocity_covariance)
     return msg
