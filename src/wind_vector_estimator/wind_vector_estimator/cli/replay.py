@@ -1,13 +1,29 @@
 """wind_replay: offline estimation of a logged run with the same core, no ROS graph.
 
-    wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv \\
-                --output EST.csv [--cq-table CQ.csv]
+    wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv|RUN.mcap \\
+                --output EST.csv|EST.mcap [--namespace NS] [--cq-table CQ.csv]
 
-Input CSV (or CSV.gz): ``time`` [s] and, for each rotor i = 1..N (the order of
-``rotor_names``), ``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i``
-[rad] (needed for ``measurement: angle``) and ``voltage_i`` [V] (the bus voltage,
-needed for a rotor whose ``torque_input`` is ``electrical_power``; ``current_i`` is
-then the battery-side current). Output CSV: ``time``, per rotor ``counter_torque_i`` [N m],
+Input, by its name: a CSV log (or CSV.gz), or a ROS 2 bag (``.mcap``, ``.db3``, or a
+rosbag2 directory with metadata.yaml).
+
+* CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``),
+  ``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i`` [rad] (needed for
+  ``measurement: angle``) and ``voltage_i`` [V] (the bus voltage, needed for a rotor
+  whose ``torque_input`` is ``electrical_power``; ``current_i`` is then the
+  battery-side current); other columns are ignored. Parsed by pyarrow.
+* Bag: the wind_msgs/MotorState topics ``<NS>/<rotor>/motor_state`` of the rotors of
+  ``rotor_names`` (``--namespace NS``: the vehicle's namespace, as wind_stack's), read
+  with the bag's own message definitions: one row per stamp (in the order the stamps
+  first appear), ``voltage`` where MotorState has it. A rotor without a sample at a
+  row's stamp is flagged there (INVALID_INPUT), as a bad CSV cell.
+
+Output, by its name: a CSV, or a bag (``.mcap``, ``.db3``) of what the nodes publish:
+``<NS>/<rotor>/airflow`` (wind_msgs/RotorAirflow: stamp, frame and sequence of the
+input sample; a CSV row k is sequence k and frame ``<rotor>``, as the simulator
+publishes), ``<NS>/wind`` (wind_msgs/WindEstimate, frame ``body_frame``) and, unless
+the fusion's ``publish_twist`` is false, ``<NS>/wind/twist``
+(geometry_msgs/TwistWithCovarianceStamped), logged at the samples' stamps. The CSV:
+``time``, per rotor ``counter_torque_i`` [N m],
 ``inflow_velocity_i`` [m/s], ``status_i``, then ``wind_speed`` [m/s],
 ``airflow_angle`` [rad], ``wind_speed_variance`` [m^2/s^2],
 ``airflow_angle_variance`` [rad^2], ``status``, the airflow velocity in the body
@@ -16,15 +32,15 @@ from ``azimuth``, ``elevation`` [rad] with ``azimuth_variance``, ``elevation_var
 [rad^2], ``rotors_used`` (bit i: the i-th fused rotor's V_p was used), as in
 wind_msgs/WindEstimate, and the velocity covariance's upper triangle
 ``velocity_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (the
-recorder's names).
+recorder's names); doubles in their shortest exact form (they read back bit for bit).
 
 Parameters are read from the params files as the nodes would read them (node
-``/<rotor>/observer`` for each rotor, ``/fusion`` for the fusion). ``--cq-table``
+``<NS>/<rotor>/observer`` for each rotor, ``<NS>/fusion`` for the fusion). ``--cq-table``
 replaces every rotor's C_Q with a CSV (``[rpm,] advance_ratio, torque_coefficient``,
 or UIUC columns), read as each rotor's ``torque_coefficient_smoothing`` says. Rows
 with non-numeric or empty cells are kept and flagged (status INVALID_INPUT); rows
 whose time goes backwards are flagged the same way (the estimator rejects them); a
-missing column or file is an error (exit code 2).
+missing column, topic or file is an error (exit code 2).
 """
 
 from __future__ import annotations
