@@ -26,6 +26,7 @@ setup(
             "wind_stack = wind_vector_estimator.cli.stack:main",
             "wind_replay = wind_vector_estimator.cli.replay:main",
             "wind_player = wind_vector_estimator.ros.nodes.player:main",
+            "wind_world_node = wind_vector_estimator.ros.nodes.wind_world:main",
             "windvec_ping = wind_vector_estimator.cli.ping:main",
             "wind_observability = wind_vector_estimator.cli.observability:main",
         ],
@@ -34,6 +35,7 @@ setup(
             "observer = wind_vector_estimator.ros.runtime.components:OBSERVER",
             "fusion = wind_vector_estimator.ros.runtime.components:FUSION",
             "wind_player = wind_vector_estimator.ros.runtime.components:PLAYER",
+            "wind_world = wind_vector_estimator.ros.runtime.components:WIND_WORLD",
         ],
     },
 )

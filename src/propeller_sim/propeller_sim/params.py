@@ -19,6 +19,8 @@ import math
 from collections.abc import Mapping
 from typing import Any
 
+from propeller_sim.motion import VehicleMotion
+from propeller_sim.odometry import OdometryNoise, OdometrySchedule, OdometrySensor
 from propeller_sim.plant import PropellerModel
 from propeller_sim.scenario import Gust, Scenario, Schedule
 from propeller_sim.simulator import SimConfig, SimRotor
@@ -101,6 +103,41 @@ SIMULATOR = spec_table(
               Interval(10, 1_000_000)),
 )
 
+#: The vehicle motion mode and its odometry (:mod:`propeller_sim.motion`).
+VEHICLE = spec_table(
+    ParamSpec("vehicle.motion", False, "vehicle motion mode: the wind.* schedules are the "
+              "wind over the ground in the world (odom) frame (azimuth about world z), the "
+              "vehicle moves and turns as below, the rotors see the air relative to the "
+              "body, and odom is published; off: the stand at rest, wind.* in the body frame"),
+    ParamSpec("vehicle.velocity", [0.0, 0.0, 0.0], "the vehicle's constant velocity over the "
+              "ground (each component in [-100, 100])", "m/s"),
+    ParamSpec("vehicle.velocity_frame", "world", "frame of vehicle.velocity: 'world' (a "
+              "straight line, the body turning under it) or 'body' (the path turns with "
+              "the body)", choices=("world", "body")),
+    ParamSpec("vehicle.angular_velocity", [0.0, 0.0, 0.0], "the vehicle's constant angular "
+              "velocity, body frame (the yaw rate is the z component; each in [-50, 50])",
+              "rad/s"),
+    ParamSpec("vehicle.initial_attitude", [0.0, 0.0, 0.0], "roll, pitch, yaw at t = 0 "
+              "(q = Rz(yaw) Ry(pitch) Rx(roll))", "rad"),
+    ParamSpec("odometry.rate", 100.0, "rate of odom (nav_msgs/Odometry) in simulated time, "
+              "rounded to a whole number of sample periods", "Hz", Interval(0.01, 1000.0)),
+    ParamSpec.of(OdometryNoise, "velocity_noise_std", 0.02, "white noise on each body-frame "
+                 "velocity component of odom (its twist covariance)",
+                 name="odometry.velocity_noise_std"),
+    ParamSpec.of(OdometryNoise, "attitude_noise_std", 0.002, "white noise of the attitude "
+                 "of odom, a small rotation about each world axis (its pose covariance)",
+                 name="odometry.attitude_noise_std"),
+    ParamSpec.of(OdometryNoise, "position_noise_std", 0.01, "white noise on each position "
+                 "component of odom", name="odometry.position_noise_std"),
+    ParamSpec("odometry.seed", 1, "random seed of the odometry noise", "-",
+              Interval(0, 2**31 - 1)),
+    ParamSpec("odometry.end_time", -1.0, "odom stops after this simulated time (a dropout, "
+              "to test what the estimator does without odometry); negative: never", "s",
+              Interval(-1.0, 1e6)),
+    ParamSpec("odometry.frame_id", "odom", "header.frame_id of odom (the world frame; the "
+              "child_frame_id is body_frame)"),
+)
+
 #: Per rotor, nested under the rotor's name in the simulator's block (``<rotor>.``).
 SIM_ROTOR = spec_table(
     ParamSpec("speed_command.times", [], "breakpoints of this rotor's own speed command "
@@ -124,7 +161,7 @@ SIM_NODE = spec_table(
 
 def sim_parameters(rotor_names, rotor=None) -> dict[str, ParamSpec]:
     """Everything the simulator node declares: the rig, every rotor's, its own."""
-    specs = {**RIG, **SIMULATOR, **SIM_NODE}
+    specs = {**RIG, **SIMULATOR, **VEHICLE, **SIM_NODE}
     for name in rotor_names or ():
         specs.update(rotor_specs(name))
         specs.update(sim_rotor_specs(name))
@@ -159,6 +196,7 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
     """The simulator's configuration and its node-level values from parameter values."""
     rig = rig_values(values)
     s = with_defaults(SIMULATOR, values)
+    s.update(with_defaults(VEHICLE, values))
     speed_command = _schedule(s, "speed_command")
     scenario = Scenario(s["duration"], _schedule(s, "wind.speed"), _schedule(s, "wind.angle"),
                         _schedule(s, "wind.elevation"),
@@ -182,13 +220,34 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
                                s["speed_loop_bandwidth"], s["current_limit"]))
     config = SimConfig(tuple(rotors), scenario, rig["sample_period"],
                        s["plant.sensitivity_gain"], s["plant.sensitivity_phase"],
-                       s["substeps"], s["seed"])
+                       s["substeps"], s["seed"], vehicle_motion(s))
     return config, s
+
+
+def vehicle_motion(s: Mapping[str, Any]) -> VehicleMotion | None:
+    """The vehicle's motion (None when the motion mode is off)."""
+    if not s["vehicle.motion"]:
+        return None
+    return VehicleMotion(tuple(s["vehicle.velocity"]), s["vehicle.velocity_frame"],
+                         tuple(s["vehicle.angular_velocity"]),
+                         tuple(s["vehicle.initial_attitude"]))
+
+
+def odometry_schedule(s: Mapping[str, Any], period: float) -> OdometrySchedule:
+    """The simulated odometry (noise, rate, end) of the simulator's values."""
+    every = max(1, int(round(1.0 / (s["odometry.rate"] * period))))
+    return OdometrySchedule(OdometrySensor(odometry_noise(s)), every, s["odometry.end_time"])
+
+
+def odometry_noise(s: Mapping[str, Any]) -> OdometryNoise:
+    return OdometryNoise(s["odometry.position_noise_std"], s["odometry.velocity_noise_std"],
+                         s["odometry.attitude_noise_std"], s["odometry.seed"])
 
 
 def check(values: Mapping[str, Any]) -> dict[str, Any]:
     """Validate the simulator's parameter values without ROS (for wind_stack)."""
     config, s = sim_config(values)
+    odometry_noise(s)
     TruthDefinitions({r.name: r.axis for r in config.rotors}, s["truth_angle_rotors"])
     return {"samples": config.samples, "period": config.period,
             "rate_factor": s["rate_factor"]}

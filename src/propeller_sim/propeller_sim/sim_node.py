@@ -12,7 +12,11 @@ dropped or reordered, a late timer publishes the backlog):
   variances, rotors_used 0;
   (both every ``truth_period`` of simulated time, 10 ms by default: each message
   costs CPU in every process, and the full-rate truth is in ``log_file``)
-* ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time.
+* ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time;
+* in the vehicle motion mode (``vehicle.motion``), ``odom`` (nav_msgs/Odometry, REP-105:
+  pose in ``odometry.frame_id``, twist in ``body_frame``) every 1 / ``odometry.rate`` of
+  simulated time until ``odometry.end_time``, the true state with noise
+  (:mod:`propeller_sim.odometry`) and its covariances.
 
 With ``log_file`` set it writes, at the end, every published sample with its truth
 (columns: :mod:`propeller_sim.sample_log`), the input format of wind_replay (which
@@ -30,12 +34,14 @@ import math
 import sys
 import time
 
+from nav_msgs.msg import Odometry
 from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from propeller_sim.params import sim_config, sim_parameters
+from propeller_sim.odometry import OdometryReading
+from propeller_sim.params import odometry_schedule, sim_config, sim_parameters
 from propeller_sim.sample_log import SampleLog, sample_stamp_ns
 from propeller_sim.simulator import Sample, Simulator
 from propeller_sim.truth import TruthDefinitions
@@ -63,7 +69,9 @@ class PropellerSimNode(Node):
         self.total = self.config.samples
         self.clock_every = max(1, int(round(self.settings["clock_period"] / self.config.period)))
         self.truth_every = max(1, int(round(self.settings["truth_period"] / self.config.period)))
-        self.log = SampleLog(len(self.names)) if self.settings["log_file"] else None
+        self.moving = self.config.motion is not None
+        self.log = SampleLog(len(self.names), self.moving) if self.settings["log_file"] \
+            else None
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
@@ -77,6 +85,9 @@ class PropellerSimNode(Node):
                                for n in self.names]
             self.wind_pub = self.create_publisher(WindEstimate, "wind_truth", qos)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
+        if self.moving:
+            self.odometry = odometry_schedule(self.settings, self.config.period)
+            self.odom_pub = self.create_publisher(Odometry, "odom", qos)
         self.published = 0
         self.start_wall: float | None = None
         self.wait_started = time.monotonic()
@@ -115,8 +126,11 @@ class PropellerSimNode(Node):
         ns = sample_stamp_ns(sample.index, self.config.period)
         publish_truth = self.truth and sample.index % self.truth_every == 0
         truth = self.truth_of(sample) if publish_truth or self.log is not None else None
+        odom = self.read_odometry(sample)
         if self.log is not None:  # the wall time the sample goes out (before any delivery)
-            self.log.append(seconds_from_ns(ns), sample, truth, time.time())
+            self.log.append(seconds_from_ns(ns), sample, truth, time.time(), odom)
+        if odom is not None:
+            self.odom_pub.publish(self.odometry_msg(odom, ns))
         for name, r in zip(self.names, sample.rotors, strict=True):
             msg = MotorState(sequence=sample.index, current=r.current,
                              angular_velocity=r.angular_velocity, angle=r.angle)
@@ -149,10 +163,36 @@ class PropellerSimNode(Node):
             clock.clock.sec, clock.clock.nanosec = divmod(ns, 1_000_000_000)
             self.clock_pub.publish(clock)
 
+    def read_odometry(self, sample: Sample) -> OdometryReading | None:
+        if not self.moving:
+            return None
+        return self.odometry.reading(sample.index, sample.time, sample.vehicle)
+
+    def odometry_msg(self, o: OdometryReading, ns: int) -> Odometry:
+        msg = Odometry()
+        set_stamp(msg.header, ns)
+        msg.header.frame_id = self.settings["odometry.frame_id"]
+        msg.child_frame_id = self.node_settings["body_frame"]
+        pose = msg.pose.pose
+        pose.position.x, pose.position.y, pose.position.z = o.position
+        q = pose.orientation
+        q.x, q.y, q.z, q.w = o.orientation
+        lin, ang = msg.twist.twist.linear, msg.twist.twist.angular
+        lin.x, lin.y, lin.z = o.velocity
+        ang.x, ang.y, ang.z = o.angular_velocity
+        pose_cov, twist_cov = [0.0] * 36, [0.0] * 36
+        for i in range(3):
+            pose_cov[7 * i] = o.position_variance
+            pose_cov[7 * (i + 3)] = o.attitude_variance
+            twist_cov[7 * i] = o.velocity_variance
+        msg.pose.covariance, msg.twist.covariance = pose_cov, twist_cov
+        return msg
+
     def on_finished(self) -> None:
         """After the last sample: wait until the subscribers have everything."""
         pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
-                                        if self.truth else [])
+                                        if self.truth else []) + \
+            ([self.odom_pub] if self.moving else [])
         if self.log is not None:
             self.log.write(self.settings["log_file"])
         for pub in pubs:

@@ -6,6 +6,10 @@ the truth (Q, V_p, F at t) is recorded, then the plant is integrated over
 [t, t + T) with that current held. Every rotor starts in steady state at its
 commanded speed (integrator preloaded), so there is no spin-up transient.
 
+In the vehicle motion mode (``SimConfig.motion``, :mod:`propeller_sim.motion`) the
+scenario's wind is the wind over the ground in the world frame and the airflow below is
+the air velocity relative to the moving, turning body.
+
 Inflow (eq. 18 with the plant's own, true sensitivity w, psi): rotor i with thrust
 axis a_i sees V_p,i = V cos(w angle(u, a_i) + psi), u the direction the air comes
 from; airflow from behind gives V_p < 0.
@@ -19,6 +23,7 @@ from typing import ClassVar, NamedTuple
 
 import numpy as np
 
+from propeller_sim.motion import MotionIntegrator, VehicleMotion, VehicleState
 from propeller_sim.plant import PropellerModel, RotorPlant
 from propeller_sim.scenario import GustProcess, Scenario, airflow_direction
 from propeller_sim.sensors import CurrentSensor, IncrementalEncoder
@@ -66,6 +71,7 @@ class SimConfig:
     sensitivity_phase: float = 0.0  # the plant's true psi [rad]
     substeps: int = 2
     seed: int = 0
+    motion: VehicleMotion | None = None  # None: the stand at rest (wind in the body frame)
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "period": (v.POSITIVE, "s"),
@@ -104,6 +110,7 @@ class Sample(NamedTuple):
     wind_azimuth: float                        # [rad]
     wind_elevation: float                      # [rad]
     wind_velocity: tuple[float, float, float]  # air velocity, body frame [m/s]
+    vehicle: VehicleState | None = None        # motion mode: the vehicle and the wind
 
 
 class Simulator:
@@ -116,6 +123,10 @@ class Simulator:
         self.gust = GustProcess(sc.gust, config.period)
         self.plants, self.encoders, self.sensors, self.loops = [], [], [], []
         self._gust_now = 0.0
+        self.motion = MotionIntegrator(config.motion) if config.motion is not None else None
+        self._relative: dict[float, tuple[float, float, float]] = {}
+        self._boundary: dict[int, np.ndarray] = {}
+        self.index = 0
         for i, r in enumerate(config.rotors):
             omega0 = sc.speed_command[i](0.0) * RPM_TO_RAD_S
             plant = RotorPlant(r.motor, r.propeller, omega0, config.substeps)
@@ -135,9 +146,42 @@ class Simulator:
         self.index = 0
 
     def wind(self, t: float) -> tuple[float, float, float]:
-        """(speed [m/s] with the gust, azimuth [rad], elevation [rad]) at t."""
+        """(speed [m/s] with the gust, azimuth [rad], elevation [rad]) at t of the airflow
+        relative to the body (body frame)."""
+        if self.motion is None:
+            return self.scheduled_wind(t)
+        if t not in self._relative:
+            va = self.air_velocity(t)
+            speed = math.sqrt(float(va @ va))
+            ux, uy, uz = (-va / speed) if speed > 0.0 else (1.0, 0.0, 0.0)
+            self._relative[t] = (speed, math.atan2(uy, ux), math.atan2(uz, math.hypot(ux, uy)))
+        return self._relative[t]
+
+    def air_velocity(self, t: float) -> np.ndarray:
+        """Motion mode: the air velocity relative to the body, body frame, at t [m/s]:
+        exact at the sample times, linear in between (the plant's integration steps; over
+        one period the airflow turns by omega T, 0.02 deg at 20 deg/s and 1 ms)."""
+        T = self.config.period
+        k = min(math.floor(t / T + 1e-9), self.index)  # t in [kT, (k + 1) T] of this step
+        ends = []
+        for j in (k, k + 1):
+            if j not in self._boundary:
+                self._boundary[j] = self.motion.air_velocity(j * T, self.wind_world(j * T))
+            ends.append(self._boundary[j])
+        f = t / T - k
+        return ends[0] if f <= 1e-9 else (1.0 - f) * ends[0] + f * ends[1]
+
+    def scheduled_wind(self, t: float) -> tuple[float, float, float]:
+        """The scenario's (speed with the gust, azimuth, elevation) at t: the airflow in the
+        body frame, or in the motion mode the wind over the ground in the world frame."""
         sc = self.config.scenario
         return max(sc.speed(t) + self._gust_now, 0.0), sc.azimuth(t), sc.elevation(t)
+
+    def wind_world(self, t: float) -> np.ndarray:
+        """The wind over the ground (where the air goes), world frame, at t [m/s]; at rest
+        (no motion mode) the world is the body frame."""
+        speed, az, el = self.scheduled_wind(t)
+        return -speed * np.asarray(airflow_direction(az, el))
 
     def inflow(self, rotor: int, t: float) -> float:
         """V_p of ``rotor`` at t [m/s] (eq. 18 with the plant's w, psi)."""
@@ -154,6 +198,8 @@ class Simulator:
         T = cfg.period
         t = self.index * T
         self._gust_now = self.gust.sample(t, cfg.scenario.speed(t))
+        self._relative.clear()
+        self._boundary.clear()  # (the gust of this step)
         rotors = []
         for i, (plant, enc, sensor, loop) in enumerate(zip(
                 self.plants, self.encoders, self.sensors, self.loops, strict=True)):
@@ -167,8 +213,10 @@ class Simulator:
             plant.step(current, lambda s, _i=i, _t=t: self.inflow(_i, _t + s), T)
         speed, az, el = self.wind(t)
         u = airflow_direction(az, el)
+        vehicle = None if self.motion is None else \
+            self.motion.state(t, tuple(float(x) for x in self.wind_world(t)))
         sample = Sample(self.index, t, tuple(rotors), speed, az, el,
-                        tuple(-speed * x for x in u))
+                        tuple(-speed * x for x in u), vehicle)
         self.index += 1
         return sample
 

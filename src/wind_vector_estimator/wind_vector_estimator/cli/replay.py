@@ -1,7 +1,7 @@
 """wind_replay: offline estimation of a logged run with the same core, no ROS graph.
 
     wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv \\
-                --output EST.csv [--cq-table CQ.csv]
+                --output EST.csv [--cq-table CQ.csv] [--odometry ODOM.csv]
 
 Input CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``),
 ``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i`` [rad] (needed for
@@ -23,6 +23,12 @@ or UIUC columns), read as each rotor's ``torque_coefficient_smoothing`` says. Ro
 with non-numeric or empty cells are kept and flagged (status INVALID_INPUT); rows
 whose time goes backwards are flagged the same way (the estimator rejects them); a
 missing column or file is an error (exit code 2).
+
+With odometry (``--odometry ODOM.csv``, or ``odom_`` columns in the log, as the
+simulator writes them in its vehicle motion mode; columns:
+:mod:`wind_vector_estimator.io.odometry_log`) the output also has the wind over the
+ground in the odom frame, as the wind_world node publishes it
+(:mod:`wind_vector_estimator.cli.replay_world`).
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wind_vector_estimator.cli.replay_world import world_columns
 from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
@@ -60,7 +67,7 @@ def _stamps(t: np.ndarray) -> np.ndarray:
 
 
 def replay(params_files: list[str], input_path: str, output_path: str,
-           cq_table: str | None = None) -> dict[str, float]:
+           cq_table: str | None = None, odometry: str | None = None) -> dict[str, float]:
     """Run the estimator over a log; returns a summary (rows, bad cells, status counts)."""
     blocks = read_params_files(params_files)
     fusion_values = merged(blocks, "/fusion")
@@ -92,12 +99,17 @@ def replay(params_files: list[str], input_path: str, output_path: str,
              wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
              wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
              *(cov[:, k] for k in COVARIANCE_INDEX)]
+    world = world_columns(blocks, _stamps(t), wind, input_path, odometry)
+    if world is not None:
+        header += world[0]
+        cols += world[1]
     write_table(output_path, header, cols, integer=[h for h in header
                                                    if h.startswith("status")] +
-                ["rotors_used"])
+                ["rotors_used", "world_status", "world_extrapolated"])
     statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
     return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
-                                                 for k, c in enumerate(statuses)}}
+                                                 for k, c in enumerate(statuses)},
+            "bad_odometry_rows": world[2] if world is not None else 0}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -110,13 +122,19 @@ def main(argv: list[str] | None = None) -> int:
                         "[, angle_i]")
     parser.add_argument("--output", required=True, help="estimate CSV to write")
     parser.add_argument("--cq-table", help="C_Q CSV replacing every rotor's table")
+    parser.add_argument("--odometry", help="odometry CSV (time, orientation_x/y/z/w, "
+                        "velocity_x/y/z in the body frame, optional covariances): also "
+                        "write the wind over the ground (world_* columns)")
     args = parser.parse_args(argv)
     try:
-        summary = replay(args.params_file, args.input, args.output, args.cq_table)
+        summary = replay(args.params_file, args.input, args.output, args.cq_table,
+                         args.odometry)
     except (ConfigError, LogError, OSError) as exc:
         print(f"wind_replay: error: {exc}", file=sys.stderr)
         return 2
     note = f", {summary['bad_cells']} non-numeric cells flagged" if summary["bad_cells"] else ""
+    if summary["bad_odometry_rows"]:
+        note += f", {summary['bad_odometry_rows']} bad odometry rows skipped"
     print(f"wind_replay: {summary['rows']} samples -> {args.output}{note}")
     return 0
 

@@ -2,7 +2,7 @@
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
                [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
-               [--no-sim] [--timeout S]
+               [--no-sim] [--timeout S] [--world-wind]
 
 ``--mode multi`` (default) runs one process per node; ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
@@ -10,7 +10,9 @@ this process on one single-threaded executor (:class:`BatchExecutor`), wired dir
 transport), still publishing every topic that has subscribers. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
 ``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
-Ctrl-C.
+Ctrl-C. ``--world-wind`` adds the ``wind_world`` node (the wind over the ground from
+``wind`` and ``odom``, on ``wind/world``; the simulator publishes ``odom`` in its
+vehicle motion mode) and records ``wind_world.csv``.
 
 With the simulator, the estimator nodes start first; the simulator starts once they
 (and the recorder) are connected, and the stack exits 0 when the wind estimate of
@@ -76,8 +78,9 @@ def check_configuration(files: list[str], ns: str, with_sim: bool):
 class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
-    def __init__(self, rotors, samples, period, timeout, fused, record_airflow):
+    def __init__(self, rotors, samples, period, timeout, fused, record_airflow, world=False):
         self.rotors = rotors
+        self.world = world
         self.fused = fused
         # airflow readers per rotor: the fusion (its two rotors) and the recorder (all)
         self.airflow_readers = {r: (r in fused) + bool(record_airflow) for r in rotors}
@@ -94,7 +97,10 @@ class Run:
                 and all(recorder.count_subscribers(f"{r}/motor_state") > 0
                         for r in self.rotors)
                 and all(recorder.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
-                        for r in self.rotors))
+                        for r in self.rotors)
+                and (not self.world or (recorder.count_publishers("wind/world") > 0
+                                        and recorder.count_subscribers("odom") > 0
+                                        and recorder.count_subscribers("wind") > 1)))
 
 
 def ros_args(files: list[str]) -> list[str]:
@@ -135,11 +141,17 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
     nodes = [*observers.values(), fusion]
-    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    world = component("wind_world").node_class()(namespace=ns or "/") if run.world else None
+    if world is not None:
+        nodes.append(world)
+    recorder = Recorder(run.rotors, airflow=airflow, world=run.world, namespace=ns or "/")
     for n in nodes + [recorder]:
         executor.add_node(n)
 
     def recorder_connected() -> bool:
+        if world is not None and not (fusion.pub.get_subscription_count() > 1
+                                      and world.pub.get_subscription_count() > 0):
+            return False
         return fusion.pub.get_subscription_count() > 0 and all(
             not airflow or o.pub.get_subscription_count() > 0 for o in observers.values())
 
@@ -203,8 +215,10 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
     for r in run.rotors:
         start(f"observer_{r}", "observer", namespaced(ns, r))
     start("fusion", "fusion", ns or "/")
+    if run.world:
+        start("wind_world", "wind_world", ns or "/")
     rclpy.init(args=ros_args(files))
-    recorder = Recorder(run.rotors, airflow=airflow, namespace=ns or "/")
+    recorder = Recorder(run.rotors, airflow=airflow, world=run.world, namespace=ns or "/")
     executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
@@ -264,6 +278,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-sim", action="store_true",
                         help="estimator only (real motor drivers), until Ctrl-C")
     parser.add_argument("--timeout", type=float, help="give up after this many seconds")
+    parser.add_argument("--world-wind", action="store_true", help="add the wind_world node "
+                        "(wind over the ground on wind/world, from wind and odom); with "
+                        "--output, record it (wind_world.csv)")
     args = parser.parse_args(argv)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
@@ -276,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
     rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
-    run = Run(rotors, samples, period, timeout, fused, args.record_airflow)
+    run = Run(rotors, samples, period, timeout, fused, args.record_airflow, args.world_wind)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()

@@ -18,8 +18,10 @@ from wind_vector_estimator.config.schema import (
     OBSERVER,
     RIG,
     ROTOR,
+    WIND_WORLD,
     with_defaults,
 )
+from wind_vector_estimator.core.frames.world import WorldWindConfig
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, TwoRotorGeometry
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
@@ -219,3 +221,12 @@ def fused_rotors(values: Mapping[str, Any]) -> tuple[str, ...]:
     if len(set(rotors)) != len(rotors):
         raise ConfigError(f"parameter 'rotors' = {list(rotors)}: a rotor is fused once")
     return rotors
+
+
+def world_wind_config(values: Mapping[str, Any]) -> WorldWindConfig:
+    """The world-frame wind's configuration from the wind_world node's values."""
+    w = with_defaults(WIND_WORLD, values)
+    return WorldWindConfig(w["odometry_timeout"], w["max_interpolation_gap"],
+                           w["max_extrapolation"], w["orientation_covariance"],
+                           rig_values(values)["restart_jump"], w["max_odometry_samples"],
+                           w["estimate_lag"])

@@ -27,6 +27,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
+from wind_vector_estimator.core.frames.world import WorldWindConfig
 from wind_vector_estimator.core.fusion.notch import NotchConfig
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig
 from wind_vector_estimator.core.fusion.pipeline import PipelineConfig
@@ -250,6 +251,34 @@ PLAYER_NODE = spec_table(
     _qos_depth(),
 )
 
+#: The world-frame wind node (wind_world; also read by wind_replay --odometry).
+WIND_WORLD = spec_table(
+    ParamSpec.of(WorldWindConfig, "timeout", 0.1, "a wind sample waits this long in stamp "
+                 "time (until a wind sample this much newer arrives) for an odometry sample "
+                 "at or after its stamp, then is decided with the one before it alone; "
+                 "must exceed the odometry period plus its latency relative to the wind "
+                 "(with 50-200 Hz odometry: 20 ms + latency), and delays the output by up "
+                 "to the odometry period", name="odometry_timeout"),
+    ParamSpec.of(WorldWindConfig, "max_gap", 0.1, "odometry samples further apart than this "
+                 "are not interpolated between (a dropout)", name="max_interpolation_gap"),
+    ParamSpec.of(WorldWindConfig, "max_extrapolation", 0.02, "how far from the nearest "
+                 "odometry sample a wind sample may be when it cannot be interpolated (the "
+                 "attitude turned at the odometry's angular velocity, the velocity over the "
+                 "ground held); beyond, the world wind is STALE"),
+    ParamSpec("orientation_covariance", True, "add the odometry's attitude covariance (pose "
+              "covariance, rotation block) to the world wind's, to first order"),
+    ParamSpec("world_frame", "", "frame_id of wind/world when no odometry sample gave one "
+              "(the output is in the odometry's header.frame_id); empty: odom"),
+    ParamSpec.of(WorldWindConfig, "estimate_lag", 0.0, "group delay d of the body-frame "
+                 "wind estimate (the observers' about sum 1/p_i of their slowest poles, the "
+                 "fusion's lambda / (1 - lambda) T): the odometry is taken at the wind "
+                 "stamp minus d, so that a turning vehicle's estimate is rotated with the "
+                 "attitude it was made in; 0: at the stamp"),
+    ParamSpec.of(WorldWindConfig, "max_odometry", 10000, "odometry samples buffered while no "
+                 "wind sample needs them", name="max_odometry_samples"),
+    _qos_depth(),
+)
+
 #: Parameters every rclpy node declares by itself.
 RCLPY_PARAMETERS = frozenset({"use_sim_time", "start_type_description_service"})
 
@@ -276,6 +305,11 @@ def fusion_parameters(rotor_names, fused=None) -> dict[str, ParamSpec]:
 def player_parameters(rotor_names, rotor=None) -> dict[str, ParamSpec]:
     """What the log player declares: the rig and the player's."""
     return {**RIG, **PLAYER_NODE}
+
+
+def wind_world_parameters(rotor_names, rotor=None) -> dict[str, ParamSpec]:
+    """What the world-frame wind node declares: the rig and its own."""
+    return {**RIG, **WIND_WORLD}
 
 
 # ----------------------------------------------------------------------- values

@@ -69,7 +69,8 @@ def test_a_gap_longer_than_max_gap_is_not_interpolated_across():
 
 @pytest.mark.parametrize("bad", [
     dict(orientation=(0, 0, 0, 0)), dict(velocity=(math.nan, 0, 0)),
-    dict(velocity_covariance=-np.eye(3)), dict(orientation_covariance=np.diag([0.0, math.inf, 0.0]))])
+    dict(velocity_covariance=-np.eye(3)),
+    dict(orientation_covariance=np.diag([0.0, math.inf, 0.0]))])
 def test_bad_odometry_is_refused(bad):
     args = dict(orientation=(0, 0, 0, 1), velocity=(0, 0, 0))
     args.update(bad)

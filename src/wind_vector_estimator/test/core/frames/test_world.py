@@ -16,6 +16,7 @@ from wind_vector_estimator.core.validation import ConfigError
 
 MS = 1_000_000
 OK, STALE = int(WindStatus.OK), int(WindStatus.STALE)
+RATE = math.radians(20.0)
 COV = tuple(np.diag([0.01, 0.04, 0.09]).ravel())
 
 
@@ -45,7 +46,7 @@ def test_flying_in_still_air_gives_no_wind():
     np.testing.assert_allclose(ww.velocity, 0.0, atol=1e-14)
 
 
-def yawing(stamp_ms, rate=math.radians(20.0), speed=3.0):
+def yawing(stamp_ms, rate=RATE, speed=3.0):
     """A vehicle flying at ``speed`` along odom x while yawing at ``rate``."""
     yaw = rate * stamp_ms * 1e-3
     q = rotation.from_euler(0.0, 0.0, yaw)
@@ -53,7 +54,7 @@ def yawing(stamp_ms, rate=math.radians(20.0), speed=3.0):
     return make_odometry(stamp_ms * MS, q, v_body, angular_velocity=(0.0, 0.0, rate))
 
 
-def air_in_body(stamp_ms, wind=(5.0, 2.0, 0.0), rate=math.radians(20.0), speed=3.0):
+def air_in_body(stamp_ms, wind=(5.0, 2.0, 0.0), rate=RATE, speed=3.0):
     q = rotation.from_euler(0.0, 0.0, rate * stamp_ms * 1e-3)
     return rotation.matrix(q).T @ (np.array(wind) - [speed, 0.0, 0.0])
 

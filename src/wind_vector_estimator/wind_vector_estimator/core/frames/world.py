@@ -19,12 +19,21 @@ Signs (all velocities in one frame; REP-103 axes, REP-105 frames):
   with the odometry's velocity covariance Sigma_v (body frame) and, if enabled, its
   attitude covariance Sigma_theta (small rotations about the odom axes).
 
+Lag: the body-frame estimate at t is an average over the recent past (the observers'
+and the fusion's group delay d, about sum 1/p_i of the observer's poles plus
+lambda / (1 - lambda) T of the fusion): it is the air relative to the body of about
+t - d, in the body's attitude of then. On a turning vehicle, rotating it with the
+attitude of t turns it by omega d too far (20 deg/s and 0.2 s: 4 deg, 7 % of the
+airflow). With ``estimate_lag`` = d the odometry is taken at tau = t - d, so w is the
+wind of t - d (stamped t, as its estimate); 0: tau = t.
+
 Stamp-driven (:class:`WorldWindTransform`): a wind sample at t waits for the first
-odometry sample at or after t; with it, and the last one at or before t, the odometry
-at t is interpolated (:func:`~wind_vector_estimator.core.frames.odometry.odometry_at`).
-A sample after t counts only if it is at most ``timeout`` after t; when the wind
-stamps pass t + ``timeout`` without one, the wind sample is decided with the sample
-before it alone (extrapolated at most ``max_extrapolation``, else STALE). So the
+odometry sample at or after tau; with it, and the last one at or before tau, the
+odometry at tau is interpolated
+(:func:`~wind_vector_estimator.core.frames.odometry.odometry_at`). A sample after tau
+counts only if it is at most ``timeout`` after tau; when the wind stamps pass
+t + ``timeout`` without one, the wind sample is decided with the sample before tau
+alone (extrapolated at most ``max_extrapolation``, else STALE). So the
 output depends only on the stamps (not on which of the two topics arrived first)
 provided the odometry arrives within ``timeout`` of the wind of the same stamp.
 STALE: no odometry within the limits; the last world velocity is held with the
@@ -74,6 +83,9 @@ class WorldWindConfig:
     max_odometry : int
         Odometry samples kept when no wind sample needs them [-]; in [2, 1e6].
         Default 10000.
+    estimate_lag : float
+        The group delay d of the body-frame estimate: the odometry is taken at t - d
+        [s]; in [0, 10]. Default 0.
     """
 
     timeout: float = 0.1
@@ -82,6 +94,7 @@ class WorldWindConfig:
     orientation_covariance: bool = True
     restart_jump: float = 0.5
     max_odometry: int = 10000
+    estimate_lag: float = 0.0
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {
         "timeout": (v.Interval(0.0, 10.0, low_open=True), "s"),
@@ -89,6 +102,7 @@ class WorldWindConfig:
         "max_extrapolation": (v.Interval(0.0, 1.0), "s"),
         "restart_jump": (v.Interval(0.0, 1e4, low_open=True), "s"),
         "max_odometry": (v.Interval(2, 1e6), ""),
+        "estimate_lag": (v.Interval(0.0, 10.0), "s"),
     }
 
     def __post_init__(self):
@@ -139,6 +153,7 @@ class WorldWindTransform:
         self.config = config
         self.timeout_ns = int(round(config.timeout * NS_PER_S))
         self.restart_ns = int(round(config.restart_jump * NS_PER_S))
+        self.lag_ns = int(round(config.estimate_lag * NS_PER_S))
         self.odometry: list[Odometry] = []
         self.stamps: list[int] = []
         self.pending: deque = deque()
@@ -188,17 +203,18 @@ class WorldWindTransform:
         out = []
         while self.pending:
             key, t, status, velocity, covariance = self.pending[0]
-            k = bisect_left(self.stamps, t)
+            tau = t - self.lag_ns
+            k = bisect_left(self.stamps, tau)
             after = self.odometry[k] if k < len(self.odometry) else None
-            if after is not None and after.stamp - t > self.timeout_ns:
+            if after is not None and after.stamp - tau > self.timeout_ns:
                 after = None  # too late to count: as if it had not come
-            elif after is None and not final:
-                if newest_wind is None or newest_wind - t <= self.timeout_ns:
-                    break  # wait for the odometry after t
-            j = bisect_right(self.stamps, t) - 1
+            elif after is None and not final and (
+                    newest_wind is None or newest_wind - t <= self.timeout_ns):
+                break  # wait for the odometry after t
+            j = bisect_right(self.stamps, tau) - 1
             before = self.odometry[j] if j >= 0 else None
             self.pending.popleft()
-            out.append((key, t, self._world(status, velocity, covariance, t, before, after)))
+            out.append((key, t, self._world(status, velocity, covariance, tau, before, after)))
         self._prune()
         return out
 
@@ -218,7 +234,7 @@ class WorldWindTransform:
         (the newest decided one, or the oldest waiting) and everything after it."""
         if not self.stamps or self.last_wind is None:
             return
-        oldest = self.pending[0][1] if self.pending else self.last_wind
+        oldest = (self.pending[0][1] if self.pending else self.last_wind) - self.lag_ns
         j = bisect_right(self.stamps, oldest) - 1
         if j > 0:
             del self.odometry[:j], self.stamps[:j]

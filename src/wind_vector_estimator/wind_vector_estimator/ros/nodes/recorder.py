@@ -13,6 +13,12 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
   ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2], and ``rotors_used`` (bit mask), as in
   wind_msgs/WindEstimate.
 
+* ``wind_world.csv`` (with ``world=True``): ``wind/world`` (the wind over the ground,
+  odom frame), one row per message: ``time`` [s], ``world_velocity_x``, ``_y``, ``_z``
+  [m/s], the covariance's upper triangle ``world_velocity_covariance_xx``, ``_xy``,
+  ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (1e6 on the diagonal: STALE), ``frame_id``
+  is not recorded.
+
 The motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
 Callbacks only append numbers to ``array.array`` columns (which the garbage collector
@@ -27,6 +33,7 @@ import time
 from array import array
 from pathlib import Path
 
+from geometry_msgs.msg import TwistWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -41,6 +48,10 @@ WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y
                 "elevation_variance", "velocity_covariance_xx", "velocity_covariance_xy",
                 "velocity_covariance_xz", "velocity_covariance_yy", "velocity_covariance_yz",
                 "velocity_covariance_zz", "rotors_used")
+#: The columns of wind_world.csv, in order (see the module docstring).
+WORLD_COLUMNS = ("time", "world_velocity_x", "world_velocity_y", "world_velocity_z",
+                 *(f"world_velocity_covariance_{c}" for c in ("xx", "xy", "xz", "yy", "yz",
+                                                               "zz")))
 #: Positions (after time) of the integer columns.
 INTEGER_COLUMNS = tuple(WIND_COLUMNS.index(n) - 1 for n in ("status", "rotors_used"))
 
@@ -66,7 +77,7 @@ class Columns:
 
 class Recorder(Node):
     def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
-                 **kwargs):
+                 world: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
         self.rotors = rotors
         self.record_airflow = airflow
@@ -80,6 +91,15 @@ class Recorder(Node):
                 stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
                 m.inflow_velocity_variance, m.status), qos) for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+        self.world = Columns(len(WORLD_COLUMNS) - 1) if world else None
+        if world:
+            self.subs.append(self.create_subscription(
+                TwistWithCovarianceStamped, "wind/world", self.on_world, qos))
+
+    def on_world(self, m: TwistWithCovarianceStamped) -> None:
+        c, v = m.twist.covariance, m.twist.twist.linear
+        self.world.append(stamp_ns(m.header), v.x, v.y, v.z, c[0], c[1], c[2], c[7], c[8],
+                          c[14])
 
     def on_wind(self, m: WindEstimate) -> None:
         c = m.velocity_covariance
@@ -103,6 +123,13 @@ class Recorder(Node):
                 for k in INTEGER_COLUMNS:
                     row[k] = int(row[k])
                 w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
+        if self.world is not None:
+            files["world"] = directory / "wind_world.csv"
+            with files["world"].open("w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(WORLD_COLUMNS)
+                for s, *row in self.world.rows():
+                    w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
             est = [{s: (*row[:3], int(row[3])) for s, *row in self.airflow[r].rows()}

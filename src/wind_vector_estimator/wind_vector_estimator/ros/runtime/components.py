@@ -74,6 +74,8 @@ OBSERVER = Component("observer", "wind_vector_estimator.ros.nodes.observer:Obser
                      "wind_vector_estimator.config.schema:observer_parameters", per_rotor=True)
 FUSION = Component("fusion", "wind_vector_estimator.ros.nodes.fusion:FusionNode",
                    "wind_vector_estimator.config.schema:fusion_parameters")
+WIND_WORLD = Component("wind_world", "wind_vector_estimator.ros.nodes.wind_world:WindWorldNode",
+                       "wind_vector_estimator.config.schema:wind_world_parameters")
 PLAYER = Component("wind_player", "wind_vector_estimator.ros.nodes.player:PlayerNode",
                    "wind_vector_estimator.config.schema:player_parameters")
 
