@@ -7,7 +7,7 @@ Run inside the workspace: ``source setup.sh && python tools/param_docs.py --upda
 rewrites the README's section between its parameters markers.
 """
 
-from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR
+from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR, VEHICLE
 from wind_vector_estimator.config.schema import (
     FUSION,
     FUSION_NODE,
@@ -16,6 +16,7 @@ from wind_vector_estimator.config.schema import (
     PLAYER_NODE,
     RIG,
     ROTOR,
+    WIND_WORLD,
 )
 
 SECTIONS = [
@@ -23,7 +24,10 @@ SECTIONS = [
     ("Per rotor (key `/**`, nested under the rotor's name)", [ROTOR], "<rotor>."),
     ("Observer node (key `/**/observer`)", [OBSERVER, OBSERVER_NODE], ""),
     ("Fusion node (key `/**/fusion`)", [FUSION, FUSION_NODE], ""),
+    ("World-frame wind node (key `/**/wind_world`; also wind_replay with odometry)",
+     [WIND_WORLD], ""),
     ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
+    ("Simulator, vehicle motion mode and odometry (key `/**/propeller_sim`)", [VEHICLE], ""),
     ("Simulator, per rotor (key `/**/propeller_sim`, nested under the rotor's name)",
      [SIM_ROTOR], "<rotor>."),
     ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),

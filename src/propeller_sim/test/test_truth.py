@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 
 from propeller_sim.params import sim_config
-from propeller_sim.sample_log import TRUTH_COLUMNS, simulate_log
+from propeller_sim.sample_log import TRUTH_COLUMNS, WORLD_COLUMNS, simulate_log
 from propeller_sim.simulator import Simulator
 from propeller_sim.truth import TruthDefinitions, direction_angles
 from wind_vector_estimator.core.fusion.base import direction
@@ -87,9 +87,11 @@ def test_the_log_has_the_input_and_the_truth_columns(paper_rig, tmp_path):
         rows = list(csv.DictReader(f))
     assert len(rows) == 20 and float(rows[3]["time"]) == 0.003
     assert list(rows[0])[:4] == ["time", "current_1", "omega_1", "angle_1"]
-    assert list(rows[0])[-8:] == [*TRUTH_COLUMNS, "publish_wall_time"]
+    assert list(rows[0])[-11:] == [*TRUTH_COLUMNS, "publish_wall_time", *WORLD_COLUMNS]
     r = rows[-1]
     v = np.array([float(r[f"true_velocity_{c}"]) for c in "xyz"])
+    # the stand at rest: the world is its body frame
+    assert [float(r[c]) for c in WORLD_COLUMNS] == v.tolist()
     assert np.linalg.norm(v) == pytest.approx(float(r["true_wind_speed"]), rel=1e-12)
     assert float(r["true_elevation"]) == pytest.approx(0.3)
     assert float(r["true_azimuth"]) == pytest.approx(math.radians(10.0))  # paper, < 6 s

@@ -160,3 +160,32 @@ def test_config_is_validated():
         WorldWindConfig(timeout=0.0)
     with pytest.raises(ConfigError, match="max_extrapolation"):
         WorldWindConfig(max_extrapolation=-1.0)
+
+
+def test_estimate_lag_rotates_a_lagging_estimate_with_the_attitude_it_was_made_in():
+    """An estimate that is the airflow of 150 ms ago: taken at the stamp, the turn of
+    20 deg/s rotates it 3 deg too far (5 % of the 7 m/s airflow); with estimate_lag it
+    is the wind again."""
+    lag = 150
+    stamps = np.arange(200, 400) * MS
+    vel = np.array([air_in_body(k - lag) for k in range(200, 400)])
+    odo = [yawing(k) for k in range(0, 410, 10)]
+    errors = {}
+    for d in (0.0, lag * 1e-3):
+        out = WorldWindTransform(WorldWindConfig(estimate_lag=d)).run_batch(
+            stamps, np.full(200, OK), vel, np.tile(COV, (200, 1)), odo)
+        assert set(out["status"].tolist()) == {OK}
+        errors[d] = np.max(np.linalg.norm(out["velocity"] - [5.0, 2.0, 0.0], axis=1))
+    relative = np.linalg.norm(np.array([5.0, 2.0, 0.0]) - [3.0, 0.0, 0.0])
+    assert errors[0.0] == pytest.approx(2 * relative * math.sin(math.radians(1.5)), rel=1e-6)
+    assert errors[lag * 1e-3] < 1e-9
+
+
+def test_odometry_before_the_first_sample_minus_the_lag_is_stale():
+    t = WorldWindTransform(WorldWindConfig(estimate_lag=0.1, max_extrapolation=0.02))
+    run(t, [("o", yawing(0)), ("o", yawing(10))])
+    got = {s // MS: w.status for _, s, w in
+           [r for k in range(0, 200) for r in t.on_wind(k * MS, OK, air_in_body(k), COV)]}
+    assert [k for k in got if got[k] == STALE] == list(range(0, 80))  # tau < -20 ms
+    assert all(got[k] == OK for k in range(80, 111))  # back-extrapolated, interpolated
+    assert max(got) == 110  # tau after the last odometry: waits for the next
