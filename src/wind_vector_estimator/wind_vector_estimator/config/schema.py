@@ -253,12 +253,16 @@ PLAYER_NODE = spec_table(
 
 #: The world-frame wind node (wind_world; also read by wind_replay --odometry).
 WIND_WORLD = spec_table(
-    ParamSpec.of(WorldWindConfig, "timeout", 0.1, "a wind sample waits this long in stamp "
+    ParamSpec.of(WorldWindConfig, "timeout", 0.25, "a wind sample waits this long in stamp "
                  "time (until a wind sample this much newer arrives) for an odometry sample "
-                 "at or after its stamp, then is decided with the one before it alone; "
-                 "must exceed the odometry period plus its latency relative to the wind "
-                 "(with 50-200 Hz odometry: 20 ms + latency), and delays the output by up "
-                 "to the odometry period", name="odometry_timeout"),
+                 "at or after its stamp (minus estimate_lag), then is decided with the one "
+                 "before it alone; must exceed the odometry period plus how much later the "
+                 "odometry can arrive than the wind of the same stamp (with 50-200 Hz "
+                 "odometry: 20 ms, plus stalls of 100 ms or more on a loaded machine), else "
+                 "the output depends on arrival order; costs nothing while odometry comes "
+                 "(a wind sample is decided when the odometry after it arrives: a delay of "
+                 "up to one odometry period), only delays STALE when it stops",
+                 name="odometry_timeout"),
     ParamSpec.of(WorldWindConfig, "max_gap", 0.1, "odometry samples further apart than this "
                  "are not interpolated between (a dropout)", name="max_interpolation_gap"),
     ParamSpec.of(WorldWindConfig, "max_extrapolation", 0.02, "how far from the nearest "

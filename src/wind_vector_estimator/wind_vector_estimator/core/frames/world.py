@@ -68,7 +68,7 @@ class WorldWindConfig:
     timeout : float
         A wind sample waits this long (in stamp time: until a wind sample this much
         newer arrives) for an odometry sample at or after its stamp [s]; in (0, 10].
-        Default 0.1 (five periods of 50 Hz odometry, plus latency).
+        Default 0.25 (a 50 Hz period plus the stalls of a loaded machine).
     max_gap : float
         Two odometry samples further apart are not interpolated between [s]; in
         (0, 10]. Default 0.1.
@@ -88,7 +88,7 @@ class WorldWindConfig:
         [s]; in [0, 10]. Default 0.
     """
 
-    timeout: float = 0.1
+    timeout: float = 0.25
     max_gap: float = 0.1
     max_extrapolation: float = 0.02
     orientation_covariance: bool = True

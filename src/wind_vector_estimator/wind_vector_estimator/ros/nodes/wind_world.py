@@ -52,8 +52,10 @@ class WindWorldNode(Node):
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(TwistWithCovarianceStamped, "wind/world", qos)
-        self.subs = [self.create_subscription(WindEstimate, "wind", self.on_wind, qos),
-                     self.create_subscription(OdometryMsg, "odom", self.on_odometry, qos)]
+        # odom first: an executor that drains its subscriptions in order (BatchExecutor)
+        # then hands this node the odometry of a burst before the wind of the same stamps
+        self.subs = [self.create_subscription(OdometryMsg, "odom", self.on_odometry, qos),
+                     self.create_subscription(WindEstimate, "wind", self.on_wind, qos)]
         self.received = {"wind": 0, "odom": 0}
         self.published = 0
         self.bad_odometry = 0
