@@ -31,7 +31,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
+from wind_vector_estimator.config.build import (
+    pipeline_config,
+    rig_values,
+    rotor_setup,
+    world_wind_config,
+)
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.ros.runtime.components import component, stack_nodes
@@ -53,8 +58,10 @@ def namespaced(ns: str, name: str) -> str:
 class Configuration:
     """The validated configuration of a run (everything checked before a node starts)."""
 
-    def __init__(self, files: list[str], ns: str, with_sim: bool):
+    def __init__(self, files: list[str], ns: str, with_sim: bool, world: bool = False):
         blocks = read_params_files(files)
+        if world:
+            world_wind_config(merged(blocks, namespaced(ns, "wind_world")))
         fusion_values = merged(blocks, namespaced(ns, "fusion"))
         self.rotors = rig_values(fusion_values)["rotor_names"]
         check_keys(blocks, stack_nodes(ns, self.rotors))
@@ -286,7 +293,7 @@ def main(argv: list[str] | None = None) -> int:
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
     with_sim = not args.no_sim
     try:
-        config = Configuration(args.params_file, ns, with_sim)
+        config = Configuration(args.params_file, ns, with_sim, args.world_wind)
     except ConfigError as exc:
         print(f"wind_stack: invalid configuration: {exc}", file=sys.stderr)
         return 2
