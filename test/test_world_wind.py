@@ -141,3 +141,60 @@ def test_graph_equals_wind_replay_with_the_logged_odometry(run, files, tmp_path)
     assert np.array_equal(stale(world), replay["world_status"][:n] == 3)
     # the replay decides the last samples too (end of the data): STALE
     assert set(replay["world_status"][n:].tolist()) == {3}
+
+
+def test_wind_world_node_drops_bad_odometry_and_exits_0_on_sigint(graph, probe, tmp_path):
+    """A quaternion that is no rotation or a NaN velocity is dropped (counted in the
+    diagnostics), never a crash or a NaN on wind/world; the good samples around it are
+    used."""
+    import math
+    import sys
+    import time
+
+    from diagnostic_msgs.msg import DiagnosticArray
+    from geometry_msgs.msg import TwistWithCovarianceStamped
+    from nav_msgs.msg import Odometry
+
+    from wind_msgs.msg import WindEstimate
+
+    probe.subscribe("wind/world", TwistWithCovarianceStamped)
+    probe.subscribe("/diagnostics", DiagnosticArray)
+    node = graph.start("wind_world", sys.executable, "-m",
+                       "wind_vector_estimator.ros.nodes.wind_world",
+                       params_file=FILES[0])
+    odom = probe.publisher("odom", Odometry)
+    wind = probe.publisher("wind", WindEstimate)
+    probe.wait_for_subscribers("odom", timeout=30)
+    probe.wait_for_subscribers("wind", timeout=30)
+    for k in range(0, 60):
+        if k % 10 == 0:
+            o = Odometry()
+            o.header.stamp.nanosec = k * 1_000_000
+            o.header.frame_id, o.child_frame_id = "odom", "base_link"
+            o.pose.pose.orientation.w = 0.0 if k == 20 else 1.0     # 20 ms: no rotation
+            o.twist.twist.linear.x = math.nan if k == 30 else 3.0   # 30 ms: not finite
+            odom.publish(o)
+        w = WindEstimate(status=WindEstimate.STATUS_OK)
+        w.header.stamp.nanosec = k * 1_000_000
+        w.velocity.x = -1.0
+        wind.publish(w)
+        time.sleep(0.002)
+    out = probe.wait_for("wind/world", count=41, timeout=20)
+    assert [m.header.stamp.nanosec // 1_000_000 for m in out[:41]] == list(range(41))
+    for m in out:
+        assert m.header.frame_id == "odom"
+        v = m.twist.twist.linear
+        assert all(math.isfinite(x) for x in (v.x, v.y, v.z, *m.twist.covariance))
+    # 0-40 ms with the samples at 0, 10 and 40 (20, 30 dropped): 10 -> 40 is interpolated
+    # (30 ms <= max_interpolation_gap); w = R v_air + R v_body = (-1 + 3, 0, 0)
+    assert all(abs(m.twist.twist.linear.x - 2.0) < 1e-12 for m in out[:41])
+    deadline = time.monotonic() + 5
+    found = []
+    while time.monotonic() < deadline and not found:
+        found = [s for a in probe.messages("/diagnostics") for s in a.status
+                 if s.name == "/wind_world" and
+                 {kv.key: kv.value for kv in s.values}.get("bad odometry") == "2"]
+        time.sleep(0.2)
+    assert found, "diagnostics do not count the 2 bad odometry samples"
+    graph.shutdown()
+    node.assert_clean_exit()
