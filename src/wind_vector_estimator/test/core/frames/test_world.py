@@ -189,3 +189,12 @@ def test_odometry_before_the_first_sample_minus_the_lag_is_stale():
     assert [k for k in got if got[k] == STALE] == list(range(0, 80))  # tau < -20 ms
     assert all(got[k] == OK for k in range(80, 111))  # back-extrapolated, interpolated
     assert max(got) == 110  # tau after the last odometry: waits for the next
+
+
+def test_a_wind_sample_that_is_not_finite_is_invalid_and_held():
+    t = WorldWindTransform(WorldWindConfig())
+    run(t, [("o", yawing(0)), ("o", yawing(10))])
+    good = t.on_wind(0, OK, air_in_body(0), COV)[0][2]
+    bad = t.on_wind(1 * MS, OK, (math.nan, 0.0, 0.0), COV)[0][2]
+    assert bad.status == int(WindStatus.INVALID) and bad.velocity == good.velocity
+    assert bad.velocity_covariance == UNOBSERVED_3X3

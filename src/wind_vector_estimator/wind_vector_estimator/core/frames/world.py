@@ -38,7 +38,8 @@ output depends only on the stamps (not on which of the two topics arrived first)
 provided the odometry arrives within ``timeout`` of the wind of the same stamp.
 STALE: no odometry within the limits; the last world velocity is held with the
 variance 1e6 (``UNOBSERVED_VARIANCE``) on its diagonal, never the last numbers as if
-fresh. Otherwise the status is the wind estimate's.
+fresh. A wind sample with a number that is not finite gives INVALID, held the same
+way. Otherwise the status is the wind estimate's.
 """
 
 from __future__ import annotations
@@ -220,6 +221,8 @@ class WorldWindTransform:
 
     def _world(self, status, velocity, covariance, t, before, after) -> WorldWind:
         c = self.config
+        if not (np.all(np.isfinite(velocity)) and np.all(np.isfinite(covariance))):
+            return WorldWind(int(WindStatus.INVALID), self.held, UNOBSERVED_3X3, False)
         frame = odometry_at(t, before, after, c.max_gap, c.max_extrapolation)
         if frame is None:
             self.counts["stale"] += 1
