@@ -156,6 +156,9 @@ SIM_NODE = spec_table(
               "s", Interval(0.0, 3600.0)),
     ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
               "samples", Interval(1, 100_000)),
+    ParamSpec("odometry.wait_for_subscribers", 0, "in the vehicle motion mode, subscribers "
+              "odom needs before the first sample (wind_stack --world-wind sets 1)", "-",
+              Interval(0, 1000)),
 )
 
 

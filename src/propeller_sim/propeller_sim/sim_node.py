@@ -88,6 +88,8 @@ class PropellerSimNode(Node):
         if self.moving:
             self.odometry = odometry_schedule(self.settings, self.config.period)
             self.odom_pub = self.create_publisher(Odometry, "odom", qos)
+            # in composed mode the stack connects this to wind_world (see Outlet)
+            self.odom_outlet = Outlet(self.odom_pub)
         self.published = 0
         self.start_wall: float | None = None
         self.wait_started = time.monotonic()
@@ -102,7 +104,9 @@ class PropellerSimNode(Node):
 
     def _ready(self) -> bool:
         need = self.node_settings["wait_for_subscribers"]
-        if need == 0 or all(p.get_subscription_count() >= need for p in self.motor_pubs):
+        need_odom = self.node_settings["odometry.wait_for_subscribers"] if self.moving else 0
+        if all(p.get_subscription_count() >= need for p in self.motor_pubs) and \
+                (need_odom == 0 or self.odom_pub.get_subscription_count() >= need_odom):
             return True
         if time.monotonic() - self.wait_started > self.node_settings["wait_timeout"]:
             self.get_logger().warning("starting without all subscribers")
@@ -130,7 +134,7 @@ class PropellerSimNode(Node):
         if self.log is not None:  # the wall time the sample goes out (before any delivery)
             self.log.append(seconds_from_ns(ns), sample, truth, time.time(), odom)
         if odom is not None:
-            self.odom_pub.publish(self.odometry_msg(odom, ns))
+            self.odom_outlet.emit(self.odometry_msg(odom, ns))
         for name, r in zip(self.names, sample.rotors, strict=True):
             msg = MotorState(sequence=sample.index, current=r.current,
                              angular_velocity=r.angular_velocity, angle=r.angle)

@@ -8,6 +8,11 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
+#: The key under which a node reports how many subscriptions its main output (an
+#: observer's ``airflow``, the fusion's ``wind``) has matched (the DDS writer's count, not
+#: the graph's: a sample published before the match is lost to that reader).
+MATCHED = "matched subscribers"
+
 
 class DiagnosticsPublisher:
     """Publishes one DiagnosticStatus on /diagnostics every ``period`` s of wall time.

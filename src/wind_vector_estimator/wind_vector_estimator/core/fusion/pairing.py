@@ -11,9 +11,16 @@ back, in stamp order, what to publish:
   ``stamp`` instead of staying silent. A rotor that never published counts from the
   first sample of any rotor.
 
+  When a rotor goes stale, every stamp the live rotors have buffered up to then is
+  emitted (in order) as ``Missing`` too: no stamp of a live rotor is left without an
+  output.
+* ``Missing(stamp, rotors, full=True)``: a rotor's buffer is full (``max_pending``
+  samples ahead of a partner that lags but still publishes): its oldest stamp is emitted
+  as missing the rotors that have not sent it.
+
 Samples that can no longer be paired (their partner never came and a later stamp
-was paired or went stale) are dropped and counted per rotor in ``unpaired``;
-samples at or before the last emitted stamp are dropped and counted in ``late``.
+was paired) are dropped and counted per rotor in ``unpaired``; samples at or before
+the last emitted stamp are dropped and counted in ``late``.
 Stamps are integer nanoseconds so that equal stamps match exactly; arrival times are
 float seconds of any monotonic clock (the node passes its steady clock).
 """
@@ -35,6 +42,7 @@ class Paired:
 class Missing:
     stamp: int
     rotors: tuple[str, ...]
+    full: bool = False  # emitted because a buffer was full (not because a rotor is silent)
 
 
 @dataclass
@@ -102,10 +110,16 @@ class SamplePairer:
             queue = self.pending[rotor] = OrderedDict(sorted(queue.items()))
         if self.newest[rotor] is None or stamp > self.newest[rotor]:
             self.newest[rotor] = stamp
+        events: list[Paired | Missing] = []
         while len(queue) > self.max_pending:
-            queue.popitem(last=False)
-            self.unpaired[rotor] += 1
-        return self._emit(rotor, stamp, now)
+            oldest = next(iter(queue))
+            lacking = tuple(r for r in self.rotors if oldest not in self.pending[r])
+            self._drop_before(oldest)
+            for r in self.rotors:
+                self.pending[r].pop(oldest, None)
+            events.append(Missing(oldest, lacking, full=True))
+            self.last_emitted = oldest
+        return events + self._emit(rotor, stamp, now)
 
     def _emit(self, rotor: str, stamp: int, now: float) -> list[Paired | Missing]:
         events: list[Paired | Missing] = []
@@ -117,9 +131,17 @@ class SamplePairer:
             self.last_emitted = stamp
         stale = self.stale_rotors(now)
         if stale and stamp == self.newest[rotor] and rotor not in stale:
-            # The live rotors' samples older than the timeout will never be paired.
-            self._drop_before(stamp - self.stale_timeout_ns)
-            events.append(Missing(stamp, stale))
+            # Every stamp buffered up to this one is emitted now (the stale rotors' samples
+            # will come too late, if at all): paired where complete, else missing.
+            buffered = sorted({s for r in self.rotors for s in self.pending[r] if s <= stamp})
+            for s in buffered:
+                if all(s in self.pending[r] for r in self.rotors):
+                    events.append(Paired(s, tuple(self.pending[r].pop(s) for r in self.rotors)))
+                    self.paired += 1
+                else:
+                    for r in self.rotors:
+                        self.pending[r].pop(s, None)
+                    events.append(Missing(s, stale))
             self.last_emitted = stamp  # output stays in stamp order: older ones are late now
         return events
 

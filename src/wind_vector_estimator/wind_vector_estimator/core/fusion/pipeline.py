@@ -124,8 +124,11 @@ class WindPipeline:
         self.method.last = out
         return out
 
-    def _restart_if_jumped_back(self, stamp: int) -> bool:
-        last = self.pairer.last_emitted
+    def _restart_if_jumped_back(self, stamp: int, rotor: str | None = None) -> bool:
+        """Restart when ``stamp`` is more than ``restart_jump`` before the rotor's own
+        newest stamp (or, without a rotor, the last emitted one): a rotor that merely lags
+        the others (its samples late) is not a new run."""
+        last = self.pairer.last_emitted if rotor is None else self.pairer.newest[rotor]
         if last is not None and last - stamp > self.restart_jump_ns:
             self.last_error = f"stamps jumped back by {(last - stamp) * 1e-9:.3f} s (restart)"
             self.restarts += 1
@@ -137,14 +140,17 @@ class WindPipeline:
                     ) -> list[tuple[int, WindSample]]:
         """One rotor estimate (stamp [ns], arrival ``now`` [s] of any monotonic clock) in;
         what to publish out, in stamp order: [(stamp [ns], WindSample)]."""
-        self._restart_if_jumped_back(stamp)
+        self._restart_if_jumped_back(stamp, rotor)
         out = []
         for event in self.pairer.add(rotor, stamp, estimate, now):
             if isinstance(event, Paired):
                 out.append((event.stamp, self.fuse(event.items)))
             elif isinstance(event, Missing):
-                self.last_error = f"no samples from {', '.join(event.rotors)} for more than " \
-                                  f"{self.config.stale_timeout:g} s"
+                self.last_error = (
+                    f"buffer full: {', '.join(event.rotors)} more than "
+                    f"{self.pairer.max_pending} samples behind" if event.full else
+                    f"no samples from {', '.join(event.rotors)} for more than "
+                    f"{self.config.stale_timeout:g} s")
                 out.append((event.stamp, self.held(WindStatus.STALE)))
         return out
 

@@ -33,6 +33,7 @@ import time
 from array import array
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -40,6 +41,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wind_msgs.msg import RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import stamp_ns
+from wind_vector_estimator.ros.diagnostics import MATCHED
 
 #: The columns of wind.csv, in order (see the module docstring).
 WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
@@ -95,11 +97,21 @@ class Recorder(Node):
         if world:
             self.subs.append(self.create_subscription(
                 TwistWithCovarianceStamped, "wind/world", self.on_world, qos))
+        #: The last ``matched subscribers`` each node reported on /diagnostics, by node name.
+        self.matched: dict[str, int] = {}
+        self.subs.append(self.create_subscription(DiagnosticArray, "/diagnostics",
+                                                  self.on_diagnostics, 10))
 
     def on_world(self, m: TwistWithCovarianceStamped) -> None:
         c, v = m.twist.covariance, m.twist.twist.linear
         self.world.append(stamp_ns(m.header), v.x, v.y, v.z, c[0], c[1], c[2], c[7], c[8],
                           c[14])
+
+    def on_diagnostics(self, m: DiagnosticArray) -> None:
+        for status in m.status:
+            for kv in status.values:
+                if kv.key == MATCHED:
+                    self.matched[status.hardware_id] = int(kv.value)
 
     def on_wind(self, m: WindEstimate) -> None:
         c = m.velocity_covariance

@@ -36,7 +36,7 @@ from wind_vector_estimator.config.schema import wind_world_parameters
 from wind_vector_estimator.core.frames.world import WorldWindTransform
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.ros.conversions import stamp_ns
-from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.frames import odometry, world_twist_msg
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.runner import run
@@ -111,7 +111,8 @@ class WindWorldNode(Node):
                        "late odometry": str(self.core.late_odometry),
                        "bad odometry": str(self.bad_odometry), "last error": self.last_error,
                        "waiting": str(len(self.core.pending)),
-                       "restarts": str(self.core.restarts)})
+                       "restarts": str(self.core.restarts),
+                       MATCHED: str(self.pub.get_subscription_count())})
         if self.received["wind"] == 0:
             return 1, "waiting for wind estimates", values
         if self.received["odom"] == 0:
