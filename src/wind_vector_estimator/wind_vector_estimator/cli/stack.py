@@ -165,7 +165,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
     nodes = [*observers.values(), fusion]
-    world = component("wind_world").node_class()(namespace=ns or "/") if run.world else None
+    world = component("wind_world").node_class()(direct_odometry=with_sim, namespace=ns or "/") \
+        if run.world else None
     if world is not None:
         nodes.append(world)
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, namespace=ns or "/")

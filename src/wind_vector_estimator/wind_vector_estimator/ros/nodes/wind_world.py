@@ -43,7 +43,10 @@ from wind_vector_estimator.ros.runtime.runner import run
 
 
 class WindWorldNode(Node):
-    def __init__(self, **kwargs):
+    """``direct_odometry=True`` (composed mode): no odom subscription; the composer
+    connects the simulator's odom outlet to :meth:`on_odometry`."""
+
+    def __init__(self, direct_odometry: bool = False, **kwargs):
         super().__init__("wind_world", **kwargs)
         values = declare(self, wind_world_parameters(None))
         self.core = WorldWindTransform(world_wind_config(values))
@@ -54,8 +57,9 @@ class WindWorldNode(Node):
         self.pub = self.create_publisher(TwistWithCovarianceStamped, "wind/world", qos)
         # odom first: an executor that drains its subscriptions in order (BatchExecutor)
         # then hands this node the odometry of a burst before the wind of the same stamps
-        self.subs = [self.create_subscription(OdometryMsg, "odom", self.on_odometry, qos),
-                     self.create_subscription(WindEstimate, "wind", self.on_wind, qos)]
+        self.subs = [] if direct_odometry else [
+            self.create_subscription(OdometryMsg, "odom", self.on_odometry, qos)]
+        self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
         self.received = {"wind": 0, "odom": 0}
         self.published = 0
         self.bad_odometry = 0
