@@ -2,9 +2,11 @@
 # the ground of 10 m/s towards world +x (coming from azimuth 180 deg); the vehicle flies
 # at 3 m/s along world +x (downwind: the air relative to it is 7 m/s) while yawing at
 # 20 deg/s, so the airflow turns round the body once every 18 s. Every rotor at
-# 2100 rpm: V/(nD) = 7 / (35 * 0.2) = 1, the octorotor's most observable setting
-# (docs/figures/observability/octorotor: 82 % of horizontal directions fully observed;
-# the others, strips about 15-27 deg from each rotor's azimuth, are PARTIAL). The
+# 2100 rpm: V/(nD) = 7 / (35 * 0.2) = 1, the octorotor's most observable setting. The
+# map predicts FULL for 82 % of the horizontal directions the turning airflow sweeps
+# (docs/figures/observability/octorotor) and PARTIAL in strips about 15-27 deg from
+# each rotor's azimuth (wind_observability --point 7,20,0,2100); the estimate must say
+# which, sample by sample. The
 # simulator publishes odom at 100 Hz with noise; run with --world-wind for wind/world.
 #
 # Turning at 20 deg/s, the estimate's lag matters: with the stack's defaults (observer
