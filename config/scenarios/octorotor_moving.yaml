@@ -6,8 +6,8 @@
 # map predicts FULL for 82 % of the horizontal directions the turning airflow sweeps
 # (docs/figures/observability/octorotor) and PARTIAL in strips about 15-27 deg from
 # each rotor's azimuth (wind_observability --point 7,20,0,2100); the estimate must say
-# which, sample by sample. The
-# simulator publishes odom at 100 Hz with noise; run with --world-wind for wind/world.
+# which, sample by sample. The simulator publishes odom at 100 Hz with noise; run with
+# --world-wind for wind/world.
 #
 # Turning at 20 deg/s, the estimate's lag matters: with the stack's defaults (observer
 # poles 8/80/300 rad/s, lambda 0.995) the body-frame estimate is the airflow of about
