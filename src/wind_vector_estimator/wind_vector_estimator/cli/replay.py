@@ -2,6 +2,7 @@
 
     wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv|RUN.mcap \\
                 --output EST.csv|EST.mcap [--namespace NS] [--cq-table CQ.csv]
+                [--odometry ODOM.csv]
 
 Input, by its name: a CSV log (or CSV.gz), or a ROS 2 bag (``.mcap``, ``.db3``, or a
 rosbag2 directory with metadata.yaml).
@@ -41,6 +42,12 @@ or UIUC columns), read as each rotor's ``torque_coefficient_smoothing`` says. Ro
 with non-numeric or empty cells are kept and flagged (status INVALID_INPUT); rows
 whose time goes backwards are flagged the same way (the estimator rejects them); a
 missing column, topic or file is an error (exit code 2).
+
+With odometry (``--odometry ODOM.csv``, or ``odom_`` columns in a CSV log, as the
+simulator writes them in its vehicle motion mode; columns:
+:mod:`wind_vector_estimator.io.odometry_log`) the CSV output also has the wind over the
+ground in the odom frame, as the wind_world node publishes it
+(:mod:`wind_vector_estimator.cli.replay_world`); a bag output does not carry it.
 """
 
 from __future__ import annotations
@@ -51,6 +58,7 @@ from pathlib import Path
 
 import numpy as np
 
+from wind_vector_estimator.cli.replay_world import world_columns
 from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.config.schema import FUSION_NODE
@@ -109,7 +117,8 @@ def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list
 
 
 def replay(params_files: list[str], input_path: str, output_path: str,
-           cq_table: str | None = None, namespace: str = "") -> dict[str, float]:
+           cq_table: str | None = None, namespace: str = "", odometry: str | None = None
+           ) -> dict[str, float]:
     """Run the estimator over a log; returns a summary (rows, bad cells, status counts)."""
     blocks = read_params_files(params_files)
     ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
@@ -131,20 +140,32 @@ def replay(params_files: list[str], input_path: str, output_path: str,
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
             columns.get(f"voltage_{i}"))
     wind = WindPipeline(config).run_batch(stamps, [rotor_out[r] for r in config.rotors])
+    # the wind over the ground: from --odometry, or a CSV log's odom_ columns
+    world = None if odometry is None and is_bag(input_path) else \
+        world_columns(blocks, stamps, wind, input_path, odometry)
+    if world is not None:
+        if world[2]:
+            note.append(f"{world[2]} bad odometry rows skipped")
+        if is_bag(output_path):
+            raise LogError(f"{output_path}: the wind over the ground (odometry) is written "
+                           "to a CSV output only")
     if is_bag(output_path):
         twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
         write_estimate_bag(output_path, stamps, {
             r: {**rotor_out[r], "sequence": sequence[r], "frame_id": frames[r]}
             for r in names}, wind, rig_values(fusion_values)["body_frame"], ns, bool(twist))
     else:
-        write_csv(output_path, t, names, rotor_out, wind)
+        write_csv(output_path, t, names, rotor_out, wind, world)
     statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
     return {"rows": len(t), "bad_cells": bad, "note": ", ".join(note),
-            **{f"wind_status_{k}": int(c) for k, c in enumerate(statuses)}}
+            **{f"wind_status_{k}": int(c) for k, c in enumerate(statuses)},
+            "bad_odometry_rows": world[2] if world is not None else 0}
 
 
-def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind: dict) -> None:
-    """The estimate CSV (columns: the module docstring)."""
+def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind: dict,
+              world=None) -> None:
+    """The estimate CSV (columns: the module docstring), with ``world`` (header, columns)
+    appended when there is odometry."""
     header = ["time"]
     cols = [t]
     for i, name in enumerate(names, start=1):
@@ -160,8 +181,11 @@ def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind:
              wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
              wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
              *(cov[:, k] for k in COVARIANCE_INDEX)]
+    if world is not None:
+        header += world[0]
+        cols += world[1]
     write_table(path, header, cols, integer=[h for h in header if h.startswith("status")]
-                + ["rotors_used"])
+                + ["rotors_used", "world_status", "world_extrapolated"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -178,10 +202,13 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--namespace", default="", help="the vehicle's namespace: of the "
                         "bag's topics and of the nodes in the params files (as wind_stack's)")
     parser.add_argument("--cq-table", help="C_Q CSV replacing every rotor's table")
+    parser.add_argument("--odometry", help="odometry CSV (time, orientation_x/y/z/w, "
+                        "velocity_x/y/z in the body frame, optional covariances): also "
+                        "write the wind over the ground (world_* columns)")
     args = parser.parse_args(argv)
     try:
         summary = replay(args.params_file, args.input, args.output, args.cq_table,
-                         args.namespace)
+                         args.namespace, args.odometry)
     except (ConfigError, LogError, OSError) as exc:
         print(f"wind_replay: error: {exc}", file=sys.stderr)
         return 2

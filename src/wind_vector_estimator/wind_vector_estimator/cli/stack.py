@@ -2,7 +2,7 @@
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
                [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
-               [--no-sim] [--timeout S] [--bag RUN.mcap]
+               [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
 
 ``--mode multi`` (default) runs one process per node; ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
@@ -10,7 +10,9 @@ this process on one single-threaded executor (:class:`BatchExecutor`), wired dir
 transport), still publishing every topic that has subscribers. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
 ``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
-Ctrl-C.
+Ctrl-C. ``--world-wind`` adds the ``wind_world`` node (the wind over the ground from
+``wind`` and ``odom``, on ``wind/world``; the simulator publishes ``odom`` in its
+vehicle motion mode) and records ``wind_world.csv``.
 
 With the simulator, the estimator nodes start first; the simulator starts once they
 (and the recorder) are connected, and the stack exits 0 when the wind estimate of
@@ -32,7 +34,12 @@ import tempfile
 import time
 from pathlib import Path
 
-from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
+from wind_vector_estimator.config.build import (
+    pipeline_config,
+    rig_values,
+    rotor_setup,
+    world_wind_config,
+)
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.ros.runtime.components import component, stack_nodes
@@ -52,8 +59,10 @@ def namespaced(ns: str, name: str) -> str:
 class Configuration:
     """The validated configuration of a run (everything checked before a node starts)."""
 
-    def __init__(self, files: list[str], ns: str, with_sim: bool):
+    def __init__(self, files: list[str], ns: str, with_sim: bool, world: bool = False):
         blocks = read_params_files(files)
+        if world:
+            world_wind_config(merged(blocks, namespaced(ns, "wind_world")))
         fusion_values = merged(blocks, namespaced(ns, "fusion"))
         self.rotors = rig_values(fusion_values)["rotor_names"]
         check_keys(blocks, stack_nodes(ns, self.rotors))
@@ -77,8 +86,10 @@ def check_configuration(files: list[str], ns: str, with_sim: bool):
 class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
-    def __init__(self, rotors, samples, period, timeout, fused, record_airflow, bag=False):
+    def __init__(self, rotors, samples, period, timeout, fused, record_airflow, world=False,
+                 bag=False):
         self.rotors = rotors
+        self.world = world
         self.fused = fused
         # airflow readers per rotor: the fusion (its two rotors) and the recorder (all)
         self.airflow_readers = {r: (r in fused) + bool(record_airflow) for r in rotors}
@@ -101,13 +112,18 @@ class Run:
                 and all(recorder.count_subscribers(f"{r}/motor_state") >= self.motor_readers
                         for r in self.rotors)
                 and all(recorder.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
-                        for r in self.rotors))
+                        for r in self.rotors)
+                and (not self.world or (recorder.count_publishers("wind/world") > 0
+                                        and recorder.count_subscribers("odom") > 0
+                                        and recorder.count_subscribers("wind") > 1)))
 
     def outputs_matched(self, recorder, ns: str) -> bool:
         """Every node process reports (on /diagnostics) that its output's writer has
         matched all its readers here: a sample published earlier would be lost."""
         need = {f"{namespaced(ns, r)}/observer": self.airflow_readers[r] for r in self.rotors}
-        need[namespaced(ns, "fusion")] = 1
+        need[namespaced(ns, "fusion")] = 2 if self.world else 1  # the recorder, wind_world
+        if self.world:
+            need[namespaced(ns, "wind_world")] = 1
         return all(recorder.matched.get(node, -1) >= n for node, n in need.items())
 
 
@@ -158,11 +174,19 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
     nodes = [*observers.values(), fusion]
-    recorder = Recorder(run.rotors, airflow=airflow, bag=run.bag, namespace=ns or "/")
+    world = component("wind_world").node_class()(direct_odometry=with_sim, namespace=ns or "/") \
+        if run.world else None
+    if world is not None:
+        nodes.append(world)
+    recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
+                        namespace=ns or "/")
     for n in nodes + [recorder]:
         executor.add_node(n)
 
     def recorder_connected() -> bool:
+        if world is not None and not (fusion.pub.get_subscription_count() > 1
+                                      and world.pub.get_subscription_count() > 0):
+            return False
         return fusion.pub.get_subscription_count() > 0 and all(
             not airflow or o.pub.get_subscription_count() > 0 for o in observers.values())
 
@@ -186,6 +210,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
                                                 parameter_overrides=overrides)
         for name, outlet in sim.motor_outlets.items():
             outlet.connect(observers[name].on_sample)
+        if world is not None and getattr(sim, "odom_outlet", None) is not None:
+            sim.odom_outlet.connect(world.on_odometry)
         executor.add_node(sim)
         nodes.append(sim)
         enter_steady_state()
@@ -228,8 +254,11 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
     for r in run.rotors:
         start(f"observer_{r}", "observer", namespaced(ns, r))
     start("fusion", "fusion", ns or "/")
+    if run.world:
+        start("wind_world", "wind_world", ns or "/")
     rclpy.init(args=ros_args(files))
-    recorder = Recorder(run.rotors, airflow=airflow, bag=run.bag, namespace=ns or "/")
+    recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
+                        namespace=ns or "/")
     executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
@@ -255,6 +284,8 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
             return recorder, _stop(procs), False
         extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
                  "-p", f"truth_angle_rotors:=[{','.join(truth_angle_rotors(run.fused))}]"]
+        if run.world:
+            extra += ["-p", "odometry.wait_for_subscribers:=1"]
         if rate_factor is not None:
             extra += ["-p", f"rate_factor:={float(rate_factor)}"]
         if record is not None:
@@ -294,6 +325,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--no-sim", action="store_true",
                         help="estimator only (real motor drivers), until Ctrl-C")
     parser.add_argument("--timeout", type=float, help="give up after this many seconds")
+    parser.add_argument("--world-wind", action="store_true", help="add the wind_world node "
+                        "(wind over the ground on wind/world, from wind and odom); with "
+                        "--output, record it (wind_world.csv)")
     parser.add_argument("--bag", help="also write a ROS 2 bag (.mcap or .db3) of the motor "
                         "samples and the recorded estimates")
     args = parser.parse_args(argv)
@@ -303,14 +337,15 @@ def main(argv: list[str] | None = None) -> int:
     ns = "/" + args.namespace.strip("/") if args.namespace.strip("/") else ""
     with_sim = not args.no_sim
     try:
-        config = Configuration(args.params_file, ns, with_sim)
+        config = Configuration(args.params_file, ns, with_sim, args.world_wind)
     except ConfigError as exc:
         print(f"wind_stack: invalid configuration: {exc}", file=sys.stderr)
         return 2
     rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
-    run = Run(rotors, samples, period, timeout, fused, args.record_airflow, bool(args.bag))
+    run = Run(rotors, samples, period, timeout, fused, args.record_airflow, args.world_wind,
+              bool(args.bag))
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()

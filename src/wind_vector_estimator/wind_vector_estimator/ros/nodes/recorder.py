@@ -13,11 +13,18 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
   ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2], and ``rotors_used`` (bit mask), as in
   wind_msgs/WindEstimate.
 
+* ``wind_world.csv`` (with ``world=True``): ``wind/world`` (the wind over the ground,
+  odom frame), one row per message: ``time`` [s], ``world_velocity_x``, ``_y``, ``_z``
+  [m/s], the covariance's upper triangle ``world_velocity_covariance_xx``, ``_xy``,
+  ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (1e6 on the diagonal: STALE), ``frame_id``
+  is not recorded.
+
 With ``bag=True`` it also keeps every message it receives as CDR bytes, with the wall
 time of arrival [ns], and subscribes ``<rotor>/motor_state`` too (raw: the bytes are
 not decoded), so that :meth:`write_bag` writes an MCAP (or sqlite3) bag of the run:
-``<rotor>/motor_state``, ``wind`` and, with ``airflow=True``, ``<rotor>/airflow``
-(wind_replay replays such a bag as it replays the simulator's CSV log).
+``<rotor>/motor_state``, ``wind``, with ``airflow=True`` ``<rotor>/airflow`` and with
+``world=True`` ``wind/world`` (wind_replay replays such a bag as it replays the
+simulator's CSV log).
 
 Otherwise the motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
@@ -34,6 +41,7 @@ from array import array
 from pathlib import Path
 
 from diagnostic_msgs.msg import DiagnosticArray
+from geometry_msgs.msg import TwistWithCovarianceStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
@@ -50,6 +58,10 @@ WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y
                 "elevation_variance", "velocity_covariance_xx", "velocity_covariance_xy",
                 "velocity_covariance_xz", "velocity_covariance_yy", "velocity_covariance_yz",
                 "velocity_covariance_zz", "rotors_used")
+#: The columns of wind_world.csv, in order (see the module docstring).
+WORLD_COLUMNS = ("time", "world_velocity_x", "world_velocity_y", "world_velocity_z",
+                 *(f"world_velocity_covariance_{c}" for c in ("xx", "xy", "xz", "yy", "yz",
+                                                               "zz")))
 #: Positions (after time) of the integer columns.
 INTEGER_COLUMNS = tuple(WIND_COLUMNS.index(n) - 1 for n in ("status", "rotors_used"))
 
@@ -75,7 +87,7 @@ class Columns:
 
 class Recorder(Node):
     def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
-                 bag: bool = False, **kwargs):
+                 world: bool = False, bag: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
         self.rotors = rotors
         self.record_airflow = airflow
@@ -91,6 +103,10 @@ class Recorder(Node):
             RotorAirflow, f"{r}/airflow", lambda m, _r=r: self.on_airflow(_r, m), qos)
             for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+        self.world = Columns(len(WORLD_COLUMNS) - 1) if world else None
+        if world:
+            self.subs.append(self.create_subscription(
+                TwistWithCovarianceStamped, "wind/world", self.on_world, qos))
         #: The last ``matched subscribers`` each node reported on /diagnostics, by node name.
         self.matched: dict[str, int] = {}
         self.subs.append(self.create_subscription(DiagnosticArray, "/diagnostics",
@@ -99,11 +115,20 @@ class Recorder(Node):
             self._wind_topic = self._bag_topic("wind", WindEstimate)
             self._airflow_topic = {r: self._bag_topic(f"{r}/airflow", RotorAirflow)
                                    for r in rotors if airflow}
+            self._world_topic = self._bag_topic("wind/world", TwistWithCovarianceStamped) \
+                if world else None
             motor = {r: self._bag_topic(f"{r}/motor_state", MotorState) for r in rotors}
             self.subs += [self.create_subscription(
                 MotorState, f"{r}/motor_state",
                 lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
                 for r in rotors]
+
+    def on_world(self, m: TwistWithCovarianceStamped) -> None:
+        if self.bag is not None:
+            self.bag.append((self._world_topic, time.time_ns(), serialize_message(m)))
+        c, v = m.twist.covariance, m.twist.twist.linear
+        self.world.append(stamp_ns(m.header), v.x, v.y, v.z, c[0], c[1], c[2], c[7], c[8],
+                          c[14])
 
     def on_diagnostics(self, m: DiagnosticArray) -> None:
         for status in m.status:
@@ -163,6 +188,13 @@ class Recorder(Node):
                 for k in INTEGER_COLUMNS:
                     row[k] = int(row[k])
                 w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
+        if self.world is not None:
+            files["world"] = directory / "wind_world.csv"
+            with files["world"].open("w", newline="") as f:
+                w = csv.writer(f)
+                w.writerow(WORLD_COLUMNS)
+                for s, *row in self.world.rows():
+                    w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
             est = [{s: (*row[:3], int(row[3])) for s, *row in self.airflow[r].rows()}
