@@ -140,15 +140,15 @@ def replay(params_files: list[str], input_path: str, output_path: str,
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
             columns.get(f"voltage_{i}"))
     wind = WindPipeline(config).run_batch(stamps, [rotor_out[r] for r in config.rotors])
-    # the wind over the ground: from --odometry, or a CSV log's odom_ columns
-    world = None if odometry is None and is_bag(input_path) else \
+    # the wind over the ground, into a CSV output: from --odometry, or a CSV log's odom_
+    # columns (a bag output carries the nodes' topics without it)
+    if odometry is not None and is_bag(output_path):
+        raise LogError(f"--odometry: the wind over the ground is written to a CSV output "
+                       f"only, not to {output_path}")
+    world = None if is_bag(output_path) or (odometry is None and is_bag(input_path)) else \
         world_columns(blocks, stamps, wind, input_path, odometry)
-    if world is not None:
-        if world[2]:
-            note.append(f"{world[2]} bad odometry rows skipped")
-        if is_bag(output_path):
-            raise LogError(f"{output_path}: the wind over the ground (odometry) is written "
-                           "to a CSV output only")
+    if world is not None and world[2]:
+        note.append(f"{world[2]} bad odometry rows skipped")
     if is_bag(output_path):
         twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
         write_estimate_bag(output_path, stamps, {
