@@ -195,3 +195,25 @@ def test_any_layout_decodes_as_rosbags_does(tmp_path):
     assert bag.columns["omega_1"].tolist() == [m.angular_velocity for m in sent]
     assert bag.columns["angle_1"].tolist() == [m.angle for m in sent]
     assert bag.frame_id["r"] == "r"
+
+
+def test_a_bag_is_read_with_its_own_message_definitions(tmp_path):
+    """A bag recorded with an older MotorState (before the voltage field) reads with
+    that definition: its samples, no voltage column."""
+    from rosbags.typesys import Stores, get_types_from_msg, get_typestore
+
+    old = get_typestore(Stores.ROS2_JAZZY)
+    old.register(get_types_from_msg(
+        "std_msgs/Header header\nuint64 sequence\nfloat64 current\n"
+        "float64 angular_velocity\nfloat64 angle\n", MOTOR_STATE))
+    make = old.types[MOTOR_STATE]
+    with BagWriter(tmp_path / "old.mcap", old) as bag:
+        for k in range(5):
+            bag.write("/r/motor_state", MOTOR_STATE, k, make(
+                header=stamp(old, k * 1_000_000, "r"), sequence=k, current=0.1 * k,
+                angular_velocity=260.0 + k, angle=0.25 * k))
+    got = read_motor_bag(tmp_path / "old.mcap", ["r"])
+    assert "voltage_1" not in got.columns
+    assert got.columns["current_1"].tolist() == [0.1 * k for k in range(5)]
+    assert got.columns["omega_1"].tolist() == [260.0 + k for k in range(5)]
+    assert got.columns["angle_1"].tolist() == [0.25 * k for k in range(5)]
