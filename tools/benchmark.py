@@ -326,9 +326,13 @@ def replay_section(quick: bool) -> list[str]:
     sys.path.insert(0, str(ROOT / "tools"))
     import replay_benchmark
 
+    load = os.getloadavg()[0]
+    results = replay_benchmark.run(quick)
     return [REPLAY_HEADING, "", "`python tools/benchmark.py --only replay` regenerates this "
-            "section alone; what is measured: the docstring of tools/replay_benchmark.py.", "",
-            *replay_benchmark.table(replay_benchmark.run(quick))]
+            "section alone; what is measured: the docstring of tools/replay_benchmark.py. "
+            f"Load average when it started: {load:.1f} on {os.cpu_count()} cores (a shared "
+            "machine: wall times include waiting for the CPU).", "",
+            *replay_benchmark.table(results)]
 
 
 def replace_section(text: str, heading: str, section: list[str]) -> str:
