@@ -16,9 +16,11 @@
     forgetting_factor: 0.995        # lambda of the fusion
     air_density: 1.2                # rho [kg/m^3]
     body_frame: "base_link"
+    mass: 1.0                       # vehicle mass [kg] (tools/separation.py)
     rotor_names: ["rotor1", "rotor2", "rotor3", "rotor4", "rotor5", "rotor6"]
     rotor1:
-      # position [m]: [0.300000, 0.000000, 0.000000]; spin -1 (CW about +axis)
+      position: [0.3, 0.0, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [0.296198132726, 0.500000000000, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -29,7 +31,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor2:
-      # position [m]: [0.150000, 0.259808, 0.000000]; spin +1 (CCW about +axis)
+      position: [0.15, 0.259808, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [0.581111768255, 0.006515107494, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -40,7 +43,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor3:
-      # position [m]: [-0.150000, 0.259808, 0.000000]; spin -1 (CW about +axis)
+      position: [-0.15, 0.259808, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [-0.581111768255, 0.006515107494, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -51,7 +55,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor4:
-      # position [m]: [-0.300000, 0.000000, 0.000000]; spin +1 (CCW about +axis)
+      position: [-0.3, 0.0, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [-0.296198132726, 0.500000000000, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -62,7 +67,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor5:
-      # position [m]: [-0.150000, -0.259808, 0.000000]; spin -1 (CW about +axis)
+      position: [-0.15, -0.259808, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [0.284913635529, -0.506515107494, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -73,7 +79,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor6:
-      # position [m]: [0.150000, -0.259808, 0.000000]; spin +1 (CCW about +axis)
+      position: [0.15, -0.259808, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [-0.284913635529, -0.506515107494, 0.813797681349]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -84,7 +91,11 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
 
-# The fusion fuses every rotor of rotor_names (fusion 'rotors' not set).
+# The fusion fuses every rotor of rotor_names (fusion 'rotors' not set). Drag model of
+# the body for wind/force: (C_d A) along body x, y, z [m^2].
+/**/fusion:
+  ros__parameters:
+    drag_areas: [0.02, 0.02, 0.04]
 
 # A default scenario the map calls fully observable (more in config/scenarios/).
 /**/propeller_sim:

@@ -2,8 +2,8 @@
 # point along a square antiprism: azimuths 0, 45, ..., 315 deg, elevations alternating
 # +20 / -20 deg, so the axes span 3D from every side (chosen with the observability
 # map: docs/observability.md). Hubs on a 0.35 m ring, 90 deg from their axis'
-# azimuth; hub positions [m] and spin directions are given as comments (the wind
-# estimate does not need them). Motors: the paper's rotor 1 (Table 1). Units SI,
+# azimuth; hub positions [m] and spin directions
+# are given per rotor (the propulsion wrench needs them, the wind estimate does not). Motors: the paper's rotor 1 (Table 1). Units SI,
 # angles in rad.
 #
 #   wind_stack --params-file config/vehicles/octorotor.yaml       (simulate + estimate)
@@ -15,9 +15,11 @@
     forgetting_factor: 0.995        # lambda of the fusion
     air_density: 1.2                # rho [kg/m^3]
     body_frame: "base_link"
+    mass: 1.0                       # vehicle mass [kg] (tools/separation.py)
     rotor_names: ["rotor1", "rotor2", "rotor3", "rotor4", "rotor5", "rotor6", "rotor7", "rotor8"]
     rotor1:
-      # position [m]: [0.000000, 0.350000, 0.000000]; spin +1 (CCW about +axis)
+      position: [0.0, 0.35, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [0.939692620786, 0.000000000000, 0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -28,7 +30,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor2:
-      # position [m]: [0.247487, -0.247487, 0.000000]; spin -1 (CW about +axis)
+      position: [0.247487, -0.247487, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [0.664463024389, 0.664463024389, -0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -39,7 +42,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor3:
-      # position [m]: [0.350000, 0.000000, 0.000000]; spin -1 (CW about +axis)
+      position: [0.35, 0.0, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [0.000000000000, 0.939692620786, 0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -50,7 +54,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor4:
-      # position [m]: [-0.247487, -0.247487, 0.000000]; spin +1 (CCW about +axis)
+      position: [-0.247487, -0.247487, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [-0.664463024389, 0.664463024389, -0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -61,7 +66,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor5:
-      # position [m]: [-0.000000, -0.350000, 0.000000]; spin +1 (CCW about +axis)
+      position: [0.0, -0.35, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [-0.939692620786, 0.000000000000, 0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -72,7 +78,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor6:
-      # position [m]: [-0.247487, 0.247487, 0.000000]; spin -1 (CW about +axis)
+      position: [-0.247487, 0.247487, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [-0.664463024389, -0.664463024389, -0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -83,7 +90,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor7:
-      # position [m]: [-0.350000, -0.000000, 0.000000]; spin -1 (CW about +axis)
+      position: [-0.35, 0.0, 0.0]   # hub r_i [m]
+      spin: -1   # clockwise about +axis
       axis: [-0.000000000000, -0.939692620786, 0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -94,7 +102,8 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
     rotor8:
-      # position [m]: [0.247487, 0.247487, 0.000000]; spin +1 (CCW about +axis)
+      position: [0.247487, 0.247487, 0.0]   # hub r_i [m]
+      spin: 1   # counter-clockwise about +axis
       axis: [0.664463024389, -0.664463024389, -0.342020143326]
       inertia: 7.2e-5
       viscous_friction: 6.0e-6
@@ -105,7 +114,11 @@
       encoder_counts_per_revolution: 4096
       current_noise_std: 0.005
 
-# The fusion fuses every rotor of rotor_names (fusion 'rotors' not set).
+# The fusion fuses every rotor of rotor_names (fusion 'rotors' not set). Drag model of
+# the body for wind/force: (C_d A) along body x, y, z [m^2].
+/**/fusion:
+  ros__parameters:
+    drag_areas: [0.025, 0.025, 0.025]
 
 # A default scenario the map calls fully observable (more in config/scenarios/).
 /**/propeller_sim:

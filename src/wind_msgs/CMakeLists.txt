@@ -10,6 +10,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/MotorState.msg"
   "msg/RotorAirflow.msg"
   "msg/WindEstimate.msg"
+  "msg/WrenchEstimate.msg"
+  "msg/ForceEstimate.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

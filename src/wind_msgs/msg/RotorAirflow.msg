@@ -60,3 +60,26 @@ float64 torque_coefficient
 
 # Local sensitivity dC_Q/dJ of the characteristic at advance_ratio [-].
 float64 torque_coefficient_slope
+
+# Thrust of the rotor F = C_F(J, rpm) rho n^2 D^4 [N] (eq. 2) at advance_ratio and the
+# estimated speed, from the propeller table's thrust coefficient, along the rotor's axis.
+# A stalled rotor: the static thrust C_F(0) rho n^2 D^4. 0 when thrust_available is false.
+float64 thrust
+
+# Variance of thrust [N^2]: (dF/dV_p)^2 inflow_velocity_variance + (rho n^2 D^4 sigma_CF)^2
+# with dF/dV_p = (dC_F/dJ) rho n D^3 (sigma_CF: parameter thrust_coefficient_std); a
+# stalled rotor: thrust^2; 1e6 when thrust_available is false. Read status first: a
+# flagged V_p (saturated, out of range, reverse flow) gives a thrust from a clamped or
+# poorly observed J.
+float64 thrust_variance
+
+# Thrust coefficient C_F at (advance_ratio, rpm) [-] (0 when thrust_available is false).
+float64 thrust_coefficient
+
+# False when the rotor's propeller table has no thrust coefficient: thrust is then not
+# known (0, variance 1e6), never a made-up number [-].
+bool thrust_available
+
+# Variance of counter_torque [N^2 m^2]: the observer's steady-state error variance of
+# Q_hat (its reaction on the body enters the propulsion wrench).
+float64 counter_torque_variance

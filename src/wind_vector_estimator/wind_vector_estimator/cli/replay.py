@@ -14,7 +14,16 @@ from ``azimuth``, ``elevation`` [rad] with ``azimuth_variance``, ``elevation_var
 [rad^2], ``rotors_used`` (bit i: the i-th fused rotor's V_p was used), as in
 wind_msgs/WindEstimate, and the velocity covariance's upper triangle
 ``velocity_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (the
-recorder's names).
+recorder's names); then per rotor ``thrust_i`` [N], ``thrust_variance_i`` [N^2] (as
+wind_msgs/RotorAirflow: 0 and 1e6 for a table without a thrust coefficient). With the
+rotors' ``position`` and ``spin`` given, the propulsion
+wrench (as wind_msgs/WrenchEstimate) ``propulsion_force_x``, ``_y``, ``_z`` [N],
+``propulsion_torque_x``, ``_y``, ``_z`` [N m], ``propulsion_status``, and the
+diagonal of its covariance ``propulsion_force_variance_x``.. [N^2],
+``propulsion_torque_variance_x``.. [N^2 m^2]; with ``drag_areas`` given, the wind force
+(as wind_msgs/ForceEstimate) ``wind_force_x``, ``_y``, ``_z`` [N] and the upper triangle
+of its covariance ``wind_force_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``,
+``_zz`` [N^2].
 
 Parameters are read from the params files as the nodes would read them (node
 ``/<rotor>/observer`` for each rotor, ``/fusion`` for the fusion). ``--cq-table``
@@ -33,12 +42,20 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.config.build import pipeline_config, rig_values, rotor_setup
+from wind_vector_estimator.config.build import (
+    drag_config,
+    pipeline_config,
+    rig_values,
+    rotor_geometry,
+    rotor_setup,
+)
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
+from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
 from wind_vector_estimator.io.tables import write_table
 from wind_vector_estimator.ros.runtime.components import stack_nodes
@@ -74,8 +91,11 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     rotor_out = {}
     for i, setup in enumerate(setups, start=1):
         # No angle column: no encoder angle (NaN), so "auto" uses the speed measurement.
-        rotor_out[setup.name] = setup.estimator().process_batch(
+        out = setup.estimator().process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"))
+        out.update(ThrustModel(setup.thrust).loads_batch(
+            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"]))
+        rotor_out[setup.name] = out
     wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
     header = ["time"]
     cols = [t]
@@ -92,12 +112,46 @@ def replay(params_files: list[str], input_path: str, output_path: str,
              wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
              wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
              *(cov[:, k] for k in COVARIANCE_INDEX)]
+    for i, name in enumerate(names, start=1):
+        header += [f"thrust_{i}", f"thrust_variance_{i}"]
+        cols += [rotor_out[name]["thrust"], rotor_out[name]["thrust_variance"]]
+    vehicle_header, vehicle_cols = _vehicle_columns(fusion_values, config, names, rotor_out,
+                                                    wind)
+    header += vehicle_header
+    cols += vehicle_cols
     write_table(output_path, header, cols, integer=[h for h in header
                                                    if h.startswith("status")] +
-                ["rotors_used"])
+                ["rotors_used"] + (["propulsion_status"] if "propulsion_status" in header
+                                   else []))
     statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
     return {"rows": len(t), "bad_cells": bad, **{f"wind_status_{k}": int(c)
                                                  for k, c in enumerate(statuses)}}
+
+
+def _vehicle_columns(fusion_values, config, names, rotor_out, wind):
+    """The propulsion wrench and wind force columns (none of what is not configured)."""
+    geometry = rotor_geometry(fusion_values, config.rotors) \
+        if set(config.rotors) == set(names) else None
+    vehicle = VehicleOutputs(geometry, drag_config(fusion_values))
+    header, cols = [], []
+    if geometry is not None:
+        rows = {k: np.column_stack([rotor_out[r][k] for r in geometry.names]) for k in (
+            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
+            "thrust_available")}
+        status, w, cov = vehicle.wrench_batch(
+            rows["status"], rows["thrust"], rows["thrust_variance"], rows["counter_torque"],
+            rows["counter_torque_variance"], rows["thrust_available"].astype(bool))
+        header += [f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]
+        header += ["propulsion_status"]
+        header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"]
+        cols += [*w.T, status, *(cov[:, k, k] for k in range(6))]
+    if vehicle.drag is not None:
+        _, f, fcov = vehicle.force_batch(wind)
+        flat = fcov.reshape(len(f), 9)
+        header += [f"wind_force_{c}" for c in "xyz"]
+        header += [f"wind_force_covariance_{c}" for c in COVARIANCE_COLUMNS]
+        cols += [*f.T, *(flat[:, k] for k in COVARIANCE_INDEX)]
+    return header, cols
 
 
 def main(argv: list[str] | None = None) -> int:

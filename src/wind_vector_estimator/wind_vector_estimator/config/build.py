@@ -34,7 +34,10 @@ from wind_vector_estimator.core.rotor.observer import (
     ObserverConfig,
     ObserverModel,
 )
+from wind_vector_estimator.core.rotor.thrust import ThrustConfig
 from wind_vector_estimator.core.validation import ConfigError, unit_vector
+from wind_vector_estimator.core.vehicle.drag import DragConfig
+from wind_vector_estimator.core.vehicle.wrench import RotorGeometry
 
 
 @dataclass(frozen=True)
@@ -87,6 +90,7 @@ class RotorSetup:
     models: dict[str, tuple[ObserverConfig, InflowConfig]]
     limits: InputLimits
     measurement: str
+    thrust: ThrustConfig | None = None
 
     @property
     def observer(self) -> ObserverConfig:
@@ -139,10 +143,11 @@ def rotor_setup(values: Mapping[str, Any], name: str,
                           f"{rig['rotor_names']}")
     r = with_defaults(ROTOR, values, prefix=f"{name}.")
     o = with_defaults(OBSERVER, values)
-    cq = load_torque_coefficient(table_override or r["torque_coefficient_table"],
-                                 "--cq-table" if table_override else
-                                 f"{name}.torque_coefficient_table",
-                                 r["torque_coefficient_smoothing"])
+    tables = load_propeller_tables(table_override or r["torque_coefficient_table"],
+                                   "--cq-table" if table_override else
+                                   f"{name}.torque_coefficient_table",
+                                   r["torque_coefficient_smoothing"])
+    cq = tables.torque_coefficient
     cq_std = o["torque_coefficient_std"] if o["torque_coefficient_std"] >= 0.0 else cq.scatter
     measurement = o["measurement"]
     models = {}
@@ -163,7 +168,53 @@ def rotor_setup(values: Mapping[str, Any], name: str,
         models[m] = (observer, inflow)
     limits = InputLimits(r["max_current"], r["max_speed"], o["max_gap"], o["max_speed_jump"],
                          rig["restart_jump"])
-    return RotorSetup(name, rotor_axis(values, name), models, limits, measurement)
+    used = models["angle" if measurement == "auto" else measurement][1]
+    thrust = ThrustConfig(tables.thrust_coefficient, r["diameter"], rig["air_density"],
+                          o["thrust_coefficient_std"],
+                          float(used.observer_error.covariance[1, 1]), o["min_speed"])
+    return RotorSetup(name, rotor_axis(values, name), models, limits, measurement, thrust)
+
+
+def rotor_geometry(values: Mapping[str, Any], rotors) -> RotorGeometry | None:
+    """The positions, axes and spins of ``rotors`` for the propulsion wrench; None when no
+    rotor's ``position`` or ``spin`` is given (ConfigError for a bad or missing one)."""
+    given = {name: with_defaults({k: ROTOR[k] for k in ("position", "spin")}, values,
+                                 prefix=f"{name}.") for name in rotors}
+    if all(not r["position"] and r["spin"] == 0 for r in given.values()):
+        return None
+    positions, spins = [], []
+    for name, r in given.items():
+        if len(r["position"]) != 3:
+            raise ConfigError(f"parameter '{name}.position' = {r['position']}: give [x, y, z] "
+                              "[m] for every rotor (or no rotor position and spin: no wrench)")
+        if r["spin"] not in (-1, 1):
+            raise ConfigError(f"parameter '{name}.spin' = {r['spin']}: must be -1 or 1 for "
+                              "every rotor (or no rotor position and spin: no wrench)")
+        positions.append(tuple(r["position"]))
+        spins.append(r["spin"])
+    try:
+        return RotorGeometry(tuple(positions), tuple(rotor_axis(values, n) for n in rotors),
+                             tuple(spins), tuple(rotors))
+    except ConfigError as exc:
+        raise _named(exc) from None
+
+
+def _named(exc: ConfigError) -> ConfigError:
+    """``name = value: why`` -> ``parameter 'name' = value: why``."""
+    name, _, rest = str(exc).partition(" = ")
+    return ConfigError(f"parameter '{name}' = {rest}")
+
+
+def drag_config(values: Mapping[str, Any]) -> DragConfig | None:
+    """The body's drag model (parameter ``drag_areas``); None when not given."""
+    rig = rig_values(values)
+    areas = with_defaults({"drag_areas": FUSION["drag_areas"]}, values)["drag_areas"]
+    if not areas:
+        return None
+    try:
+        return DragConfig(tuple(areas), rig["air_density"])
+    except ConfigError as exc:
+        raise _named(exc) from None
 
 
 def pipeline_config(values: Mapping[str, Any]) -> PipelineConfig:

@@ -37,6 +37,7 @@ from wind_vector_estimator.core.rotor.observer import (
     MotorParameters,
     ObserverConfig,
 )
+from wind_vector_estimator.core.rotor.thrust import ThrustConfig
 from wind_vector_estimator.core.validation import ConfigError, Interval
 
 DEFAULT_TABLE = "package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv"
@@ -114,6 +115,8 @@ RIG = spec_table(
                  "the fusion (Table 1; an estimate's memory is about 1 / (1 - lambda) "
                  "samples); the observers use it too, for the correlation of their errors "
                  "as the fusion averages them"),
+    ParamSpec("mass", 0.0, "vehicle mass, for the equilibrium of forces (tools/separation.py); "
+              "0: not given", "kg", Interval(0.0, 1e4)),
     ParamSpec.of(InputLimits, "restart_jump", 0.5, "stamps jumping back by more than this are "
                  "a new run (e.g. a simulator restart): the observers and the fusion restart "
                  "(wind_replay too); smaller steps back are rejected as out of order"),
@@ -152,6 +155,13 @@ ROTOR = spec_table(
                  "input"),
     ParamSpec.of(InputLimits, "max_speed", 5000.0, "an angular velocity of larger magnitude is "
                  "invalid input"),
+    ParamSpec("position", [], "hub position r_i of the rotor in the body frame, [x, y, z] "
+              "(for the propulsion wrench; empty: not given, no wrench is published)", "m",
+              element=float),
+    ParamSpec("spin", 0, "spin direction s_i: 1 if the propeller turns counter-clockwise "
+              "about +axis (angular velocity +|omega| axis), -1 clockwise; its reaction "
+              "torque on the body is -s_i Q_i axis (0: not given, no wrench is published)",
+              "-", Interval(-1, 1)),
 )
 
 #: Observer node parameters (also read by wind_replay).
@@ -177,6 +187,9 @@ OBSERVER = spec_table(
                  "an inversion in the flat part of C_Q onto the steep part for a few "
                  "samples, biased); negative: three correlation times of the V_p noise "
                  "(74 ms with the default observer)"),
+    ParamSpec.of(ThrustConfig, "thrust_coefficient_std", 5e-4, "standard deviation of the "
+                 "C_F model (enters the thrust variance; the UIUC C_F points of the APC "
+                 "9x7.5E scatter by 4-5e-4 about a monotone fit)"),
     ParamSpec.of(InputLimits, "max_gap", 0.02, "a stamp gap longer than this, or no usable "
                  "sample for this long, restarts the observer (CONVERGING) instead of "
                  "predicting across it"),
@@ -229,6 +242,8 @@ FUSION = spec_table(
                  "happen on a loaded 2-core machine) for a dead rotor"),
     ParamSpec("max_pending", 1000, "unpaired samples buffered per rotor before the oldest "
               "are dropped", "samples", PipelineConfig.RANGES["max_pending"][0]),
+    ParamSpec("drag_areas", [], "drag model of the body for wind/force: (C_d A) along body x, "
+              "y, z, each in [0, 100] (empty: no wind/force published)", "m^2", element=float),
 )
 
 #: What only the fusion node has.
@@ -265,11 +280,11 @@ def observer_parameters(rotor_names, rotor: str) -> dict[str, ParamSpec]:
 
 
 def fusion_parameters(rotor_names, fused=None) -> dict[str, ParamSpec]:
-    """What the fusion node declares: the rig, the fusion's and the fused rotors' axes
-    (every rotor's if ``fused`` is None)."""
+    """What the fusion node declares: the rig, the fusion's and the fused rotors' axes,
+    positions and spins (every rotor's if ``fused`` is None)."""
     specs = {**RIG, **FUSION, **FUSION_NODE}
     for name in rotor_names if fused is None else fused:
-        specs.update(rotor_specs(name, ("axis",)))
+        specs.update(rotor_specs(name, ("axis", "position", "spin")))
     return specs
 
 

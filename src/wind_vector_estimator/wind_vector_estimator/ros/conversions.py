@@ -2,11 +2,13 @@
 
 from __future__ import annotations
 
-from geometry_msgs.msg import TwistWithCovarianceStamped
+import numpy as np
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 
-from wind_msgs.msg import RotorAirflow, WindEstimate
+from wind_msgs.msg import ForceEstimate, RotorAirflow, WindEstimate, WrenchEstimate
 from wind_vector_estimator.core.fusion.base import WindSample
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+from wind_vector_estimator.core.rotor.thrust import RotorLoads
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
 from wind_vector_estimator.core.timebase import NS_PER_S
 
@@ -19,8 +21,40 @@ def set_stamp(header, ns: int) -> None:
     header.stamp.sec, header.stamp.nanosec = divmod(ns, NS_PER_S)
 
 
-def airflow_msg(est: RotorEstimate, header, sequence: int) -> RotorAirflow:
-    return RotorAirflow(header=header, sequence=sequence, **est._asdict())
+def airflow_msg(est: RotorEstimate, header, sequence: int,
+                loads: RotorLoads | None = None) -> RotorAirflow:
+    extra = loads._asdict() if loads is not None else {}
+    return RotorAirflow(header=header, sequence=sequence, **est._asdict(), **extra)
+
+
+def rotor_loads(msg: RotorAirflow) -> RotorLoads:
+    return RotorLoads(*(getattr(msg, name) for name in RotorLoads._fields))
+
+
+def wrench_msgs(status: int, wrench: np.ndarray, covariance: np.ndarray, ns: int,
+                frame_id: str) -> tuple[WrenchStamped, WrenchEstimate]:
+    """The propulsion wrench as (geometry_msgs/WrenchStamped, wind_msgs/WrenchEstimate)."""
+    std = WrenchStamped()
+    set_stamp(std.header, ns)
+    std.header.frame_id = frame_id
+    f, t = std.wrench.force, std.wrench.torque
+    f.x, f.y, f.z, t.x, t.y, t.z = (float(x) for x in wrench)
+    est = WrenchEstimate(header=std.header, status=int(status), wrench=std.wrench,
+                         covariance=[float(x) for x in np.ravel(covariance)])
+    return std, est
+
+
+def force_msgs(status: int, force: np.ndarray, covariance: np.ndarray, ns: int,
+               frame_id: str) -> tuple[WrenchStamped, ForceEstimate]:
+    """The wind force as (geometry_msgs/WrenchStamped (torque 0), wind_msgs/ForceEstimate)."""
+    std = WrenchStamped()
+    set_stamp(std.header, ns)
+    std.header.frame_id = frame_id
+    f = std.wrench.force
+    f.x, f.y, f.z = (float(x) for x in force)
+    est = ForceEstimate(header=std.header, status=int(status), force=f,
+                        force_covariance=[float(x) for x in np.ravel(covariance)])
+    return std, est
 
 
 def rotor_estimate(msg: RotorAirflow) -> RotorEstimate:

@@ -8,6 +8,13 @@ Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the rotors named by
 * ``wind/twist`` (geometry_msgs/TwistWithCovarianceStamped): the same airflow
   velocity for consumers that only know standard messages (as mavros publishes wind),
   published while it has subscribers;
+* with the rotors' ``position`` and ``spin`` given (and every rotor fused):
+  ``propulsion_wrench`` (geometry_msgs/WrenchStamped) and ``propulsion_wrench/estimate``
+  (wind_msgs/WrenchEstimate, with its covariance and status), the rotors' wrench on the
+  body at each stamp (:mod:`core.vehicle.wrench`);
+* with ``drag_areas`` given: ``wind/force`` (geometry_msgs/WrenchStamped, torque 0) and
+  ``wind/force/estimate`` (wind_msgs/ForceEstimate), the air's drag force on the body
+  from the fused air velocity (:mod:`core.vehicle.drag`);
 * ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, 1 Hz wall time): status, input
   rates, paired / unpaired / late samples, and the last error.
 
@@ -23,16 +30,31 @@ from __future__ import annotations
 import sys
 import time
 
-from geometry_msgs.msg import TwistWithCovarianceStamped
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from wind_msgs.msg import RotorAirflow, WindEstimate
-from wind_vector_estimator.config.build import fused_rotors, pipeline_config, rig_values
+from wind_msgs.msg import ForceEstimate, RotorAirflow, WindEstimate, WrenchEstimate
+from wind_vector_estimator.config.build import (
+    drag_config,
+    fused_rotors,
+    pipeline_config,
+    rig_values,
+    rotor_geometry,
+)
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
-from wind_vector_estimator.ros.conversions import rotor_estimate, stamp_ns, twist_msg, wind_msg
+from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
+from wind_vector_estimator.ros.conversions import (
+    force_msgs,
+    rotor_estimate,
+    rotor_loads,
+    stamp_ns,
+    twist_msg,
+    wind_msg,
+    wrench_msgs,
+)
 from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
@@ -59,6 +81,16 @@ class FusionNode(Node):
         self.twist = Outlet(self.create_publisher(TwistWithCovarianceStamped, "wind/twist",
                                                   qos), optional=True) \
             if node["publish_twist"] else None
+        geometry = rotor_geometry(values, self.config.rotors) \
+            if set(self.config.rotors) == set(names) else None
+        self.vehicle = VehicleOutputs(geometry, drag_config(values),
+                                      int(round(self.config.restart_jump * 1e9)))
+        self.wrench_pubs = (self.create_publisher(WrenchStamped, "propulsion_wrench", qos),
+                            self.create_publisher(WrenchEstimate, "propulsion_wrench/estimate",
+                                                  qos)) if geometry is not None else None
+        self.force_pubs = (self.create_publisher(WrenchStamped, "wind/force", qos),
+                           self.create_publisher(ForceEstimate, "wind/force/estimate", qos)) \
+            if self.vehicle.drag is not None else None
         self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
             for name in self.config.rotors]
@@ -68,12 +100,19 @@ class FusionNode(Node):
         self._rate_window = (time.monotonic(), dict(self.received))
         self.diagnostics = DiagnosticsPublisher(self, self.get_fully_qualified_name(),
                                                 self.report)
-        self.get_logger().info(f"fusing {', '.join(fused_rotors(values))} "
-                               f"({values['method']})")
+        self.get_logger().info(
+            f"fusing {', '.join(fused_rotors(values))} ({values['method']}); propulsion "
+            f"wrench {'on' if geometry else 'off (needs every rotor fused, position, spin)'}"
+            f", wind force {'on' if self.force_pubs else 'off (no drag_areas)'}")
 
     def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
         self.received[rotor] += 1
         restarts = self.core.restarts
+        if self.wrench_pubs is not None:
+            loads = rotor_loads(msg)
+            self.vehicle.add(rotor, stamp_ns(msg.header), msg.status, loads.thrust,
+                             loads.thrust_variance, msg.counter_torque,
+                             loads.counter_torque_variance, loads.thrust_available)
         for stamp, sample in self.core.on_estimate(rotor, stamp_ns(msg.header),
                                                   rotor_estimate(msg), time.monotonic()):
             self.publish(sample, stamp)
@@ -82,6 +121,17 @@ class FusionNode(Node):
 
     def publish(self, sample, ns: int) -> None:
         self.pub.publish(wind_msg(sample, ns, self.frame))
+        if self.wrench_pubs is not None:
+            wrench = self.vehicle.wrench_at(ns, sample.status == WindStatus.STALE)
+            for pub, msg in zip(self.wrench_pubs, wrench_msgs(*wrench, ns, self.frame),
+                                strict=True):
+                pub.publish(msg)
+        if self.force_pubs is not None:
+            force = self.vehicle.force_of(sample.velocity, sample.velocity_covariance,
+                                          sample.status)
+            for pub, msg in zip(self.force_pubs, force_msgs(*force, ns, self.frame),
+                                strict=True):
+                pub.publish(msg)
         if self.twist is not None and self.twist.has_subscribers():
             self.twist.emit(twist_msg(sample, ns, self.frame))
         self.published += 1

@@ -2,7 +2,8 @@
 
 Runs in the rotor's namespace (e.g. ``/rotor1``); subscribes ``motor_state``
 (wind_msgs/MotorState), publishes ``airflow`` (wind_msgs/RotorAirflow), one per
-sample, with the sample's stamp, frame and sequence. The rotor is the last token
+sample, with the sample's stamp, frame and sequence, and the rotor's thrust
+(:mod:`core.rotor.thrust`). The rotor is the last token
 of the namespace unless parameter ``rotor`` names it. Parameters: the rig and the
 rotor's (``<rotor>.*``), and the observer's (see README / ``config.schema``).
 """
@@ -17,6 +18,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wind_msgs.msg import MotorState, RotorAirflow
 from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
+from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
 from wind_vector_estimator.ros.conversions import airflow_msg
@@ -41,6 +43,7 @@ class ObserverNode(Node):
         setup = rotor_setup(values, rotor)
         self.rotor = rotor
         self.estimator = setup.estimator()
+        self.thrust = ThrustModel(setup.thrust)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(RotorAirflow, "airflow", qos)
@@ -60,7 +63,9 @@ class ObserverNode(Node):
         est = self.estimator.process(seconds(stamp.sec, stamp.nanosec), msg.current,
                                      msg.angular_velocity, msg.angle)
         self.counts[est.status] += 1
-        self.outlet.emit(airflow_msg(est, msg.header, msg.sequence))
+        loads = self.thrust.loads(est.angular_velocity, est.advance_ratio,
+                                  est.inflow_velocity_variance)
+        self.outlet.emit(airflow_msg(est, msg.header, msg.sequence, loads))
 
     def report(self):
         """(level, message, key/values) for /diagnostics."""

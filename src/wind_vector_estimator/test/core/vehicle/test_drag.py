@@ -1,0 +1,67 @@
+"""Drag force of the air on the body (eqs. D1-D2): value, signs, covariance."""
+
+import numpy as np
+import pytest
+
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
+
+AREAS = (0.02, 0.03, 0.05)
+
+
+def test_force_is_quadratic_along_the_air_motion():
+    model = DragModel(DragConfig(AREAS, 1.2))
+    # head wind: the air moves towards -x relative to the body, pushing it backwards
+    f, _ = model.force_one([-5.0, 0.0, 0.0], np.zeros(9))
+    np.testing.assert_allclose(f, [-0.5 * 1.2 * 0.02 * 25.0, 0.0, 0.0], rtol=1e-15)
+    f2, _ = model.force_one([-10.0, 0.0, 0.0], np.zeros(9))
+    assert f2[0] == pytest.approx(4.0 * f[0], rel=1e-15)
+    v = np.array([3.0, -4.0, 1.0])
+    f, _ = model.force_one(v, np.zeros(9))
+    np.testing.assert_allclose(f, 0.6 * np.array(AREAS) * np.linalg.norm(v) * v, rtol=1e-15)
+
+
+@pytest.mark.parametrize("v, sigma", [([-6.0, 2.0, -1.0], 0.3), ([0.0, 0.0, 0.0], 0.5),
+                                      ([-1.0, 0.5, 0.0], 0.8)])
+
+def test_covariance_matches_monte_carlo(v, sigma):
+    model = DragModel(DragConfig(AREAS, 1.2))
+    A = np.array([[1.0, 0.3, 0.0], [0.3, 0.8, 0.1], [0.0, 0.1, 0.5]])
+    S = sigma ** 2 * A
+    _, cov = model.force_one(v, S.ravel())
+    rng = np.random.default_rng(4)
+    samples = rng.multivariate_normal(v, S, 100000)
+    f = model.k * np.linalg.norm(samples, axis=1)[:, None] * samples
+    f0 = model.k * np.linalg.norm(v) * np.array(v)
+    mse = (f - f0).T @ (f - f0) / len(f)   # about the reported value (bias included)
+    for k in range(3):  # 512 points against 1e5 samples
+        assert cov[k, k] == pytest.approx(mse[k, k], rel=0.1)
+    assert np.all(np.linalg.eigvalsh(cov) > -1e-12)
+
+
+def test_unobserved_velocity_gives_a_capped_unobserved_force():
+    model = DragModel(DragConfig(AREAS, 1.2))
+    S = np.diag([0.01, 0.01, UNOBSERVED_VARIANCE])
+    f, cov = model.force_one([-5.0, 0.0, 0.0], S.ravel())
+    assert np.all(np.isfinite(f)) and np.all(np.isfinite(cov))
+    assert cov[2, 2] == UNOBSERVED_VARIANCE and np.all(np.diag(cov) <= UNOBSERVED_VARIANCE)
+
+
+def test_batch_rows_equal_single_samples():
+    model = DragModel(DragConfig(AREAS, 1.2))
+    rng = np.random.default_rng(5)
+    v = rng.normal(0.0, 5.0, (50, 3))
+    S = np.array([np.diag(rng.uniform(0.0, 0.2, 3)).ravel() for _ in range(50)])
+    f, cov = model.force(v, S)
+    for k in range(50):
+        f1, c1 = model.force_one(v[k], S[k])
+        np.testing.assert_allclose(f1, f[k], rtol=1e-14, atol=0)
+        np.testing.assert_allclose(c1, cov[k], rtol=1e-13, atol=1e-18)
+
+
+@pytest.mark.parametrize("areas, match", [((0.1, 0.1), "three"), ((0.1, -0.1, 0.1),
+                                                                   r"drag_areas\[1\]")])
+def test_bad_drag_areas_are_refused(areas, match):
+    with pytest.raises(ConfigError, match=match):
+        DragConfig(areas)

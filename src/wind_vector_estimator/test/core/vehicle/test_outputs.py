@@ -1,0 +1,63 @@
+"""The fusion's per-stamp vehicle outputs: the wrench of all rotors at a stamp, held STALE."""
+
+import numpy as np
+
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
+from wind_vector_estimator.core.vehicle.drag import DragConfig
+from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
+from wind_vector_estimator.core.vehicle.wrench import RotorGeometry, WrenchStatus
+
+GEOMETRY = RotorGeometry(((0.2, 0.0, 0.0), (-0.2, 0.0, 0.0)), ((0.0, 0.0, 1.0),) * 2, (1, -1),
+                         ("a", "b"))
+
+
+def add(out, rotor, stamp, thrust, status=RotorStatus.OK):
+    out.add(rotor, stamp, status, thrust, 0.01, 0.02, 1e-6, True)
+
+
+def test_the_wrench_of_a_stamp_uses_that_stamps_loads_and_equals_the_batch():
+    out = VehicleOutputs(GEOMETRY, None)
+    add(out, "a", 1000, 1.0)
+    add(out, "b", 1000, 3.0)
+    add(out, "a", 2000, 5.0)
+    status, w, cov = out.wrench_at(1000)
+    assert status == WrenchStatus.OK
+    np.testing.assert_allclose(w, [0.0, 0.0, 4.0, 0.0, 0.2 * 3.0 - 0.2 * 1.0, 0.0], atol=1e-15)
+    s2, w2, c2 = out.wrench_batch(np.zeros((1, 2), int), [[1.0, 3.0]], [[0.01, 0.01]],
+                                  [[0.02, 0.02]], [[1e-6, 1e-6]], np.ones((1, 2), bool))
+    assert s2[0] == status and np.array_equal(w2[0], w) and np.array_equal(c2[0], cov)
+
+
+def test_a_missing_rotor_gives_the_last_wrench_held_stale():
+    out = VehicleOutputs(GEOMETRY, None)
+    add(out, "a", 1000, 1.0)
+    add(out, "b", 1000, 3.0)
+    _, w, _ = out.wrench_at(1000)
+    add(out, "a", 2000, 9.0)
+    status, held, cov = out.wrench_at(2000)
+    assert status == WrenchStatus.STALE and np.array_equal(held, w)
+    assert np.all(np.diag(cov) == UNOBSERVED_VARIANCE)
+    status, _, _ = out.wrench_at(3000, stale=True)
+    assert status == WrenchStatus.STALE
+
+
+def test_old_stamps_are_dropped_and_a_restart_clears_the_buffer():
+    out = VehicleOutputs(GEOMETRY, None, restart_jump_ns=10_000)
+    for stamp in (1000, 2000, 3000):
+        add(out, "a", stamp, 1.0)
+    add(out, "b", 3000, 1.0)
+    out.wrench_at(3000)
+    assert out._pending == {}
+    add(out, "a", 100_000, 1.0)
+    add(out, "a", 50, 2.0)  # jumped back: a new run
+    add(out, "b", 50, 2.0)
+    assert list(out._pending) == [50]
+    assert out.wrench_at(50)[1][2] == 4.0
+
+
+def test_rotor_not_in_the_geometry_is_ignored_and_force_follows_the_wind_status():
+    out = VehicleOutputs(GEOMETRY, DragConfig((0.1, 0.1, 0.1)))
+    add(out, "c", 1000, 1.0)
+    assert out._pending == {}
+    status, f, _ = out.force_of((-5.0, 0.0, 0.0), [0.0] * 9, 2)
+    assert status == 2 and f[0] < 0.0

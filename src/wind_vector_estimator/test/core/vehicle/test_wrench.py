@@ -1,0 +1,83 @@
+"""Propulsion wrench (eqs. W1-W3): a quadrotor's forces, moments, reaction torques."""
+
+import numpy as np
+import pytest
+
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
+from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.core.vehicle.wrench import (
+    PropulsionWrench,
+    RotorGeometry,
+    WrenchStatus,
+    wrench_status,
+)
+
+L = 0.25
+UP = (0.0, 0.0, 1.0)
+
+
+def quad():
+    """'+' quadrotor: front/back spin clockwise (-1), left/right counter-clockwise (+1)."""
+    return RotorGeometry(((L, 0.0, 0.0), (0.0, L, 0.0), (-L, 0.0, 0.0), (0.0, -L, 0.0)),
+                         (UP,) * 4, (-1, 1, -1, 1), ("front", "left", "back", "right"))
+
+
+def test_hover_equal_rotors_lift_without_torque():
+    w, cov = PropulsionWrench(quad()).compute_one([2.0] * 4, [0.0] * 4, [0.03] * 4, [0.0] * 4)
+    np.testing.assert_allclose(w, [0.0, 0.0, 8.0, 0.0, 0.0, 0.0], atol=1e-15)
+    assert np.all(cov == 0.0)
+
+
+def test_moments_of_the_thrusts_and_reaction_torques_have_the_right_signs():
+    wrench = PropulsionWrench(quad())
+    # front rotor only: r x F = (L, 0, 0) x (0, 0, F) = (0, -L F, 0) (nose down);
+    # it turns clockwise about +z, so the body gets +Q about z
+    w, _ = wrench.compute_one([2.0, 0, 0, 0], [0] * 4, [0.03, 0, 0, 0], [0] * 4)
+    np.testing.assert_allclose(w, [0.0, 0.0, 2.0, 0.0, -L * 2.0, 0.03], atol=1e-15)
+    # left rotor, counter-clockwise: roll (0, L, 0) x (0, 0, F) = (L F, 0, 0), yaw -Q
+    w, _ = wrench.compute_one([0, 2.0, 0, 0], [0] * 4, [0, 0.03, 0, 0], [0] * 4)
+    np.testing.assert_allclose(w, [0.0, 0.0, 2.0, L * 2.0, 0.0, -0.03], atol=1e-15)
+
+
+def test_tilted_axis_gives_a_horizontal_force():
+    g = RotorGeometry(((0.0, 0.0, 0.0),), ((1.0, 0.0, 1.0),), (1,))
+    w, _ = PropulsionWrench(g).compute_one([2.0], [0.0], [0.0], [0.0])
+    np.testing.assert_allclose(w[:3], [np.sqrt(2.0), 0.0, np.sqrt(2.0)], rtol=1e-15)
+
+
+def test_covariance_is_the_linear_propagation_and_matches_monte_carlo():
+    wrench = PropulsionWrench(quad())
+    var_f, var_q = np.array([0.01, 0.04, 0.02, 0.03]), np.array([1e-6, 2e-6, 1e-6, 3e-6])
+    _, cov = wrench.compute_one([2.0] * 4, var_f, [0.03] * 4, var_q)
+    rng = np.random.default_rng(3)
+    f = 2.0 + np.sqrt(var_f) * rng.standard_normal((40000, 4))
+    q = 0.03 + np.sqrt(var_q) * rng.standard_normal((40000, 4))
+    w, _ = wrench.compute(f, np.zeros_like(f), q, np.zeros_like(q))
+    np.testing.assert_allclose(np.cov(w.T), cov, rtol=0.05, atol=2e-5)
+    assert cov[2, 2] == pytest.approx(var_f.sum(), rel=1e-12)
+
+
+def test_unobserved_thrust_is_capped_and_stays_positive_semidefinite():
+    _, cov = PropulsionWrench(quad()).compute_one([0.0] * 4, [UNOBSERVED_VARIANCE] * 4,
+                                                  [0.0] * 4, [0.0] * 4)
+    assert np.all(np.diag(cov) <= UNOBSERVED_VARIANCE)
+    assert cov[2, 2] == UNOBSERVED_VARIANCE
+    assert np.linalg.eigvalsh(cov).min() > -1e-6 * UNOBSERVED_VARIANCE
+
+
+def test_status_is_the_worst_of_the_rotors():
+    ok, sat, stalled = RotorStatus.OK, RotorStatus.SATURATED, RotorStatus.STALLED
+    status = wrench_status(np.array([[ok, ok], [ok, sat], [sat, stalled], [ok, ok]]),
+                           np.array([[1, 1], [1, 1], [1, 1], [1, 0]], dtype=bool))
+    assert status.tolist() == [WrenchStatus.OK, WrenchStatus.DEGRADED, WrenchStatus.INVALID,
+                               WrenchStatus.UNAVAILABLE]
+
+
+@pytest.mark.parametrize("positions, spins, match", [
+    (((0.0, 0.0),), (1,), "position"),
+    (((0.0, 0.0, 200.0),), (1,), r"position\[2\]"),
+    (((0.0, 0.0, 0.0),), (0,), "spin"),
+])
+def test_bad_geometry_is_refused_naming_the_rotor(positions, spins, match):
+    with pytest.raises(ConfigError, match=match):
+        RotorGeometry(positions, (UP,), spins, ("rotor1",))

@@ -1,0 +1,102 @@
+"""The fusion's vehicle outputs at each stamp: the propulsion wrench and the wind force.
+
+The fusion node gets each rotor's loads (thrust, counter-torque and their variances) with
+its airflow estimate; :class:`VehicleOutputs` keeps them by stamp until the wind of that
+stamp is published, then gives the wrench of all rotors at that stamp (eqs. W1-W3) and
+the drag force of the fused air velocity (eqs. D1-D2). wind_replay computes the same over
+a log's aligned rows with :meth:`VehicleOutputs.wrench_batch` and
+:meth:`VehicleOutputs.force_batch` (the same arithmetic, one row or many).
+
+A stamp at which a rotor's loads are missing (the wind is STALE) gives the last wrench,
+held, STALE, with the unobserved covariance. Stamps jumping back by more than
+``restart_jump`` start a new run (the buffer is cleared).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
+from wind_vector_estimator.core.vehicle.wrench import (
+    PropulsionWrench,
+    RotorGeometry,
+    WrenchStatus,
+    wrench_status,
+)
+
+#: The wrench before the first stamp, or held.
+UNOBSERVED_WRENCH = UNOBSERVED_VARIANCE * np.eye(6)
+
+
+class VehicleOutputs:
+    """Per-stamp wrench (if ``geometry``) and wind force (if ``drag``)."""
+
+    def __init__(self, geometry: RotorGeometry | None, drag: DragConfig | None,
+                 restart_jump_ns: int = 500_000_000):
+        self.geometry = geometry
+        self.rotors = geometry.names if geometry is not None else ()
+        self.wrench = PropulsionWrench(geometry) if geometry is not None else None
+        self.drag = DragModel(drag) if drag is not None else None
+        self.restart_jump_ns = restart_jump_ns
+        self._pending: dict[int, dict[str, tuple]] = {}
+        self._newest: int | None = None
+        self.last_wrench = (int(WrenchStatus.INVALID), np.zeros(6), UNOBSERVED_WRENCH.copy())
+
+    # ------------------------------------------------------------------ per stamp
+    def add(self, rotor: str, stamp: int, status: int, thrust: float, thrust_variance: float,
+            counter_torque: float, counter_torque_variance: float,
+            thrust_available: bool) -> None:
+        """One rotor's loads at ``stamp`` [ns] (ignored for a rotor not in the geometry)."""
+        if self.wrench is None or rotor not in self.rotors:
+            return
+        if self._newest is not None and self._newest - stamp > self.restart_jump_ns:
+            self._pending.clear()
+            self._newest = None
+        self._newest = stamp if self._newest is None else max(self._newest, stamp)
+        self._pending.setdefault(stamp, {})[rotor] = (
+            int(status), float(thrust), float(thrust_variance), float(counter_torque),
+            float(counter_torque_variance), bool(thrust_available))
+
+    def wrench_at(self, stamp: int, stale: bool = False
+                  ) -> tuple[int, np.ndarray, np.ndarray]:
+        """(WrenchStatus, wrench (6,), covariance (6, 6)) at ``stamp`` [ns]; the loads of
+        this and earlier stamps are dropped."""
+        row = self._pending.pop(stamp, {})
+        for old in [s for s in self._pending if s < stamp]:
+            del self._pending[old]
+        if stale or len(row) != len(self.rotors):
+            _, w, _ = self.last_wrench
+            self.last_wrench = (int(WrenchStatus.STALE), w, UNOBSERVED_WRENCH.copy())
+            return self.last_wrench
+        cols = np.array([row[r] for r in self.rotors], dtype=float).T  # (6 fields, N)
+        status, w, cov = self.wrench_batch(cols[0][None], cols[1][None], cols[2][None],
+                                           cols[3][None], cols[4][None],
+                                           cols[5][None].astype(bool))
+        self.last_wrench = (int(status[0]), w[0], cov[0])
+        return self.last_wrench
+
+    def force_of(self, velocity: Sequence[float], velocity_covariance: Sequence[float],
+                 status: int) -> tuple[int, np.ndarray, np.ndarray]:
+        """(status of the wind, force (3,), covariance (3, 3)) of one wind sample."""
+        f, cov = self.drag.force_one(velocity, velocity_covariance)
+        return int(status), f, cov
+
+    # ---------------------------------------------------------------------- batch
+    def wrench_batch(self, status, thrust, thrust_variance, counter_torque,
+                     counter_torque_variance, thrust_available
+                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(WrenchStatus (M,), wrench (M, 6), covariance (M, 6, 6)) of arrays (M, N) in the
+        order of the geometry's rotors."""
+        w, cov = self.wrench.compute(thrust, thrust_variance, counter_torque,
+                                     counter_torque_variance)
+        return wrench_status(status, thrust_available), w, cov
+
+    def force_batch(self, wind: dict[str, np.ndarray]
+                    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
+        (the fields of WindSample as arrays)."""
+        f, cov = self.drag.force(wind["velocity"], wind["velocity_covariance"])
+        return np.asarray(wind["status"]).astype(np.uint8), f, cov
