@@ -41,7 +41,8 @@ def thrust_errors(files, windows, overrides=None):
                           s.rotors[i].true_thrust) for s in samples])
         est = setup.estimator().process_batch(t, cols[:, 0], cols[:, 1], cols[:, 2])
         loads = ThrustModel(setup.thrust).loads_batch(
-            est["angular_velocity"], est["advance_ratio"], est["inflow_velocity_variance"])
+            est["angular_velocity"], est["advance_ratio"], est["inflow_velocity_variance"],
+            est["status"])
         ok = steady & (est["status"] == RotorStatus.OK)
         out[rotor.name] = (cols[ok, 3], loads["thrust"][ok], loads["thrust_variance"][ok])
     return out

@@ -16,7 +16,7 @@
     forgetting_factor: 0.995        # lambda of the fusion
     air_density: 1.2                # rho [kg/m^3]
     body_frame: "base_link"
-    mass: 1.0                       # vehicle mass [kg] (tools/separation.py)
+    mass: 0.45                      # vehicle mass [kg] (tools/separation.py)
     rotor_names: ["rotor1", "rotor2", "rotor3", "rotor4", "rotor5", "rotor6"]
     rotor1:
       position: [0.3, 0.0, 0.0]   # hub r_i [m]

@@ -68,9 +68,9 @@ float64 thrust
 
 # Variance of thrust [N^2]: (dF/dV_p)^2 inflow_velocity_variance + (rho n^2 D^4 sigma_CF)^2
 # with dF/dV_p = (dC_F/dJ) rho n D^3 (sigma_CF: parameter thrust_coefficient_std); a
-# stalled rotor: thrust^2; 1e6 when thrust_available is false. Read status first: a
-# flagged V_p (saturated, out of range, reverse flow) gives a thrust from a clamped or
-# poorly observed J.
+# stalled rotor: thrust^2; OUT_OF_RANGE or REVERSE_FLOW (J clamped at the table's edge):
+# at least the static thrust squared; 1e6 when thrust_available is false. Read status
+# first: a flagged V_p gives a thrust from a clamped or poorly observed J.
 float64 thrust_variance
 
 # Thrust coefficient C_F at (advance_ratio, rpm) [-] (0 when thrust_available is false).

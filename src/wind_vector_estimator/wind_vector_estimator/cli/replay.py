@@ -94,7 +94,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         out = setup.estimator().process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"))
         out.update(ThrustModel(setup.thrust).loads_batch(
-            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"]))
+            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
+            out["status"]))
         rotor_out[setup.name] = out
     wind = WindPipeline(config).run_batch(_stamps(t), [rotor_out[r] for r in config.rotors])
     header = ["time"]

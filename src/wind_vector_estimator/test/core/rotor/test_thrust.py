@@ -7,7 +7,7 @@ import pytest
 
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
 from wind_vector_estimator.core.rotor.thrust import ThrustConfig, ThrustModel
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.validation import ConfigError
 
 D, RHO = 0.2, 1.2
@@ -71,9 +71,11 @@ def test_batch_equals_per_sample_on_the_measured_table(apce_9x75):
     w = np.concatenate([rng.uniform(250.0, 650.0, 200), [10.0, 0.0, np.nan]])
     J = np.concatenate([rng.uniform(-0.1, 1.1, 200), [0.0, 0.0, 0.0]])
     var = np.concatenate([rng.uniform(0.0, 2.0, 200), [UNOBSERVED_VARIANCE] * 3])
-    batch = model.loads_batch(w, J, var)
+    status = rng.choice([RotorStatus.OK, RotorStatus.SATURATED, RotorStatus.OUT_OF_RANGE,
+                         RotorStatus.REVERSE_FLOW], len(w))
+    batch = model.loads_batch(w, J, var, status)
     for k in range(len(w)):
-        one = model.loads(float(w[k]), float(J[k]), float(var[k]))
+        one = model.loads(float(w[k]), float(J[k]), float(var[k]), int(status[k]))
         for name, value in one._asdict().items():
             assert batch[name][k] == value, (name, k)
     assert np.all(np.isfinite(batch["thrust"])) and np.all(batch["thrust_variance"] >= 0.0)
@@ -94,3 +96,15 @@ def test_c_f_of_the_apc_table_is_lower_in_airflow(apce_9x75):
 def test_bad_configuration_names_the_field(field, value):
     with pytest.raises(ConfigError, match=field):
         ThrustConfig(linear_cf(), **{field: value})
+
+
+@pytest.mark.parametrize("status", [RotorStatus.OUT_OF_RANGE, RotorStatus.REVERSE_FLOW])
+def test_a_clamped_j_gives_at_least_the_static_thrust_as_sigma(status):
+    model = ThrustModel(ThrustConfig(linear_cf(), D, RHO))
+    omega = 2.0 * math.pi * 50.0
+    ok = model.loads(omega, 1.0, 1e-4)
+    bounded = model.loads(omega, 1.0, 1e-4, status)
+    static = 0.12 * RHO * 50.0 ** 2 * D ** 4
+    assert bounded.thrust == ok.thrust
+    assert ok.thrust_variance < 1e-4 * static ** 2
+    assert bounded.thrust_variance == pytest.approx(static ** 2, rel=1e-12)

@@ -19,7 +19,10 @@ Special cases (never a made-up number):
 * a table without a thrust coefficient: thrust 0, variance 1e6 N^2,
   ``thrust_available`` False;
 * a stalled rotor (or no estimate yet: omega_hat below ``min_speed``): the static
-  thrust C_F(0) rho n^2 D^4 with a 100 % standard deviation.
+  thrust C_F(0) rho n^2 D^4 with a 100 % standard deviation;
+* a V_p only bounded (OUT_OF_RANGE, REVERSE_FLOW: J clamped to the table's edge, the
+  true J beyond it): the thrust at the edge, with a standard deviation of at least the
+  static thrust (eq. T2 would claim the clamped J is known).
 
 The reaction torque of the rotor on the body is the estimated counter-torque Q_hat; its
 variance is the observer's steady-state error variance of Q_hat (``counter_torque_
@@ -36,9 +39,11 @@ import numpy as np
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
 TWO_PI = 2.0 * math.pi
+#: Rotor statuses whose J is a clamp (the true J beyond the table's edge).
+BOUNDED = (int(RotorStatus.OUT_OF_RANGE), int(RotorStatus.REVERSE_FLOW))
 
 
 @dataclass(frozen=True)
@@ -108,8 +113,9 @@ class ThrustModel:
         self.unavailable = RotorLoads(0.0, UNOBSERVED_VARIANCE, 0.0, False, self._var_q)
 
     def loads(self, angular_velocity: float, advance_ratio: float,
-              inflow_velocity_variance: float) -> RotorLoads:
-        """Thrust of one estimate (omega_hat [rad/s], J [-], Var V_p [m^2/s^2])."""
+              inflow_velocity_variance: float, status: int = RotorStatus.OK) -> RotorLoads:
+        """Thrust of one estimate (omega_hat [rad/s], J [-], Var V_p [m^2/s^2], its
+        RotorStatus)."""
         if self.cf is None:
             return self.unavailable
         w = angular_velocity if math.isfinite(angular_velocity) else 0.0
@@ -126,11 +132,14 @@ class ThrustModel:
         cf, slope = self.cf.evaluate_scalar(min(max(J, lo), hi), rpm)
         dfdv = slope * dyn / (n * self._D)  # eq. T1
         model = dyn * self._std
-        var = min(dfdv * dfdv * inflow_velocity_variance + model * model, UNOBSERVED_VARIANCE)
-        return RotorLoads(cf * dyn, var, cf, True, self._var_q)
+        var = dfdv * dfdv * inflow_velocity_variance + model * model
+        if status in BOUNDED:
+            static = self.cf.evaluate_scalar(min(max(0.0, lo), hi), rpm)[0] * dyn
+            var = max(var, static * static)
+        return RotorLoads(cf * dyn, min(var, UNOBSERVED_VARIANCE), cf, True, self._var_q)
 
-    def loads_batch(self, angular_velocity, advance_ratio, inflow_velocity_variance
-                    ) -> dict[str, np.ndarray]:
+    def loads_batch(self, angular_velocity, advance_ratio, inflow_velocity_variance,
+                    status=None) -> dict[str, np.ndarray]:
         """:meth:`loads` over arrays: a dict of arrays named as :class:`RotorLoads`."""
         w = np.asarray(angular_velocity, dtype=float)
         J = np.asarray(advance_ratio, dtype=float)
@@ -153,7 +162,13 @@ class ThrustModel:
         with np.errstate(divide="ignore", invalid="ignore"):
             dfdv = slope * dyn / np.where(stalled, 1.0, n * self._D)
         model = dyn * self._std
-        var = np.minimum(dfdv * dfdv * var_vp + model * model, UNOBSERVED_VARIANCE)
+        var = dfdv * dfdv * var_vp + model * model
+        if status is not None:
+            bounded = np.isin(np.asarray(status), BOUNDED)
+            if bounded.any():
+                static = self.cf.evaluate(np.minimum(np.maximum(0.0, lo), hi), rpm)[0] * dyn
+                var = np.where(bounded, np.maximum(var, static * static), var)
+        var = np.minimum(var, UNOBSERVED_VARIANCE)
         f = cf * dyn
         out.update(thrust=f, thrust_variance=np.where(stalled, f * f, var),
                    thrust_coefficient=cf)

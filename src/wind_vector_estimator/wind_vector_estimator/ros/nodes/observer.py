@@ -64,7 +64,7 @@ class ObserverNode(Node):
                                      msg.angular_velocity, msg.angle)
         self.counts[est.status] += 1
         loads = self.thrust.loads(est.angular_velocity, est.advance_ratio,
-                                  est.inflow_velocity_variance)
+                                  est.inflow_velocity_variance, est.status)
         self.outlet.emit(airflow_msg(est, msg.header, msg.sequence, loads))
 
     def report(self):

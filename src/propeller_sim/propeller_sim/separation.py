@@ -1,0 +1,205 @@
+"""The separation test: the contact force of a vehicle pressing on a wall in wind.
+
+The vehicle (a vehicle params file: rotor positions, axes, spins, ``mass``,
+``drag_areas``) is held still, level (gravity along -z of the body), against a wall in
+direction ``d`` (body frame). Equilibrium of the forces on it::
+
+    F_prop + D + m g + C = 0,   C = -(F_prop + D + m g)        (eq. S1)
+
+with F_prop the rotors' propulsion force, D the air's drag force, g = (0, 0, -9.81) m/s^2
+and C the force of the wall on the vehicle (the vehicle pushes the wall with -C).
+
+A controller that knows only the hover model (each rotor F_i = k n_i^2 along a_i, k from
+the static C_F, Q_i = k_Q n_i^2, no wind term) asks for a push P against the wall: it
+solves the six equations "propulsion force = P d - m g, propulsion torque = 0" for the
+n_i^2 (the hexarotor is fully actuated) and believes C = -P d. In wind the rotors give
+other thrusts (C_F falls with J) and the air pushes the body, so the true C differs.
+windvec estimates C from eq. S1 with its propulsion wrench (each rotor's C_F(J) thrust)
+and wind force (the drag model at the fused air velocity). Both are compared with the
+simulator's truth (its plant's thrusts, the drag model at the true air velocity).
+
+The drag model is the same for truth and estimate (its own error is not simulated).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from propeller_sim.params import sim_config
+from propeller_sim.simulator import Simulator
+from wind_vector_estimator.config.build import (
+    drag_config,
+    load_propeller_tables,
+    pipeline_config,
+    rig_values,
+    rotor_geometry,
+    rotor_setup,
+)
+from wind_vector_estimator.config.loading import load_params_file
+from wind_vector_estimator.config.schema import ROTOR, with_defaults
+from wind_vector_estimator.core.fusion.pipeline import WindPipeline
+from wind_vector_estimator.core.rotor.thrust import ThrustModel
+from wind_vector_estimator.core.status import WindStatus
+from wind_vector_estimator.core.timebase import NS_PER_S
+from wind_vector_estimator.core.validation import ConfigError
+from wind_vector_estimator.core.vehicle.drag import DragModel
+from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
+from wind_vector_estimator.core.vehicle.wrench import PropulsionWrench, WrenchStatus
+
+GRAVITY = np.array([0.0, 0.0, -9.81])
+TWO_PI = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class OperatingPoint:
+    """Wind (speed [m/s]; azimuth, elevation [rad] of the direction the air comes from,
+    body frame), the push P [N] the controller asks for against the wall in direction
+    ``wall`` (body frame, unit)."""
+
+    wind_speed: float
+    wind_azimuth: float
+    wind_elevation: float
+    push: float = 3.0
+    wall: tuple[float, float, float] = (1.0, 0.0, 0.0)
+
+
+@dataclass
+class Result:
+    """Time means over the window of one operating point."""
+
+    point: OperatingPoint
+    rpm: np.ndarray             # commanded rotor speeds [rpm]
+    true_contact: np.ndarray    # C of the truth [N]
+    windvec_contact: np.ndarray  # C from windvec's wrench and wind force [N]
+    naive_contact: np.ndarray   # -P d [N]
+    true_thrust: np.ndarray     # per rotor [N]
+    windvec_thrust: np.ndarray  # per rotor [N]
+    naive_thrust: np.ndarray    # k n^2 per rotor [N]
+    true_drag: np.ndarray       # [N]
+    windvec_drag: np.ndarray    # [N]
+    wrench_ok: float            # share of window samples with the wrench OK
+    wind_ok: float              # share of window samples with the wind OK
+    contact_sigma: np.ndarray   # median standard deviation of windvec's C per axis [N]
+
+    @property
+    def windvec_error(self) -> float:
+        return float(np.linalg.norm(self.windvec_contact - self.true_contact))
+
+    @property
+    def naive_error(self) -> float:
+        return float(np.linalg.norm(self.naive_contact - self.true_contact))
+
+
+class Vehicle:
+    """The vehicle of params files: geometry, mass, drag, hover constants k and k_Q."""
+
+    def __init__(self, files: Sequence):
+        self.files = list(files)
+        values = load_params_file(self.files, "/fusion")
+        self.names = rig_values(values)["rotor_names"]
+        self.geometry = rotor_geometry(values, self.names)
+        self.drag = drag_config(values)
+        self.mass = float(values.get("mass", 0.0))
+        if self.geometry is None or self.drag is None or not self.mass > 0.0:
+            raise ConfigError("the separation test needs every rotor's position and spin, "
+                              "drag_areas and mass in the vehicle file")
+        self.air_density = rig_values(values)["air_density"]
+        rotor = with_defaults({k: ROTOR[k] for k in ("diameter", "torque_coefficient_table")},
+                              load_params_file(self.files, f"/{self.names[0]}/observer"),
+                              prefix=f"{self.names[0]}.")
+        self.diameter = rotor["diameter"]
+        self.tables = load_propeller_tables(rotor["torque_coefficient_table"], "table")
+        self.G = PropulsionWrench(self.geometry).G
+
+    def hover_constants(self, rpm: float) -> tuple[float, float]:
+        """(k [N s^2], k_Q [N m s^2]) of the hover model F = k n^2, Q = k_Q n^2 (n in
+        rev/s): the static (J = 0) C_F and C_Q at ``rpm``."""
+        cf = self.tables.thrust_coefficient.evaluate_scalar(0.0, rpm)[0]
+        cq = self.tables.torque_coefficient.evaluate_scalar(0.0, rpm)[0]
+        rho, D = self.air_density, self.diameter
+        return cf * rho * D ** 4, cq * rho * D ** 5
+
+    def hover_rpm(self) -> float:
+        """The common speed at which the hover model carries the weight [rpm]."""
+        lift = float(np.sum(self.G[2, :len(self.names)]))
+        rpm = 3000.0
+        for _ in range(20):  # k depends (weakly) on rpm
+            k, _ = self.hover_constants(rpm)
+            rpm = 60.0 * math.sqrt(self.mass * 9.81 / (lift * k))
+        return rpm
+
+    def allocation(self, point: OperatingPoint, rpm_ref: float) -> np.ndarray:
+        """The naive controller's rotor speeds [rpm] for push P against the wall."""
+        k, kq = self.hover_constants(rpm_ref)
+        n = len(self.names)
+        A = self.G[:, :n] * k + self.G[:, n:] * kq  # wrench per n_i^2
+        target = np.concatenate([point.push * np.asarray(point.wall) - self.mass * GRAVITY,
+                                 np.zeros(3)])
+        u = np.linalg.solve(A, target)
+        if np.any(u <= 0.0):
+            raise ValueError(f"the hover model cannot push {point.push} N towards "
+                             f"{point.wall} with positive rotor speeds: n^2 = {u}")
+        return 60.0 * np.sqrt(u)
+
+
+def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
+              window: tuple[float, float] = (1.5, 3.0)) -> Result:
+    """Simulate the vehicle at ``point`` with the naive controller's speeds and estimate."""
+    files = vehicle.files
+    rpm_ref = vehicle.hover_rpm()
+    rpm = vehicle.allocation(point, rpm_ref)
+    values = {**load_params_file(files, "/propeller_sim"), "duration": duration,
+              "wind.speed.times": [0.0], "wind.speed.values": [point.wind_speed],
+              "wind.angle.times": [0.0], "wind.angle.values": [point.wind_azimuth],
+              "wind.elevation.times": [0.0], "wind.elevation.values": [point.wind_elevation]}
+    for name, r in zip(vehicle.names, rpm, strict=True):
+        values[f"{name}.speed_command.times"] = [0.0]
+        values[f"{name}.speed_command.values"] = [float(r)]
+    config, _ = sim_config(values)
+    samples = Simulator(config).run()
+    t = np.array([s.time for s in samples])
+    rotors = {}
+    for i, name in enumerate(vehicle.names):
+        setup = rotor_setup(load_params_file(files, f"/{name}/observer"), name)
+        cols = np.array([(s.rotors[i].current, s.rotors[i].angular_velocity,
+                          s.rotors[i].angle) for s in samples])
+        out = setup.estimator().process_batch(t, cols[:, 0], cols[:, 1], cols[:, 2])
+        out.update(ThrustModel(setup.thrust).loads_batch(
+            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
+            out["status"]))
+        rotors[name] = out
+    pipeline = WindPipeline(pipeline_config(load_params_file(files, "/fusion")))
+    wind = pipeline.run_batch(np.rint(t * NS_PER_S).astype(np.int64),
+                              [rotors[r] for r in pipeline.config.rotors])
+    outputs = VehicleOutputs(vehicle.geometry, vehicle.drag)
+    cols = {k: np.column_stack([rotors[r][k] for r in vehicle.geometry.names]) for k in (
+        "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
+        "thrust_available")}
+    w_status, w, w_cov = outputs.wrench_batch(
+        cols["status"], cols["thrust"], cols["thrust_variance"], cols["counter_torque"],
+        cols["counter_torque_variance"], cols["thrust_available"].astype(bool))
+    _, drag, d_cov = outputs.force_batch(wind)
+    true_thrust = np.array([[r.true_thrust for r in s.rotors] for s in samples])
+    true_torque = np.array([[r.true_torque for r in s.rotors] for s in samples])
+    true_w, _ = PropulsionWrench(vehicle.geometry).compute(
+        true_thrust, np.zeros_like(true_thrust), true_torque, np.zeros_like(true_torque))
+    true_v = np.array([s.wind_velocity for s in samples])
+    true_drag, _ = DragModel(vehicle.drag).force(true_v, np.zeros((len(t), 9)))
+    sel = (t >= window[0]) & (t < window[1])
+    weight = vehicle.mass * GRAVITY
+    true_c = -(true_w[sel, :3] + true_drag[sel] + weight)
+    wv_c = -(w[sel, :3] + drag[sel] + weight)
+    sigma = np.sqrt(np.diagonal(w_cov[sel, :3, :3] + d_cov[sel], axis1=1, axis2=2))
+    k, _ = vehicle.hover_constants(rpm_ref)
+    return Result(point, rpm, true_c.mean(axis=0), wv_c.mean(axis=0),
+                  -point.push * np.asarray(point.wall), true_thrust[sel].mean(axis=0),
+                  cols["thrust"][sel].mean(axis=0), k * (rpm / 60.0) ** 2,
+                  true_drag[sel].mean(axis=0), drag[sel].mean(axis=0),
+                  float(np.mean(w_status[sel] == WrenchStatus.OK)),
+                  float(np.mean(wind["status"][sel] == WindStatus.OK)),
+                  np.median(sigma, axis=0))
+
