@@ -89,8 +89,10 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
                          m.velocity.y, m.velocity.z, *m.velocity_covariance] for m in wind])
     assert np.all(np.isfinite(numbers)), "a non-finite number was published"
     assert np.all(np.diff(t) > 0), "not in stamp order"
-    silent = (t >= 1.66) & (t < 1.9)   # stale_timeout 0.25 s after it went silent
-    assert silent.any() and np.all(status[silent] == WindEstimate.STATUS_STALE)
+    # rotor 2 silent: once it has been for stale_timeout (0.25 s), every stamp of rotor 1
+    # from the silence on is published STALE (none lost), in stamp order
+    silent = (t >= 1.4 - 1e-6) & (t < 1.9 - 1e-6)
+    assert silent.sum() == 500 and np.all(status[silent] == WindEstimate.STATUS_STALE)
     nan_rows = [m for m in probe.messages("rotor1/airflow")
                 if 1200 <= m.sequence < 1210]
     assert nan_rows and all(m.status == RotorAirflow.STATUS_INVALID_INPUT for m in nan_rows)
@@ -105,7 +107,8 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
                    if s.name == "/fusion"]
     assert fusion_diag, "the fusion node published no diagnostics"
     last = {kv.key: kv.value for kv in fusion_diag[-1].values}
-    assert int(last["unpaired rotor1"]) >= 400 and int(last["late rotor2"]) >= 1
+    assert int(last["unpaired rotor1"]) == 0 and int(last["late rotor2"]) >= 1
+    assert int(last["estimates STALE"]) >= 500
     assert int(last["late rotor1"]) >= 1 and int(last["estimates STALE"]) > 0
     assert "rotor2" in last["last error"]
     twists = {(m.header.stamp.sec, m.header.stamp.nanosec): m

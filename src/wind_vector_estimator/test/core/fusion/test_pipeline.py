@@ -135,3 +135,27 @@ def test_estimates_with_numbers_out_of_range_are_invalid_input_on_both_paths(met
     assert np.all(np.isfinite(out["velocity_covariance"]))
     expected = WindStatus.INVALID if method == "paper_rls" else WindStatus.PARTIAL
     assert set(out["status"][[1000, 1204, 1400]].tolist()) == {expected}
+
+
+def test_a_rotor_far_behind_is_stale_then_late_not_a_new_run():
+    """Defect: a rotor 0.6 s behind whose process stalled 0.3 s (a loaded machine) went
+    stale, and its backlog, more than restart_jump (0.5 s) before the last published
+    stamp, restarted the fusion: the whole rest of the run then differed from replay."""
+    streams = rotor_streams(3000)
+    pipeline = WindPipeline(config(False, "vector"))
+    published = []
+    lag = 600
+    for k in range(3000):
+        now = k * 1e-3
+        published += pipeline.on_estimate("rotor1", k * MS, estimate(streams[0], k), now)
+        j = k - lag
+        if j >= 0 and not 1000 <= k < 1300:  # rotor2 600 samples behind, silent 0.3 s
+            published += pipeline.on_estimate("rotor2", j * MS, estimate(streams[1], j), now)
+    assert pipeline.restarts == 0
+    stamps = [s for s, _ in published]
+    assert stamps == sorted(stamps) and len(stamps) == len(set(stamps))
+    status = {s // MS: w.status for s, w in published}
+    # rotor1's stamps while rotor2 was gone: STALE, each one once (up to rotor1's newest)
+    assert all(status[k] == WindStatus.STALE for k in range(400, 1100))
+    # rotor2's backlog is late, then its samples past what was published pair again
+    assert status[2399] != WindStatus.STALE and pipeline.pairer.late["rotor2"] > 0

@@ -55,7 +55,7 @@ from wind_vector_estimator.ros.conversions import (
     wind_msg,
     wrench_msgs,
 )
-from wind_vector_estimator.ros.diagnostics import DiagnosticsPublisher
+from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
@@ -163,6 +163,7 @@ class FusionNode(Node):
         values.update({f"estimates {s.name}": str(n) for s, n in self.counts.items()})
         values["last error"] = self.core.last_error
         values["restarts"] = str(self.core.restarts)
+        values[MATCHED] = str(self.pub.get_subscription_count())
         if last is None:
             return 1, "waiting for rotor estimates", values
         if all(rate == 0.0 for rate in rates.values()):

@@ -27,12 +27,14 @@ import time
 from array import array
 from pathlib import Path
 
+from diagnostic_msgs.msg import DiagnosticArray
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from wind_msgs.msg import RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import stamp_ns
+from wind_vector_estimator.ros.diagnostics import MATCHED
 
 #: The columns of wind.csv, in order (see the module docstring).
 WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y",
@@ -80,6 +82,16 @@ class Recorder(Node):
                 stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
                 m.inflow_velocity_variance, m.status), qos) for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
+        #: The last ``matched subscribers`` each node reported on /diagnostics, by node name.
+        self.matched: dict[str, int] = {}
+        self.subs.append(self.create_subscription(DiagnosticArray, "/diagnostics",
+                                                  self.on_diagnostics, 10))
+
+    def on_diagnostics(self, m: DiagnosticArray) -> None:
+        for status in m.status:
+            for kv in status.values:
+                if kv.key == MATCHED:
+                    self.matched[status.hardware_id] = int(kv.value)
 
     def on_wind(self, m: WindEstimate) -> None:
         c = m.velocity_covariance
