@@ -65,3 +65,16 @@ def test_batch_rows_equal_single_samples():
 def test_bad_drag_areas_are_refused(areas, match):
     with pytest.raises(ConfigError, match=match):
         DragConfig(areas)
+
+
+def test_the_two_branches_agree_at_the_switch():
+    """Eq. D2 (analytic, |v|^2 >= 25 tr S) and eq. D3 (points) meet within 5 %."""
+    from wind_vector_estimator.core.vehicle import drag
+
+    S = np.diag([0.04, 0.02, 0.01])
+    v = np.array([-1.0, 0.5, 0.3])
+    v = v / np.linalg.norm(v) * np.sqrt(drag.ANALYTIC_RATIO * np.trace(S)) * 1.0001
+    a = drag._second_order(v[None], S[None])[0]
+    g0 = (np.linalg.norm(v) * v)[None]
+    p = drag._over_points(v[None], S[None], g0)[0]
+    np.testing.assert_allclose(np.diag(a), np.diag(p), rtol=0.05)

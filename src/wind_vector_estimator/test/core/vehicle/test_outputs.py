@@ -25,7 +25,9 @@ def test_the_wrench_of_a_stamp_uses_that_stamps_loads_and_equals_the_batch():
     np.testing.assert_allclose(w, [0.0, 0.0, 4.0, 0.0, 0.2 * 3.0 - 0.2 * 1.0, 0.0], atol=1e-15)
     s2, w2, c2 = out.wrench_batch(np.zeros((1, 2), int), [[1.0, 3.0]], [[0.01, 0.01]],
                                   [[0.02, 0.02]], [[1e-6, 1e-6]], np.ones((1, 2), bool))
-    assert s2[0] == status and np.array_equal(w2[0], w) and np.array_equal(c2[0], cov)
+    assert s2[0] == status
+    np.testing.assert_allclose(w2[0], w, rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(c2[0], cov, rtol=1e-14, atol=1e-18)
 
 
 def test_a_missing_rotor_gives_the_last_wrench_held_stale():

@@ -10,6 +10,7 @@ from wind_vector_estimator.core.vehicle.wrench import (
     RotorGeometry,
     WrenchStatus,
     wrench_status,
+    wrench_status_one,
 )
 
 L = 0.25
@@ -81,3 +82,23 @@ def test_status_is_the_worst_of_the_rotors():
 def test_bad_geometry_is_refused_naming_the_rotor(positions, spins, match):
     with pytest.raises(ConfigError, match=match):
         RotorGeometry(positions, (UP,), spins, ("rotor1",))
+
+
+def test_one_stamp_status_follows_the_batch_rule():
+    rng = np.random.default_rng(6)
+    statuses = rng.integers(0, 7, (300, 3))
+    available = rng.random((300, 3)) > 0.1
+    batch = wrench_status(statuses, available)
+    for k in range(300):
+        assert wrench_status_one(statuses[k].tolist(), available[k].tolist()) == batch[k]
+
+
+def test_one_stamp_equals_the_batch_row_to_rounding():
+    wrench = PropulsionWrench(quad())
+    rng = np.random.default_rng(7)
+    f, vf, q, vq = (rng.uniform(0.0, 2.0, (50, 4)) for _ in range(4))
+    w, cov = wrench.compute(f, vf, q, vq)
+    for k in range(50):
+        w1, c1 = wrench.compute_one(f[k], vf[k], q[k], vq[k])
+        np.testing.assert_allclose(w1, w[k], rtol=1e-14, atol=1e-15)
+        np.testing.assert_allclose(c1, cov[k], rtol=1e-14, atol=1e-15)

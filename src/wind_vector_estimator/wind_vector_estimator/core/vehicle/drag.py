@@ -6,19 +6,29 @@ coefficient times the area the air meets along that body axis)::
 
     D_k = 1/2 rho c_k |v| v_k                                   (eq. D1)
 
-quadratic in the air speed, along the air's motion for equal areas. Its covariance from
-the velocity's covariance S: g(v) = |v| v is not smooth at v = 0, where a first-order
-(J S J^T, J -> 0) or second-order propagation claims a force known exactly; so the
-covariance is the mean square error of D(v_hat) over a fixed set of points spread as
-N(v_hat, S) (deterministic: the same numbers online and offline)::
+quadratic in the air speed, along the air's motion for equal areas. Its covariance is
+the mean square error of D(v_hat) for v ~ N(v_hat, S), S the velocity's covariance
+(the bias of the quadratic model included). g(v) = |v| v is not smooth at v = 0, where a
+first-order propagation (J S J^T, J -> 0) claims a force known exactly; so, with
+K = diag(rho c / 2):
 
-    v_s = v_hat + S^(1/2) z_s,   s = 1..M                        (eq. D2)
-    Cov D = K [1/M sum_s (g(v_s) - g(v_hat)) (g(v_s) - g(v_hat))^T] K,  K = diag(rho c / 2)
+* where |v_hat|^2 >= :data:`ANALYTIC_RATIO` tr S (the speed well above its noise): second
+  order, exact for Gaussian v up to terms (sigma / |v|)^2 smaller::
 
-with z_s :data:`POINTS` antithetic quasi-random standard normal points whose sample covariance is
-exactly I (so a linear function's covariance is exact, and where |v| >> sigma this is
-J S J^T). At v_hat = 0 it gives E|v|^2 v_k^2 (5 sigma^4 per axis for S = sigma^2 I).
-It is capped at the unobserved variance (1e6 N^2) per component (an unobserved
+    MSE = K (J S J^T + 1/2 [tr(H_k S H_l S)]_kl + b b^T) K,  b_k = 1/2 tr(H_k S)   (eq. D2)
+
+  with J_kj = d(|v| v_k)/dv_j = |v| delta_kj + v_k v_j / |v| and H_k = d^2(|v| v_k)/dv^2
+  = (v e_k^T + e_k v^T) / |v| + v_k (I / |v| - v v^T / |v|^3);
+* else the mean over a fixed set of points spread as N(v_hat, S) (deterministic: the
+  same numbers online and offline)::
+
+    v_s = v_hat + S^(1/2) z_s,  MSE = K [1/M sum_s (g(v_s) - g(v_hat))(...)^T] K   (eq. D3)
+
+  with z_s :data:`POINTS` antithetic quasi-random standard normal points whose sample
+  covariance is exactly I. At v_hat = 0 it gives E|v|^2 v_k^2 (5 sigma^4 per axis for
+  S = sigma^2 I).
+
+The result is capped at the unobserved variance (1e6 N^2) per component (an unobserved
 direction of v gives an unobserved force), correlations kept.
 """
 
@@ -33,7 +43,9 @@ from scipy.stats import norm, qmc
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.vehicle.covariance import capped
 
-#: Number of points of eq. D2 (a power of 2).
+#: Eq. D2 where |v|^2 >= this times tr S, else eq. D3.
+ANALYTIC_RATIO = 25.0
+#: Number of points of eq. D3 (a power of 2).
 POINTS = 1024
 #: Rows per chunk of a batch (bounds the memory: CHUNK x POINTS x 3 doubles).
 CHUNK = 128
@@ -92,20 +104,47 @@ class DragModel:
         vel = np.atleast_2d(np.asarray(velocity, dtype=float))
         S = np.asarray(velocity_covariance, dtype=float).reshape(len(vel), 3, 3)
         k = self.k
-        g0 = np.linalg.norm(vel, axis=1)[:, None] * vel
-        cov = np.empty((len(vel), 3, 3))
-        for start in range(0, len(vel), CHUNK):
-            rows = slice(start, start + CHUNK)
-            vals, vecs = np.linalg.eigh(0.5 * (S[rows] + np.swapaxes(S[rows], 1, 2)))
-            root = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]  # S^(1/2) (one root)
-            pts = vel[rows, None, :] + _Z @ np.swapaxes(root, 1, 2)  # (m, s, 3)
-            d = np.sqrt(np.sum(pts * pts, axis=2))[:, :, None] * pts - g0[rows, None, :]
-            cov[rows] = np.swapaxes(d, 1, 2) @ d / len(_Z)
-        cov = cov * k[None, :, None] * k[None, None, :]
-        return k * g0, capped(cov)
+        speed2 = np.sum(vel * vel, axis=1)
+        g0 = np.sqrt(speed2)[:, None] * vel
+        analytic = speed2 >= ANALYTIC_RATIO * np.trace(S, axis1=1, axis2=2)
+        analytic &= speed2 > 0.0
+        mse = np.empty((len(vel), 3, 3))
+        if analytic.any():
+            mse[analytic] = _second_order(vel[analytic], S[analytic])
+        rest = np.flatnonzero(~analytic)
+        for start in range(0, len(rest), CHUNK):
+            rows = rest[start:start + CHUNK]
+            mse[rows] = _over_points(vel[rows], S[rows], g0[rows])
+        mse = mse * k[None, :, None] * k[None, None, :]
+        return k * g0, capped(mse)
 
     def force_one(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`force` of one sample: (force (3,), covariance (3, 3))."""
         f, cov = self.force(np.asarray(velocity, float)[None],
                             np.asarray(velocity_covariance, float)[None])
         return f[0], cov[0]
+
+
+def _second_order(vel: np.ndarray, S: np.ndarray) -> np.ndarray:
+    """Eq. D2 without K, rows (m, 3) and (m, 3, 3)."""
+    s = np.sqrt(np.sum(vel * vel, axis=1))[:, None, None]
+    eye = np.eye(3)
+    outer = vel[:, :, None] * vel[:, None, :]
+    J = s * eye + outer / s
+    # H[m, k, i, j] = (v_i d_jk + v_j d_ik) / s + v_k (d_ij / s - v_i v_j / s^3)
+    H = (vel[:, None, :, None] * eye[None, :, None, :]
+         + vel[:, None, None, :] * eye[None, :, :, None]) / s[:, :, :, None] \
+        + vel[:, :, None, None] * (eye / s - outer / s ** 3)[:, None, :, :]
+    HS = H @ S[:, None, :, :]                                    # (m, k, 3, 3)
+    second = 0.5 * np.einsum("mkij,mlji->mkl", HS, HS)
+    b = 0.5 * np.trace(HS, axis1=2, axis2=3)                     # (m, k)
+    return J @ S @ np.swapaxes(J, 1, 2) + second + b[:, :, None] * b[:, None, :]
+
+
+def _over_points(vel: np.ndarray, S: np.ndarray, g0: np.ndarray) -> np.ndarray:
+    """Eq. D3 without K, rows (m, 3), (m, 3, 3) and g(v_hat) (m, 3)."""
+    vals, vecs = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
+    root = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]     # S^(1/2) (one root)
+    pts = vel[:, None, :] + _Z @ np.swapaxes(root, 1, 2)         # (m, s, 3)
+    d = np.sqrt(np.sum(pts * pts, axis=2))[:, :, None] * pts - g0[:, None, :]
+    return np.swapaxes(d, 1, 2) @ d / len(_Z)

@@ -25,6 +25,7 @@ from wind_vector_estimator.core.vehicle.wrench import (
     RotorGeometry,
     WrenchStatus,
     wrench_status,
+    wrench_status_one,
 )
 
 #: The wrench before the first stamp, or held.
@@ -71,11 +72,10 @@ class VehicleOutputs:
             _, w, _ = self.last_wrench
             self.last_wrench = (int(WrenchStatus.STALE), w, UNOBSERVED_WRENCH.copy())
             return self.last_wrench
-        cols = np.array([row[r] for r in self.rotors], dtype=float).T  # (6 fields, N)
-        status, w, cov = self.wrench_batch(cols[0][None], cols[1][None], cols[2][None],
-                                           cols[3][None], cols[4][None],
-                                           cols[5][None].astype(bool))
-        self.last_wrench = (int(status[0]), w[0], cov[0])
+        status, thrust, var_f, torque, var_q, available = zip(
+            *(row[r] for r in self.rotors), strict=True)
+        w, cov = self.wrench.compute_one(thrust, var_f, torque, var_q)
+        self.last_wrench = (wrench_status_one(status, available), w, cov)
         return self.last_wrench
 
     def force_of(self, velocity: Sequence[float], velocity_covariance: Sequence[float],

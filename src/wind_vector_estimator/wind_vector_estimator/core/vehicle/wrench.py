@@ -107,6 +107,20 @@ def wrench_status(statuses: np.ndarray, available: np.ndarray) -> np.ndarray:
                      WrenchStatus.OK).astype(np.uint8)
 
 
+_UNUSABLE = frozenset(int(s) for s in ROTOR_UNUSABLE)
+
+
+def wrench_status_one(statuses: Sequence[int], available: Sequence[bool]) -> int:
+    """:func:`wrench_status` of one stamp (plain Python, the same rule)."""
+    if not all(available):
+        return int(WrenchStatus.UNAVAILABLE)
+    if any(int(s) in _UNUSABLE for s in statuses):
+        return int(WrenchStatus.INVALID)
+    if any(int(s) != RotorStatus.OK for s in statuses):
+        return int(WrenchStatus.DEGRADED)
+    return int(WrenchStatus.OK)
+
+
 class PropulsionWrench:
     """Eqs. W1-W3 over rows of the rotors' loads (one row per stamp)."""
 
@@ -128,10 +142,10 @@ class PropulsionWrench:
     def compute_one(self, thrust: Sequence[float], thrust_variance: Sequence[float],
                     counter_torque: Sequence[float], counter_torque_variance: Sequence[float]
                     ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`compute` of one stamp: (wrench (6,), covariance (6, 6)); the same
-        arithmetic as a row of the batch."""
-        w, cov = self.compute(np.asarray(thrust, float)[None], np.asarray(thrust_variance,
-                                                                           float)[None],
-                              np.asarray(counter_torque, float)[None],
-                              np.asarray(counter_torque_variance, float)[None])
-        return w[0], cov[0]
+        """:meth:`compute` of one stamp: (wrench (6,), covariance (6, 6)) (the same
+        products; sums in another order differ by rounding, about 1e-16 relative)."""
+        x = np.concatenate([np.asarray(thrust, float), np.asarray(counter_torque, float)])
+        var = np.concatenate([np.asarray(thrust_variance, float),
+                              np.asarray(counter_torque_variance, float)])
+        G = self.G
+        return G @ x, capped((G * var) @ G.T)
