@@ -63,3 +63,13 @@ def test_rotor_not_in_the_geometry_is_ignored_and_force_follows_the_wind_status(
     assert out._pending == {}
     status, f, _ = out.force_of((-5.0, 0.0, 0.0), [0.0] * 9, 2)
     assert status == 2 and f[0] < 0.0
+
+
+def test_non_finite_loads_from_a_message_give_an_invalid_finite_wrench():
+    out = VehicleOutputs(GEOMETRY, None)
+    out.add("a", 1000, RotorStatus.OK, float("nan"), 0.01, 0.02, 1e-6, True)
+    out.add("b", 1000, RotorStatus.OK, 1.0, -1.0, 0.02, 1e-6, True)
+    status, w, cov = out.wrench_at(1000)
+    assert status == WrenchStatus.INVALID
+    assert np.all(np.isfinite(w)) and np.all(np.isfinite(cov))
+    assert cov[2, 2] == UNOBSERVED_VARIANCE

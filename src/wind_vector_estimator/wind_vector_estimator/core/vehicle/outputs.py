@@ -14,11 +14,12 @@ held, STALE, with the unobserved covariance. Stamps jumping back by more than
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 
 import numpy as np
 
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
 from wind_vector_estimator.core.vehicle.wrench import (
     PropulsionWrench,
@@ -50,9 +51,17 @@ class VehicleOutputs:
     def add(self, rotor: str, stamp: int, status: int, thrust: float, thrust_variance: float,
             counter_torque: float, counter_torque_variance: float,
             thrust_available: bool) -> None:
-        """One rotor's loads at ``stamp`` [ns] (ignored for a rotor not in the geometry)."""
+        """One rotor's loads at ``stamp`` [ns] (ignored for a rotor not in the geometry).
+        Numbers that are not finite or a negative variance (anything can arrive in a
+        message) count as an invalid input: thrust and torque 0 with variance 1e6."""
         if self.wrench is None or rotor not in self.rotors:
             return
+        numbers = (thrust, thrust_variance, counter_torque, counter_torque_variance)
+        if not all(math.isfinite(x) for x in numbers) or thrust_variance < 0.0 or \
+                counter_torque_variance < 0.0:
+            status = int(RotorStatus.INVALID_INPUT)
+            thrust, counter_torque = 0.0, 0.0
+            thrust_variance = counter_torque_variance = UNOBSERVED_VARIANCE
         if self._newest is not None and self._newest - stamp > self.restart_jump_ns:
             self._pending.clear()
             self._newest = None
