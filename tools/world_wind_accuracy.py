@@ -11,7 +11,8 @@ and scores the world-frame wind where the wind estimate is OK, from ``--settled`
 |w_hat - w| / |w| mean, 95th percentile, worst, the share within 3 %, and the share of
 each horizontal component within its 2 sigma. ``--defaults`` replays with the stack's
 defaults instead of the overlay's estimator settings (lambda 0.995, observer poles
-8/80/300, no estimate_lag): the lag of the estimate on a turning vehicle.
+8/80/300, estimate_lag 0.34 s, their group delay); ``--no-lag`` with estimate_lag 0 as
+well: the lag of the estimate on a turning vehicle.
 """
 
 from __future__ import annotations
@@ -37,7 +38,7 @@ FILES = [ROOT / "config" / "vehicles" / "octorotor.yaml",
          ROOT / "config" / "scenarios" / "octorotor_moving.yaml"]
 DEFAULTS = {"/**": {"ros__parameters": {"forgetting_factor": 0.995}},
             "/**/observer": {"ros__parameters": {"angle_poles": [8.0, 80.0, 300.0]}},
-            "/**/wind_world": {"ros__parameters": {"estimate_lag": 0.0}}}
+            "/**/wind_world": {"ros__parameters": {"estimate_lag": 0.34}}}
 
 
 def main(argv=None) -> int:
@@ -46,11 +47,15 @@ def main(argv=None) -> int:
     parser.add_argument("--settled", type=float, default=2.0)
     parser.add_argument("--params-file", action="append", default=[])
     parser.add_argument("--defaults", action="store_true")
+    parser.add_argument("--no-lag", action="store_true", help="with --defaults: estimate_lag 0")
     args = parser.parse_args(argv)
     work = Path(tempfile.mkdtemp(prefix="world_wind-"))
     files = [str(f) for f in FILES] + args.params_file
     if args.defaults:
-        (work / "defaults.yaml").write_text(yaml.safe_dump(DEFAULTS))
+        defaults = yaml.safe_load(yaml.safe_dump(DEFAULTS))
+        if args.no_lag:
+            defaults["/**/wind_world"]["ros__parameters"]["estimate_lag"] = 0.0
+        (work / "defaults.yaml").write_text(yaml.safe_dump(defaults))
         files.append(str(work / "defaults.yaml"))
     values = merged(read_params_files(files), "/propeller_sim")
     values["duration"] = args.duration

@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 
 from wind_vector_estimator.cli.replay import main, replay
+from wind_vector_estimator.config.build import world_wind_config
 from wind_vector_estimator.core.frames import rotation
 from wind_vector_estimator.core.frames.odometry import make_odometry
-from wind_vector_estimator.core.frames.world import WorldWindConfig, WorldWindTransform
+from wind_vector_estimator.core.frames.world import WorldWindTransform
 from wind_vector_estimator.io.odometry_log import COLUMNS
 
 YAW_RATE = math.radians(20.0)
@@ -98,7 +99,9 @@ def test_separate_csv_and_log_columns_give_the_same_world_wind(paper_params, log
 
 
 def test_world_columns_are_the_core_transform_of_the_body_wind(paper_params, logs):
-    replay([paper_params], str(logs / "motor.csv"), str(logs / "a.csv"),
+    no_lag = logs / "no_lag.yaml"  # the odometry at the wind's stamps (default: 0.34 s before)
+    no_lag.write_text("/**/wind_world:\n  ros__parameters:\n    estimate_lag: 0.0\n")
+    replay([paper_params, str(no_lag)], str(logs / "motor.csv"), str(logs / "a.csv"),
            odometry=str(logs / "odom.csv"))
     a = read(logs / "a.csv")
     odo = [make_odometry(round(r["time"] * 1e9), [r[f"orientation_{c}"] for c in "xyzw"],
@@ -111,8 +114,8 @@ def test_world_columns_are_the_core_transform_of_the_body_wind(paper_params, log
     for i, j in ((1, 3), (2, 6), (5, 7)):
         cov[:, j] = cov[:, i]
     body = np.c_[a["velocity_x"], a["velocity_y"], a["velocity_z"]]
-    core = WorldWindTransform(WorldWindConfig()).run_batch(stamps, a["status"], body, cov,
-                                                           odo)
+    transform = WorldWindTransform(world_wind_config({"estimate_lag": 0.0}))
+    core = transform.run_batch(stamps, a["status"], body, cov, odo)
     np.testing.assert_array_equal(a["world_status"], core["status"])
     got = np.c_[a["world_velocity_x"], a["world_velocity_y"], a["world_velocity_z"]]
     np.testing.assert_allclose(got, core["velocity"], rtol=1e-15, atol=1e-15)

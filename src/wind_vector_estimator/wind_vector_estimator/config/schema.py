@@ -306,11 +306,13 @@ WIND_WORLD = spec_table(
               "covariance, rotation block) to the world wind's, to first order"),
     ParamSpec("world_frame", "", "frame_id of wind/world when no odometry sample gave one "
               "(the output is in the odometry's header.frame_id); empty: odom"),
-    ParamSpec.of(WorldWindConfig, "estimate_lag", 0.0, "group delay d of the body-frame "
+    ParamSpec.of(WorldWindConfig, "estimate_lag", 0.34, "group delay d of the body-frame "
                  "wind estimate (the observers' about sum 1/p_i of their slowest poles, the "
                  "fusion's lambda / (1 - lambda) T): the odometry is taken at the wind "
                  "stamp minus d, so that a turning vehicle's estimate is rotated with the "
-                 "attitude it was made in; 0: at the stamp"),
+                 "attitude it was made in; the default is d of the default estimator "
+                 "(1/8 + 1/80 + 1/300 + 0.995/0.005 x 1 ms): set it with your settings' "
+                 "(config/paper_method.yaml: 0.29); 0: at the stamp"),
     ParamSpec.of(WorldWindConfig, "max_odometry", 10000, "odometry samples buffered while no "
                  "wind sample needs them", name="max_odometry_samples"),
     _qos_depth(),
