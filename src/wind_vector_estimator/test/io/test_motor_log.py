@@ -96,3 +96,16 @@ def test_the_fast_reader_gives_the_numbers_pythons_float_gives(tmp_path):
         assert np.array_equal(cols[name], want, equal_nan=True), name
     assert np.isnan(cols["omega_1"][17]) and np.isnan(cols["current_1"][18])
     assert cols["time"][1000] > cols["time"][1001]
+
+
+def test_a_row_of_empty_cells_is_skipped_and_cells_elsewhere_do_not_count(tmp_path):
+    """As before pyarrow: a line of commas is no sample; empty cells in columns the
+    replay does not read (the simulator's odom_ columns between odometry samples) are
+    not bad cells."""
+    path = tmp_path / "log.csv"
+    path.write_text("time,current_1,omega_1,odom_x\n0.0,0.3,261.8,\n,,,\n0.001,0.31,261.9,1\n")
+    cols, bad = read_motor_log(path, 1, need_angle=False)
+    assert bad == 0 and cols["time"].tolist() == [0.0, 0.001]
+    path.write_text("time,current_1,omega_1,odom_x\n0.0,0.3,261.8,\n0.001,0.31,261.9,1\n")
+    cols, bad = read_motor_log(path, 1, need_angle=False)
+    assert bad == 0 and cols["omega_1"].tolist() == [261.8, 261.9]

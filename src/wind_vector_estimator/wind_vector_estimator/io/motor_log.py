@@ -10,7 +10,8 @@ whose time goes backwards are kept as they are: the estimator flags them.
 
 A clean file is parsed by pyarrow's CSV reader (:func:`.tables.read_columns`: C++,
 multi-threaded, only the wanted columns converted); a file it refuses (a non-numeric
-cell, a short row) is read again cell by cell, where every bad cell becomes NaN.
+cell, a short row) or with empty cells in the wanted columns is read again cell by
+cell, where every bad cell becomes NaN and a row with no cell at all is skipped.
 """
 
 from __future__ import annotations
@@ -79,8 +80,10 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
                                     or c in optional))
         index = {c: header.index(c) for c in wanted}
     pa, _ = csv_modules()
-    try:  # fast path: pyarrow's parser; empty cells are NaN and counted
-        return read_columns(path, wanted, _unique(header))
+    try:  # fast path: pyarrow's parser, for a clean file
+        columns, empty = read_columns(path, wanted, _unique(header))
+        if not empty:
+            return columns, 0
     except pa.ArrowInvalid:
         pass
     with _open(path) as f:  # slow path: cell by cell, bad cells become NaN
