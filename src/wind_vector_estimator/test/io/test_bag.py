@@ -124,6 +124,8 @@ def estimates(n=20, seed=0):
     for r in ROTORS:
         est = {f: rng.normal(size=n) for f in fields}
         est["status"] = rng.integers(0, 7, n).astype(np.uint8)
+        if "thrust_available" in est:
+            est["thrust_available"] = rng.random(n) < 0.5
         est["sequence"] = np.arange(n, dtype=np.int64)
         est["frame_id"] = r
         rotors[r] = est

@@ -358,6 +358,75 @@ def _fields(store, msgtype: str) -> list[str]:
             if f != "__msgtype__" and not f.isupper()]
 
 
+#: CDR (little-endian) numpy types of the primitive types a packed message may have.
+_CDR_TYPES = {"float64": "<f8", "float32": "<f4", "int64": "<i8", "uint64": "<u8",
+              "int32": "<i4", "uint32": "<u4", "int16": "<i2", "uint16": "<u2",
+              "int8": "i1", "uint8": "u1", "bool": "u1"}
+
+
+def _leaves(store, msgtype: str, prefix: tuple = ()):
+    """(path, primitive type, count) of every leaf field of ``msgtype``, in order."""
+    for name, (node, detail) in store.fielddefs[msgtype][1]:
+        path = prefix + (name,)
+        if node.name == "NAME":
+            yield from _leaves(store, detail, path)
+        elif node.name == "BASE":
+            yield path, detail[0], 1
+        elif node.name == "ARRAY" and detail[0][0].name == "BASE":
+            yield path, detail[0][1][0], detail[1]
+        else:
+            raise TypeError(f"{msgtype}.{name}: no packed layout")
+
+
+def _pack(store, msgtype: str, n: int, values: dict, strings: dict):
+    """CDR bytes (n, length) of ``n`` messages of ``msgtype`` whose leaves are the arrays
+    ``values[path]`` ((n,) or (n, count)) and the constant strings ``strings[path]``,
+    laid out by the CDR rules (little-endian; each primitive aligned to its size, at
+    most 8, from the start of the body); None if the type has other fields."""
+    try:
+        leaves = list(_leaves(store, msgtype))
+    except TypeError:
+        return None
+    block_parts, offset = [], 0
+    for path, kind, count in leaves:
+        if kind == "string":
+            text = strings[path].encode() + b"\0"
+            offset += -offset % 4
+            block_parts.append((offset, np.frombuffer(
+                np.uint32(len(text)).astype("<u4").tobytes() + text, dtype=np.uint8)))
+            offset += 4 + len(text)
+            continue
+        if kind not in _CDR_TYPES or path not in values:
+            return None
+        dtype = np.dtype(_CDR_TYPES[kind])
+        offset += -offset % min(dtype.itemsize, 8)
+        column = np.ascontiguousarray(np.asarray(values[path]).reshape(n, count), dtype=dtype)
+        block_parts.append((offset, column.view(np.uint8).reshape(n, -1)))
+        offset += dtype.itemsize * count
+    block = np.zeros((n, 4 + offset), dtype=np.uint8)
+    block[:, 1] = 1  # encapsulation: CDR little-endian
+    for at, part in block_parts:
+        block[:, 4 + at:4 + at + part.shape[-1]] = part
+    return block
+
+
+def _serialized(store, msgtype: str, keep: np.ndarray, values: dict, strings: dict, make
+                ) -> list[bytes]:
+    """The CDR bytes of the messages ``keep`` (row indices): packed with numpy when the
+    packed bytes of the first and last message equal rosbags' serialisation of
+    ``make(k)``, else each serialised by rosbags."""
+    keep = np.asarray(keep, dtype=np.int64)
+    if not len(keep):
+        return []
+    block = _pack(store, msgtype, len(keep), {p: np.asarray(v)[keep] for p, v in
+                                              values.items()}, strings)
+    if block is not None and all(
+            block[j].tobytes() == bytes(store.serialize_cdr(make(int(keep[j])), msgtype))
+            for j in {0, len(keep) - 1}):
+        return [row.tobytes() for row in block]
+    return [bytes(store.serialize_cdr(make(int(k)), msgtype)) for k in keep]
+
+
 def write_estimate_bag(path: str | Path, stamps: np.ndarray, rotors: dict[str, dict],
                        wind: dict[str, np.ndarray], body_frame: str, namespace: str = "",
                        twist: bool = True, store=None) -> dict[str, int]:
@@ -374,43 +443,75 @@ def write_estimate_bag(path: str | Path, stamps: np.ndarray, rotors: dict[str, d
     store = store if store is not None else typestore()
     types = store.types
     vector3 = types["geometry_msgs/msg/Vector3"]
-    airflow = types[ROTOR_AIRFLOW]
-    estimate = types[WIND_ESTIMATE]
-    twist_stamped = types[TWIST]
-    with_covariance = types["geometry_msgs/msg/TwistWithCovariance"]
-    plain_twist = types["geometry_msgs/msg/Twist"]
+    stamps = np.asarray(stamps, dtype=np.int64)
+    n = len(stamps)
+    sec, nanosec = np.divmod(stamps, NS_PER_S)
+    header = {("header", "stamp", "sec"): sec, ("header", "stamp", "nanosec"): nanosec}
+
+    def head(k, frame):
+        return stamp(store, int(stamps[k]), frame)
+
+    topics: list[tuple[str, str, np.ndarray, list[bytes]]] = []  # (topic, type, rows, raw)
     airflow_fields = [f for f in _fields(store, ROTOR_AIRFLOW)
                       if f not in ("header", "sequence")]
+    for rotor, est in rotors.items():  # as the observers publish
+        cols = {f: np.asarray(est[f]) for f in airflow_fields}
+        seq = np.asarray(est["sequence"], dtype=np.int64)
+        keep = np.flatnonzero(seq >= 0)
+
+        def make(k, _c=cols, _s=seq, _f=est["frame_id"]):
+            return types[ROTOR_AIRFLOW](header=head(k, _f), sequence=int(_s[k]),
+                                        **{f: c[k].item() for f, c in _c.items()})
+
+        values = {**header, ("sequence",): seq, **{(f,): c for f, c in cols.items()}}
+        topics.append((topic_name(namespace, f"{rotor}/airflow"), ROTOR_AIRFLOW, keep,
+                       _serialized(store, ROTOR_AIRFLOW, keep, values,
+                                   {("header", "frame_id"): est["frame_id"]}, make)))
+    velocity = np.asarray(wind["velocity"], dtype=float).reshape(n, 3)
+    covariance = np.ascontiguousarray(wind["velocity_covariance"], dtype=float).reshape(n, 9)
     wind_fields = [f for f in _fields(store, WIND_ESTIMATE)
                    if f not in ("header", "velocity", "velocity_covariance")]
-    per_rotor = [(topic_name(namespace, f"{r}/airflow"), est["frame_id"],
-                  est["sequence"].tolist(), [est[f].tolist() for f in airflow_fields])
-                 for r, est in rotors.items()]
-    scalars = [wind[f].tolist() for f in wind_fields]
-    velocity = np.asarray(wind["velocity"], dtype=float).tolist()
-    covariance = np.ascontiguousarray(wind["velocity_covariance"], dtype=float)
-    wind_topic, twist_topic = topic_name(namespace, "wind"), topic_name(namespace, "wind/twist")
-    counts = dict.fromkeys([t for t, *_ in per_rotor] + [wind_topic]
-                           + ([twist_topic] if twist else []), 0)
+    frame = {("header", "frame_id"): body_frame}
+    every = np.arange(n)
+
+    def make_wind(k):
+        return types[WIND_ESTIMATE](
+            header=head(k, body_frame), velocity=vector3(*velocity[k].tolist()),
+            velocity_covariance=covariance[k].copy(),
+            **{f: np.asarray(wind[f])[k].item() for f in wind_fields})
+
+    values = {**header, **{(f,): np.asarray(wind[f]) for f in wind_fields},
+              **{("velocity", c): velocity[:, j] for j, c in enumerate("xyz")},
+              ("velocity_covariance",): covariance}
+    topics.append((topic_name(namespace, "wind"), WIND_ESTIMATE, every,
+                   _serialized(store, WIND_ESTIMATE, every, values, frame, make_wind)))
+    if twist:  # as the fusion publishes
+        full = np.zeros((n, 36))
+        for i in range(3):
+            full[:, 6 * i:6 * i + 3] = covariance[:, 3 * i:3 * i + 3]
+            full[:, 7 * (i + 3)] = UNOBSERVED_VARIANCE
+        zero = np.zeros(n)
+
+        def make_twist(k):
+            return types[TWIST](header=head(k, body_frame), twist=types[
+                "geometry_msgs/msg/TwistWithCovariance"](twist=types["geometry_msgs/msg/Twist"](
+                    linear=vector3(*velocity[k].tolist()), angular=vector3(0.0, 0.0, 0.0)),
+                    covariance=np.array(twist_covariance(covariance[k]))))
+
+        values = {**header, ("twist", "covariance"): full,
+                  **{("twist", "twist", "linear", c): velocity[:, j]
+                     for j, c in enumerate("xyz")},
+                  **{("twist", "twist", "angular", c): zero for c in "xyz"}}
+        topics.append((topic_name(namespace, "wind/twist"), TWIST, every,
+                       _serialized(store, TWIST, every, values, frame, make_twist)))
+    # interleaved by sample, in the order the nodes publish them
+    order = sorted((int(k), t) for t, (_, _, rows, _) in enumerate(topics) for k in rows)
+    position = [0] * len(topics)
     with BagWriter(path, store) as bag:
-        for k, ns in enumerate(int(s) for s in stamps):
-            for topic, frame, sequence, cols in per_rotor:  # as the observers publish
-                if sequence[k] < 0:
-                    continue
-                bag.write(topic, ROTOR_AIRFLOW, ns, airflow(
-                    header=stamp(store, ns, frame), sequence=sequence[k],
-                    **{f: c[k] for f, c in zip(airflow_fields, cols, strict=True)}))
-                counts[topic] += 1
-            header = stamp(store, ns, body_frame)  # as the fusion publishes
-            v = vector3(x=velocity[k][0], y=velocity[k][1], z=velocity[k][2])
-            bag.write(wind_topic, WIND_ESTIMATE, ns, estimate(
-                header=header, velocity=v, velocity_covariance=covariance[k].copy(),
-                **{f: c[k] for f, c in zip(wind_fields, scalars, strict=True)}))
-            counts[wind_topic] += 1
-            if twist:
-                bag.write(twist_topic, TWIST, ns, twist_stamped(
-                    header=header, twist=with_covariance(
-                        twist=plain_twist(linear=v, angular=vector3(x=0.0, y=0.0, z=0.0)),
-                        covariance=np.array(twist_covariance(covariance[k])))))
-                counts[twist_topic] += 1
-    return counts
+        for name, msgtype, _, _ in topics:
+            bag.connection(name, msgtype)
+        for k, t in order:
+            name, msgtype, _, raw = topics[t]
+            bag.write_raw(name, msgtype, int(stamps[k]), raw[position[t]])
+            position[t] += 1
+    return {name: len(raw) for name, _, _, raw in topics}
