@@ -56,3 +56,13 @@ def test_empty_cells_read_as_nan_and_empty_tables(tmp_path):
     assert (tmp_path / "e.csv").read_text() == "time,status\n"
     assert {k: len(v) for k, v in read_table(tmp_path / "e.csv").items()} == {
         "time": 0, "status": 0}
+
+
+def test_a_long_table_formatted_in_parts_is_the_same_text(tmp_path, monkeypatch):
+    import wind_vector_estimator.io.tables as tables
+
+    x = awkward_doubles(n=2000)
+    write_table(tmp_path / "one.csv", ["x"], [x])
+    monkeypatch.setattr(tables, "PART_ROWS", 300)
+    write_table(tmp_path / "parts.csv", ["x"], [x])
+    assert (tmp_path / "parts.csv").read_bytes() == (tmp_path / "one.csv").read_bytes()

@@ -44,8 +44,34 @@ def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.nd
         f.write((",".join(names) + "\n").encode())
         if arrays and len(arrays[0]):
             table = pa.Table.from_arrays(arrays, names=[f"c{k}" for k in range(len(names))])
-            pacsv.write_csv(table, f, pacsv.WriteOptions(include_header=False,
-                                                          quoting_style="none"))
+            for part in _formatted(pacsv, table):
+                f.write(part)
+
+
+#: Rows per part formatted in parallel (pyarrow's writer is single-threaded and releases
+#: the GIL: a long table is formatted in parts on the free cores, the same bytes).
+PART_ROWS = 50_000
+
+
+def _formatted(pacsv, table):
+    """The CSV text of ``table`` (no header), in parts formatted by a thread pool."""
+    import io
+    import os
+    from concurrent.futures import ThreadPoolExecutor
+
+    options = pacsv.WriteOptions(include_header=False, quoting_style="none")
+    workers = min(os.cpu_count() or 1, 4, -(-table.num_rows // PART_ROWS))
+    step = -(-table.num_rows // workers)
+
+    def part(start: int) -> bytes:
+        buf = io.BytesIO()
+        pacsv.write_csv(table.slice(start, step), buf, options)
+        return buf.getvalue()
+
+    if workers == 1:
+        return [part(0)]
+    with ThreadPoolExecutor(workers) as pool:
+        return list(pool.map(part, range(0, table.num_rows, step)))
 
 
 def read_columns(path: str | Path, names: Sequence[str], column_names: Sequence[str]
