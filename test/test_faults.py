@@ -192,7 +192,11 @@ def test_duplicated_late_out_of_order_and_missing_samples(clean):
     assert g.fusion.pairer.unpaired["rotor2"] >= 30           # partners of the gap
     stamps = [s for s, _ in g.wind]
     assert stamps == sorted(stamps) and len(stamps) == len(set(stamps))
-    assert all(w.status != WindStatus.STALE for _, w in g.wind)  # 30 ms < stale_timeout
+    # one estimate per stamp: where a rotor's sample is missing (rotor 2's held-back 1100,
+    # delivered after 1101; rotor 1's 30 ms gap), STALE with the last numbers held
+    assert [round(s * 1e-6) for s in stamps] == list(range(len(clean)))
+    stale = {round(s * 1e-6) for s, w in g.wind if w.status == WindStatus.STALE}
+    assert stale == {1100, *range(1200, 1230)}
     assert_good(g, 1.23 + 0.7, 3.0)  # the gap > max_gap restarted rotor 1: back in 0.7 s
 
 

@@ -107,8 +107,8 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
                    if s.name == "/fusion"]
     assert fusion_diag, "the fusion node published no diagnostics"
     last = {kv.key: kv.value for kv in fusion_diag[-1].values}
-    assert int(last["unpaired rotor1"]) == 0 and int(last["late rotor2"]) >= 1
-    assert int(last["estimates STALE"]) >= 500
+    assert int(last["unpaired rotor1"]) >= 500 and int(last["late rotor2"]) >= 1
+    assert int(last["estimates STALE"]) >= 500 and int(last["published"]) == len(data)
     assert int(last["late rotor1"]) >= 1 and int(last["estimates STALE"]) > 0
     assert "rotor2" in last["last error"]
     twists = {(m.header.stamp.sec, m.header.stamp.nanosec): m

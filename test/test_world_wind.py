@@ -161,7 +161,7 @@ def test_wind_world_node_drops_bad_odometry_and_exits_0_on_sigint(graph, probe, 
     probe.subscribe("/diagnostics", DiagnosticArray)
     node = graph.start("wind_world", sys.executable, "-m",
                        "wind_vector_estimator.ros.nodes.wind_world",
-                       params_file=FILES[0])
+                       params_file=FILES[0], ros_args=("-p", "estimate_lag:=0.0"))
     odom = probe.publisher("odom", Odometry)
     wind = probe.publisher("wind", WindEstimate)
     probe.wait_for_subscribers("odom", timeout=30)

@@ -12,7 +12,10 @@ def test_pairs_equal_stamps_in_order_whatever_the_arrival_order():
     out = []
     for rotor, k in [("a", 0), ("a", 1), ("b", 0), ("a", 2), ("b", 2), ("b", 1)]:
         out += p.add(rotor, k * MS, f"{rotor}{k}", now=0.0)
-    assert out == [Paired(0, ("a0", "b0")), Paired(2 * MS, ("a2", "b2"))]
+    # b2 before b1: a rotor's samples are taken to come in stamp order, so at b2 stamp 1
+    # is a gap (published STALE), and b1 is late
+    assert out == [Paired(0, ("a0", "b0")), Missing(MS, ("b",), "gap"),
+                   Paired(2 * MS, ("a2", "b2"))]
     assert p.unpaired == {"a": 1, "b": 0} and p.late == {"a": 0, "b": 1}
 
 
@@ -23,7 +26,9 @@ def test_a_missing_sample_does_not_stall_and_is_counted():
         out += p.add("a", k * MS, k, now=k * 1e-3)
         if k != 4:
             out += p.add("b", k * MS, k, now=k * 1e-3)
-    assert [e.stamp // MS for e in out] == [0, 1, 2, 3, 5, 6, 7, 8, 9]
+    assert [e.stamp // MS for e in out] == list(range(10))  # one event per stamp
+    assert out[4] == Missing(4 * MS, ("b",), "gap")
+    assert all(isinstance(e, Paired) for i, e in enumerate(out) if i != 4)
     assert p.unpaired["a"] == 1
 
 
@@ -40,7 +45,7 @@ def test_a_silent_rotor_becomes_missing_but_a_late_one_does_not():
     # from b's last (99) on gets an output, in order, none lost
     assert [e.stamp // MS for e in events] == list(range(200))
     assert [e.stamp // MS for e in missing] == list(range(100, 200))
-    assert p.unpaired == {"a": 0, "b": 0}
+    assert p.unpaired == {"a": 100, "b": 0}
     # b falls behind (half rate: 150 ms of stamps) but keeps arriving, then catches up.
     late = SamplePairer(("a", "b"), 50 * MS, max_pending=1000)
     sent_b = 0
@@ -72,9 +77,9 @@ def test_buffers_are_bounded():
     events = []
     for k in range(500):
         events += p.add("a", k * MS, k, now=0.0)  # b never comes, no time passes
-    assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 0
+    assert len(p.pending["a"]) == 100 and p.unpaired["a"] == 400
     # the oldest 400 come out as missing b (buffer full), in order
-    assert events == [Missing(k * MS, ("b",), full=True) for k in range(400)]
+    assert events == [Missing(k * MS, ("b",), "full") for k in range(400)]
     # b's samples for those stamps are late now; the buffered ones still pair
     assert p.add("b", 10 * MS, 10, now=0.0) == [] and p.late["b"] == 1
     assert p.add("b", 400 * MS, 400, now=0.0) == [Paired(400 * MS, (400, 400))]
@@ -97,7 +102,25 @@ def test_a_full_buffer_drops_its_oldest_sample_not_the_newest():
     p = SamplePairer(("a", "b"), 50 * MS, max_pending=3)
     for k in (5, 2, 4, 3):
         p.add("a", k * MS, f"a{k}", now=0.0)
-    assert list(p.pending["a"]) == [3 * MS, 4 * MS, 5 * MS]
+    assert list(p.pending["a"]) == [3 * MS, 4 * MS, 5 * MS] and p.unpaired["a"] == 1
     assert p.late == {"a": 0, "b": 0} and p.add("b", 2 * MS, "b2", now=0.0) == []
     assert p.late["b"] == 1  # stamp 2 went out as missing b when the buffer was full
-    assert p.add("b", 5 * MS, "b5", now=0.0)[0].items == ("a5", "b5")
+    out = p.add("b", 5 * MS, "b5", now=0.0)
+    assert out == [Missing(3 * MS, ("b",), "gap"), Missing(4 * MS, ("b",), "gap"),
+                   Paired(5 * MS, ("a5", "b5"))]
+
+
+def test_a_rotor_silent_while_the_other_lags_gives_one_output_per_stamp():
+    """Defect: rotor b silent 0.5 s while rotor a's process lagged 0.6 s behind (a loaded
+    machine): b never looked stale (a's newest stamps were older than b's last), and when
+    b came back its first sample paired and the 500 stamps between were dropped."""
+    p = SamplePairer(("a", "b"), 250 * MS, max_pending=1000)
+    # a falls behind gradually (never silent for the timeout), 0.6 s from stamp 1300 on
+    arrivals = sorted([(k * 1e-3 + 0.6 * min(k, 1300) / 1300, "a", k) for k in range(3000)]
+                      + [(k * 1e-3, "b", k) for k in range(3000) if not 1400 <= k < 1900])
+    events = []
+    for now, rotor, k in arrivals:
+        events += p.add(rotor, k * MS, k, now)
+    assert [e.stamp // MS for e in events] == list(range(3000))
+    assert {e.stamp // MS for e in events if isinstance(e, Missing)} == set(range(1400, 1900))
+    assert p.unpaired == {"a": 500, "b": 0} and p.late == {"a": 0, "b": 0}

@@ -1,28 +1,28 @@
 """Pair the rotors' samples by stamp (exact match), in stamp order, never by arrival.
 
 The fusion node feeds every rotor estimate to :meth:`SamplePairer.add` and gets
-back, in stamp order, what to publish:
+back, in stamp order, what to publish: one event per stamp that any rotor sent, never
+a stamp silently dropped (unless it comes at or before a stamp already emitted):
 
 * ``Paired(stamp, items)``: every rotor has a sample with this stamp;
-* ``Missing(stamp, rotors)``: these rotors are stale: their newest sample lags the
-  newest stamp by more than ``stale_timeout`` *and* nothing arrived from them for
-  ``stale_timeout`` of arrival time (a rotor that stopped publishing, not one that is
-  merely late because its process is busy); the node publishes a STALE estimate at
-  ``stamp`` instead of staying silent. A rotor that never published counts from the
-  first sample of any rotor.
+* ``Missing(stamp, rotors, reason)``: the stamp cannot be fused, ``rotors`` lack it;
+  the node publishes a STALE estimate (the last numbers, held) at ``stamp``:
 
-  When a rotor goes stale, every stamp the live rotors have buffered up to then is
-  emitted (in order) as ``Missing`` too: no stamp of a live rotor is left without an
-  output.
-* ``Missing(stamp, rotors, full=True)``: a rotor's buffer is full (``max_pending``
-  samples ahead of a partner that lags but still publishes): its oldest stamp is emitted
-  as missing the rotors that have not sent it.
+  - ``"gap"``: a later stamp was paired, so these rotors' samples at ``stamp`` will
+    not come (each rotor's samples arrive in stamp order): a lost sample or a gap;
+  - ``"stale"``: these rotors are stale: their newest sample lags the newest stamp by
+    more than ``stale_timeout`` *and* nothing arrived from them for ``stale_timeout`` of
+    arrival time (a rotor that stopped publishing, not one that is merely late because
+    its process is busy). Every stamp the live rotors have buffered up to their newest
+    is emitted then. A rotor that never published counts from the first sample of any
+    rotor;
+  - ``"full"``: a rotor's buffer is full (``max_pending`` samples ahead of a partner
+    that lags but still publishes): its oldest stamp is emitted.
 
-Samples that can no longer be paired (their partner never came and a later stamp
-was paired) are dropped and counted per rotor in ``unpaired``; samples at or before
-the last emitted stamp are dropped and counted in ``late``.
-Stamps are integer nanoseconds so that equal stamps match exactly; arrival times are
-float seconds of any monotonic clock (the node passes its steady clock).
+Samples fused into no estimate (their partner never came) are counted per rotor in
+``unpaired``; samples at or before the last emitted stamp are dropped and counted in
+``late``. Stamps are integer nanoseconds so that equal stamps match exactly; arrival
+times are float seconds of any monotonic clock (the node passes its steady clock).
 """
 
 from __future__ import annotations
@@ -42,7 +42,7 @@ class Paired:
 class Missing:
     stamp: int
     rotors: tuple[str, ...]
-    full: bool = False  # emitted because a buffer was full (not because a rotor is silent)
+    reason: str = "stale"  # "gap", "stale" or "full" (see the module docstring)
 
 
 @dataclass
@@ -113,41 +113,51 @@ class SamplePairer:
         events: list[Paired | Missing] = []
         while len(queue) > self.max_pending:
             oldest = next(iter(queue))
-            lacking = tuple(r for r in self.rotors if oldest not in self.pending[r])
-            self._drop_before(oldest)
-            for r in self.rotors:
-                self.pending[r].pop(oldest, None)
-            events.append(Missing(oldest, lacking, full=True))
-            self.last_emitted = oldest
+            events += self._missing_until(oldest, "gap")
+            events += self._missing_until(oldest + 1, "full")
         return events + self._emit(rotor, stamp, now)
 
     def _emit(self, rotor: str, stamp: int, now: float) -> list[Paired | Missing]:
         events: list[Paired | Missing] = []
         # Only the new sample's stamp can have become complete.
         if all(stamp in self.pending[r] for r in self.rotors):
-            self._drop_before(stamp)
+            events += self._missing_until(stamp, "gap")  # their partners will not come
             events.append(Paired(stamp, tuple(self.pending[r].pop(stamp) for r in self.rotors)))
             self.paired += 1
             self.last_emitted = stamp
         stale = self.stale_rotors(now)
         if stale and stamp == self.newest[rotor] and rotor not in stale:
-            # Every stamp buffered up to this one is emitted now (the stale rotors' samples
+            # Every stamp buffered up to this one goes out now (the stale rotors' samples
             # will come too late, if at all): paired where complete, else missing.
-            buffered = sorted({s for r in self.rotors for s in self.pending[r] if s <= stamp})
-            for s in buffered:
+            for s in self._buffered_until(stamp + 1):
                 if all(s in self.pending[r] for r in self.rotors):
                     events.append(Paired(s, tuple(self.pending[r].pop(s) for r in self.rotors)))
                     self.paired += 1
                 else:
-                    for r in self.rotors:
-                        self.pending[r].pop(s, None)
-                    events.append(Missing(s, stale))
+                    events.append(self._missing(s, "stale", stale))
             self.last_emitted = stamp  # output stays in stamp order: older ones are late now
         return events
 
-    def _drop_before(self, stamp: int) -> None:
+    def _buffered_until(self, stamp: int) -> list[int]:
+        """The buffered stamps before ``stamp`` (each queue is in stamp order), sorted."""
+        older = set()
+        for queue in self.pending.values():
+            for s in queue:
+                if s >= stamp:
+                    break
+                older.add(s)
+        return sorted(older)
+
+    def _missing(self, stamp: int, reason: str, rotors: tuple[str, ...] | None = None
+                 ) -> Missing:
+        """Take ``stamp`` out of the buffers (its samples unpaired) as a Missing event."""
+        lacking = tuple(r for r in self.rotors if stamp not in self.pending[r])
         for r in self.rotors:
-            queue = self.pending[r]
-            while queue and next(iter(queue)) < stamp:
-                queue.popitem(last=False)
+            if self.pending[r].pop(stamp, None) is not None:
                 self.unpaired[r] += 1
+        self.last_emitted = stamp
+        return Missing(stamp, lacking if rotors is None else rotors, reason)
+
+    def _missing_until(self, stamp: int, reason: str) -> list[Missing]:
+        """Every buffered stamp before ``stamp``, in order, as Missing events."""
+        return [self._missing(s, reason) for s in self._buffered_until(stamp)]

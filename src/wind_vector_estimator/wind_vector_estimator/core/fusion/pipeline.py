@@ -146,11 +146,13 @@ class WindPipeline:
             if isinstance(event, Paired):
                 out.append((event.stamp, self.fuse(event.items)))
             elif isinstance(event, Missing):
-                self.last_error = (
-                    f"buffer full: {', '.join(event.rotors)} more than "
-                    f"{self.pairer.max_pending} samples behind" if event.full else
-                    f"no samples from {', '.join(event.rotors)} for more than "
-                    f"{self.config.stale_timeout:g} s")
+                rotors = ", ".join(event.rotors)
+                self.last_error = {
+                    "gap": f"samples of {rotors} missing (a later stamp came)",
+                    "full": f"buffer full: {rotors} more than {self.pairer.max_pending} "
+                            "samples behind",
+                    "stale": f"no samples from {rotors} for more than "
+                             f"{self.config.stale_timeout:g} s"}[event.reason]
                 out.append((event.stamp, self.held(WindStatus.STALE)))
         return out
 

@@ -61,6 +61,13 @@ from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
 
+def arrival(info) -> float:
+    """Arrival time [s, system clock] of a message: the middleware's reception stamp, or
+    now without one."""
+    received = info.get("received_timestamp", 0) if info else 0
+    return received * 1e-9 if received > 0 else time.time()
+
+
 class FusionNode(Node):
     """``direct=True`` (composed mode): no airflow subscriptions; the composer connects
     the observers' outlets to :meth:`on_airflow`."""
@@ -92,7 +99,8 @@ class FusionNode(Node):
                            self.create_publisher(ForceEstimate, "wind/force/estimate", qos)) \
             if self.vehicle.drag is not None else None
         self.subs = [] if direct else [self.create_subscription(
-            RotorAirflow, f"{name}/airflow", lambda msg, _n=name: self.on_airflow(_n, msg), qos)
+            RotorAirflow, f"{name}/airflow",
+            lambda msg, info, _n=name: self.on_airflow(_n, msg, info), qos)
             for name in self.config.rotors]
         self.received = {name: 0 for name in self.config.rotors}
         self.published = 0
@@ -105,7 +113,11 @@ class FusionNode(Node):
             f"wrench {'on' if geometry else 'off (needs every rotor fused, position, spin)'}"
             f", wind force {'on' if self.force_pubs else 'off (no drag_areas)'}")
 
-    def on_airflow(self, rotor: str, msg: RotorAirflow) -> None:
+    def on_airflow(self, rotor: str, msg: RotorAirflow, info=None) -> None:
+        """One rotor estimate in. Its arrival time (for the STALE rule) is when the
+        middleware received it (``info``: rclpy's MessageInfo), not when this callback
+        runs: a fusion busy with a backlog must not take a rotor whose messages wait in
+        its queue for a silent one. Wired directly (composed mode): now."""
         self.received[rotor] += 1
         restarts = self.core.restarts
         if self.wrench_pubs is not None:
@@ -114,7 +126,7 @@ class FusionNode(Node):
                              loads.thrust_variance, msg.counter_torque,
                              loads.counter_torque_variance, loads.thrust_available)
         for stamp, sample in self.core.on_estimate(rotor, stamp_ns(msg.header),
-                                                  rotor_estimate(msg), time.monotonic()):
+                                                  rotor_estimate(msg), arrival(info)):
             self.publish(sample, stamp)
         if self.core.restarts != restarts:
             self.get_logger().warning("stamps jumped back: the fusion restarted")
@@ -153,7 +165,7 @@ class FusionNode(Node):
                  for r in self.received}
         self._rate_window = (now, dict(self.received))
         last = WindStatus(self.core.last.status) if self.published else None
-        stale = pairer.stale_rotors(now) if self.published else ()
+        stale = pairer.stale_rotors(arrival(None)) if self.published else ()
         values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
         values["published"] = str(self.published)
