@@ -208,7 +208,7 @@ def test_a_rotor_that_stops_publishing_gives_stale_estimates_then_recovers(clean
     g = run(clean, inject)
     silent = g.wind_at(1.0, 1.4)
     assert silent and all(w.status == WindStatus.STALE for _, w in silent)
-    assert silent[0][0] <= 1.0 + 0.25 + 0.002                  # within stale_timeout
+    assert silent[0][0] <= 1.0 + 0.002                          # from the first missing
     assert all(w.speed_variance == 1e6 for _, w in silent)    # not presented as fresh
     assert "rotor2" in g.fusion.last_error
     resumed = g.wind_at(1.4, 1.8)

@@ -89,8 +89,8 @@ def test_faults_through_the_nodes_are_flagged_reported_and_recovered(graph, prob
                          m.velocity.y, m.velocity.z, *m.velocity_covariance] for m in wind])
     assert np.all(np.isfinite(numbers)), "a non-finite number was published"
     assert np.all(np.diff(t) > 0), "not in stamp order"
-    # rotor 2 silent: once it has been for stale_timeout (0.25 s), every stamp of rotor 1
-    # from the silence on is published STALE (none lost), in stamp order
+    # rotor 2 silent 0.5 s: every stamp of rotor 1 from the silence on is published STALE
+    # (none lost), in stamp order, when rotor 2 is back (its next stamp shows the gap)
     silent = (t >= 1.4 - 1e-6) & (t < 1.9 - 1e-6)
     assert silent.sum() == 500 and np.all(status[silent] == WindEstimate.STATUS_STALE)
     nan_rows = [m for m in probe.messages("rotor1/airflow")

@@ -254,11 +254,13 @@ FUSION = spec_table(
               "(2 = blade passage of a two-blade propeller)"),
     ParamSpec.of(NotchConfig, "bandwidth", 4.0, "-3 dB width of each notch",
                  name="notch_bandwidth"),
-    ParamSpec.of(PipelineConfig, "stale_timeout", 0.25, "a rotor whose samples lag the newest "
+    ParamSpec.of(PipelineConfig, "stale_timeout", 1.0, "a rotor whose samples lag the newest "
                  "sample by more than this, and that sent nothing for this long, is reported "
-                 "missing (STALE); shorter timeouts mistake a busy process (stalls of 100 ms "
-                 "happen on a loaded 2-core machine) for a dead rotor"),
-    ParamSpec("max_pending", 1000, "unpaired samples buffered per rotor; beyond it the "
+                 "missing (STALE; a lost sample is STALE as soon as a later one came); "
+                 "shorter timeouts mistake a busy process for a dead rotor (the multi-process "
+                 "graph at 1 kHz lags by up to 0.55 s at times on an idle 2-core machine)"),
+    ParamSpec("max_pending", 2000, "unpaired samples buffered per rotor (more than "
+              "stale_timeout of samples); beyond it the "
               "oldest stamp is published STALE (its partners count as late)", "samples",
               PipelineConfig.RANGES["max_pending"][0]),
     ParamSpec("drag_areas", [], "drag model of the body for wind/force: (C_d A) along body x, "

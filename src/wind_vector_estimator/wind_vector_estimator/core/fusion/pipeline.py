@@ -48,9 +48,9 @@ class PipelineConfig:
         Band-stop of the speed at the rotation harmonics; None: off (default).
     stale_timeout : float
         A rotor behind the newest stamp by more than this and silent for as long
-        (arrival time) is reported missing [s]; in (0, 1000]. Default 0.25.
+        (arrival time) is reported missing [s]; in (0, 1000]. Default 1.
     max_pending : int
-        Unpaired samples buffered per rotor [-]; >= 1. Default 1000.
+        Unpaired samples buffered per rotor [-]; >= 1. Default 2000.
     restart_jump : float
         Stamps jumping back by more than this start a new run [s]; in (0, 1e4].
         Default 0.5.
@@ -59,8 +59,8 @@ class PipelineConfig:
     rotors: tuple[str, ...]
     method: VectorConfig | PaperRlsConfig
     notch: NotchConfig | None = None
-    stale_timeout: float = 0.25
-    max_pending: int = 1000
+    stale_timeout: float = 1.0
+    max_pending: int = 2000
     restart_jump: float = 0.5
 
     RANGES: ClassVar[dict[str, tuple[v.Interval, str]]] = {

@@ -19,9 +19,10 @@ Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the rotors named by
   rates, paired / unpaired / late samples, and the last error.
 
 A rotor whose samples stop (``stale_timeout`` behind the others' newest sample and
-silent for ``stale_timeout`` of wall time) gives a STALE estimate at each of the other
-rotors' stamps, with the last numbers and unobserved variances, never the last
-numbers as if fresh. A jump back of the stamps
+silent for ``stale_timeout`` of wall time, from the middleware's reception stamps) or
+skip a stamp gives a STALE estimate at each of the other rotors' stamps it misses, with
+the last numbers and unobserved variances, never the last numbers as if fresh: one
+estimate per stamp. A jump back of the stamps
 by more than ``restart_jump`` (a simulator restart) restarts the fusion.
 """
 
