@@ -106,7 +106,7 @@ class SamplePairer:
             return []
         out_of_order = bool(queue) and stamp < next(reversed(queue))
         queue[stamp] = item
-        if out_of_order:  # keep the buffer in stamp order: the trim drops the oldest
+        if out_of_order:  # keep the buffer in stamp order: a full buffer emits its oldest
             queue = self.pending[rotor] = OrderedDict(sorted(queue.items()))
         if self.newest[rotor] is None or stamp > self.newest[rotor]:
             self.newest[rotor] = stamp
