@@ -2,7 +2,8 @@
 #   source setup.sh
 # It activates .venv, overlays install/, keeps DDS discovery on loopback unless
 # ROS_AUTOMATIC_DISCOVERY_RANGE is already set, and puts the stack's executables
-# (wind_stack, wind_replay, wind_player, observer_node, fusion_node, propeller_sim_node)
+# (wind_stack, wind_replay, wind_calibrate, wind_player, observer_node, fusion_node,
+# wind_world_node, wind_observability, propeller_sim_node)
 # on PATH, since there is no `ros2 run` here.
 if [ -n "${BASH_SOURCE:-}" ]; then
   _windvec_root=$(cd "$(dirname "${BASH_SOURCE[0]}")" && pwd)
