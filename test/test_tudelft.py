@@ -1,5 +1,5 @@
 """wind_calibrate and wind_replay with config/tudelft.yaml on an excerpt of the real TU
-Delft wind-tunnel log (read from /work/shared/data at test time, never copied): the 15
+Delft wind-tunnel log (read from ../shared/data at test time, never copied): the 15
 and 18.02 m/s blocks' powered steps below 10 000 rpm (docs/validation.md has the whole
 log, cross-validated)."""
 
@@ -16,7 +16,10 @@ from wind_vector_estimator.io.motor_log import read_motor_log
 from wind_vector_estimator.io.tables import read_table
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")
+#: The shared data beside the repository (../shared), else where the machines mount it.
+DATA = next((d for d in (ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz",
+                         Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")) if d.exists()),
+            ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz")
 RIG = ROOT / "config" / "tudelft.yaml"
 WINDOWS = ((903.0, 935.0), (1138.0, 1170.0))  # 15 m/s and 18.02 m/s, steps 4-6 each
 

@@ -32,7 +32,10 @@ from wind_vector_estimator.ros.runtime.processes import ProcessGraph, isolated_r
 from wind_vector_estimator.testing.probe import reliable_qos
 
 ROOT = Path(__file__).resolve().parents[1]
-DATA = Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")
+#: The shared data beside the repository (../shared), else where the machines mount it.
+DATA = next((d for d in (ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz",
+                         Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")) if d.exists()),
+            ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz")
 RIG = ROOT / "config" / "tudelft.yaml"
 
 
