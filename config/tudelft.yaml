@@ -1,5 +1,5 @@
 # windvec rig: the TU Delft Open Jet Facility wind-tunnel log of one 8-inch propeller
-# with its motor and ESC (the Cyclone tailsitter's), /work/shared/data/tudelft (read its
+# with its motor and ESC (the Cyclone tailsitter's), ../shared/data/tudelft (read its
 # README; data: E. Ntouros, P. Kelley, E. Smeur, 4TU.ResearchData 2025,
 # doi:10.4121/8bcecbac-5478-4595-b629-4378feac6dcb, CC-BY 4.0). One rotor, 500 Hz ESC
 # telemetry: battery-side current and voltage and the ESC's rpm; no encoder angle.
