@@ -14,12 +14,10 @@ from wind_vector_estimator.cli.replay import replay
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.io.motor_log import read_motor_log
 from wind_vector_estimator.io.tables import read_table
+from wind_vector_estimator.testing.shared import shared_data
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The shared data beside the repository (../shared), else where the machines mount it.
-DATA = next((d for d in (ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz",
-                         Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")) if d.exists()),
-            ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz")
+DATA = shared_data(ROOT, "tudelft", "wind_tunnel.csv.gz")
 RIG = ROOT / "config" / "tudelft.yaml"
 WINDOWS = ((903.0, 935.0), (1138.0, 1170.0))  # 15 m/s and 18.02 m/s, steps 4-6 each
 

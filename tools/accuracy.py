@@ -24,6 +24,7 @@ import numpy as np
 
 from propeller_sim.evaluation import simulate_and_estimate
 from wind_vector_estimator.core.status import RotorStatus, WindStatus
+from wind_vector_estimator.testing.shared import shared_data
 
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
@@ -98,7 +99,7 @@ def table(shared: Path) -> str:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--shared", type=Path, default=ROOT.parent / "shared" / "data",
+    parser.add_argument("--shared", type=Path, default=shared_data(ROOT),
                         help="folder with the UIUC tables (default: ../shared/data)")
     parser.add_argument("--output", type=Path)
     args = parser.parse_args(argv)

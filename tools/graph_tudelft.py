@@ -30,12 +30,10 @@ from wind_vector_estimator.cli.replay import replay
 from wind_vector_estimator.io.tables import read_table
 from wind_vector_estimator.ros.runtime.processes import ProcessGraph, isolated_ros_env
 from wind_vector_estimator.testing.probe import reliable_qos
+from wind_vector_estimator.testing.shared import shared_data
 
 ROOT = Path(__file__).resolve().parents[1]
-#: The shared data beside the repository (../shared), else where the machines mount it.
-DATA = next((d for d in (ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz",
-                         Path("/work/shared/data/tudelft/wind_tunnel.csv.gz")) if d.exists()),
-            ROOT.parent / "shared" / "data" / "tudelft" / "wind_tunnel.csv.gz")
+DATA = shared_data(ROOT, "tudelft", "wind_tunnel.csv.gz")
 RIG = ROOT / "config" / "tudelft.yaml"
 
 

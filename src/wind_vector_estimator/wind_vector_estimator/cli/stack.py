@@ -107,24 +107,21 @@ class Run:
                 not self.bag or all(recorder.motor_samples[r] >= self.samples
                                     for r in self.rotors))
 
-    def estimator_ready(self, recorder) -> bool:
-        return (recorder.count_publishers("wind") > 0
-                and all(recorder.count_subscribers(f"{r}/motor_state") >= self.motor_readers
-                        for r in self.rotors)
-                and all(recorder.count_subscribers(f"{r}/airflow") >= self.airflow_readers[r]
-                        for r in self.rotors)
-                and (not self.world or (recorder.count_publishers("wind/world") > 0
-                                        and recorder.count_subscribers("odom") > 0
-                                        and recorder.count_subscribers("wind") > 1)))
-
-    def outputs_matched(self, recorder, ns: str) -> bool:
-        """Every node process reports (on /diagnostics) that its output's writer has
-        matched all its readers here: a sample published earlier would be lost."""
+    def estimator_ready(self, recorder, ns: str) -> bool:
+        """The estimator nodes subscribe to the simulator's topics, and every node process
+        reports (on /diagnostics) that its output's writer has matched all its readers
+        here: seeing both ends of a topic in the graph does not mean the two processes
+        have matched (with many participants, or a loaded machine, that takes seconds),
+        and a sample published earlier would be lost."""
+        subscribed = all(recorder.count_subscribers(f"{r}/motor_state") >= self.motor_readers
+                         for r in self.rotors) and \
+            (not self.world or recorder.count_subscribers("odom") > 0)
         need = {f"{namespaced(ns, r)}/observer": self.airflow_readers[r] for r in self.rotors}
         need[namespaced(ns, "fusion")] = 2 if self.world else 1  # the recorder, wind_world
         if self.world:
             need[namespaced(ns, "wind_world")] = 1
-        return all(recorder.matched.get(node, -1) >= n for node, n in need.items())
+        return subscribed and all(recorder.matched.get(node, -1) >= n
+                                  for node, n in need.items())
 
 
 def truth_angle_rotors(fused) -> list[str]:
@@ -271,16 +268,9 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
             while not failed():
                 executor.spin_once(timeout_sec=0.1)
             return recorder, _stop(procs), False
-        if not spin_until(executor, lambda: run.estimator_ready(recorder), run.deadline, failed):
-            print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
-            return recorder, _stop(procs), False
-        # Seeing both ends of a topic in the graph does not mean the two processes have
-        # matched each other yet (with many participants, or a loaded machine, this takes
-        # seconds): wait until each node's writer reports its readers matched.
-        if not spin_until(executor, lambda: run.outputs_matched(recorder, ns), run.deadline,
+        if not spin_until(executor, lambda: run.estimator_ready(recorder, ns), run.deadline,
                           failed):
-            print("wind_stack: the estimator nodes did not match their readers",
-                  file=sys.stderr)
+            print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
         extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
                  "-p", f"truth_angle_rotors:=[{','.join(truth_angle_rotors(run.fused))}]"]

@@ -122,19 +122,14 @@ class SamplePairer:
         # Only the new sample's stamp can have become complete.
         if all(stamp in self.pending[r] for r in self.rotors):
             events += self._missing_until(stamp, "gap")  # their partners will not come
-            events.append(Paired(stamp, tuple(self.pending[r].pop(stamp) for r in self.rotors)))
-            self.paired += 1
-            self.last_emitted = stamp
+            events.append(self._paired(stamp))
         stale = self.stale_rotors(now)
         if stale and stamp == self.newest[rotor] and rotor not in stale:
             # Every stamp buffered up to this one goes out now (the stale rotors' samples
             # will come too late, if at all): paired where complete, else missing.
             for s in self._buffered_until(stamp + 1):
-                if all(s in self.pending[r] for r in self.rotors):
-                    events.append(Paired(s, tuple(self.pending[r].pop(s) for r in self.rotors)))
-                    self.paired += 1
-                else:
-                    events.append(self._missing(s, "stale", stale))
+                complete = all(s in self.pending[r] for r in self.rotors)
+                events.append(self._paired(s) if complete else self._missing(s, "stale", stale))
             self.last_emitted = stamp  # output stays in stamp order: older ones are late now
         return events
 
@@ -147,6 +142,12 @@ class SamplePairer:
                     break
                 older.add(s)
         return sorted(older)
+
+    def _paired(self, stamp: int) -> Paired:
+        """Take the complete ``stamp`` out of the buffers as a Paired event."""
+        self.paired += 1
+        self.last_emitted = stamp
+        return Paired(stamp, tuple(self.pending[r].pop(stamp) for r in self.rotors))
 
     def _missing(self, stamp: int, reason: str, rotors: tuple[str, ...] | None = None
                  ) -> Missing:
