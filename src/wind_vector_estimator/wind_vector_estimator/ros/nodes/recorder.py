@@ -40,6 +40,7 @@ import time
 from array import array
 from pathlib import Path
 
+import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import TwistWithCovarianceStamped
 from rclpy.node import Node
@@ -48,6 +49,7 @@ from rclpy.serialization import serialize_message
 
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
+from wind_vector_estimator.io.tables import write_table
 from wind_vector_estimator.ros.conversions import stamp_ns
 from wind_vector_estimator.ros.diagnostics import MATCHED
 
@@ -62,8 +64,14 @@ WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y
 WORLD_COLUMNS = ("time", "world_velocity_x", "world_velocity_y", "world_velocity_z",
                  *(f"world_velocity_covariance_{c}" for c in ("xx", "xy", "xz", "yy", "yz",
                                                                "zz")))
-#: Positions (after time) of the integer columns.
-INTEGER_COLUMNS = tuple(WIND_COLUMNS.index(n) - 1 for n in ("status", "rotors_used"))
+
+
+def _write_columns(path: Path, header: tuple[str, ...], columns: Columns,
+                   integer: tuple[str, ...] = ()) -> None:
+    """``columns`` as a CSV table (``time`` [s] from the stamps, then the values)."""
+    times = np.array([seconds_from_ns(s) for s in columns.stamps], dtype=float)
+    write_table(path, header, [times, *(np.array(c, dtype=float) for c in columns.values)],
+                integer)
 
 
 class Columns:
@@ -181,20 +189,10 @@ class Recorder(Node):
     def write(self, directory: Path) -> dict[str, Path]:
         directory.mkdir(parents=True, exist_ok=True)
         files = {"wind": directory / "wind.csv"}
-        with files["wind"].open("w", newline="") as f:
-            w = csv.writer(f)
-            w.writerow(WIND_COLUMNS)
-            for s, *row in self.wind.rows():
-                for k in INTEGER_COLUMNS:
-                    row[k] = int(row[k])
-                w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
+        _write_columns(files["wind"], WIND_COLUMNS, self.wind, ("status", "rotors_used"))
         if self.world is not None:
             files["world"] = directory / "wind_world.csv"
-            with files["world"].open("w", newline="") as f:
-                w = csv.writer(f)
-                w.writerow(WORLD_COLUMNS)
-                for s, *row in self.world.rows():
-                    w.writerow([repr(seconds_from_ns(s))] + [repr(x) for x in row])
+            _write_columns(files["world"], WORLD_COLUMNS, self.world)
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
             est = [{s: (*row[:3], int(row[3])) for s, *row in self.airflow[r].rows()}
