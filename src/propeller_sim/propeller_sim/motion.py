@@ -56,23 +56,20 @@ class VehicleMotion:
             for i, x in enumerate(value):
                 v.in_range(f"vehicle.{name}[{i}]", x, -limit, limit, unit)
             object.__setattr__(self, name, value)
+        # constants of orientation(), which the simulator calls every sample
+        wx, wy, wz = self.angular_velocity
+        object.__setattr__(self, "_q0", tuple(rotation.from_euler(*self.initial_attitude)))
+        object.__setattr__(self, "_rate", math.sqrt(wx * wx + wy * wy + wz * wz))
 
     def orientation(self, t: float) -> np.ndarray:
-        """q(t) = q0 exp(omega t / 2) (pure floats: the simulator calls it every sample)."""
-        if not hasattr(self, "_q0"):
-            object.__setattr__(self, "_q0", tuple(rotation.from_euler(*self.initial_attitude)))
-        wx, wy, wz = self.angular_velocity
-        rate = math.sqrt(wx * wx + wy * wy + wz * wz)
+        """q(t) = q0 exp(omega t / 2)."""
+        rate = self._rate
         if rate * abs(t) < 1e-12:
             return np.array(self._q0)
         half = 0.5 * rate * t
         k = math.sin(half) / rate
-        bx, by, bz, bw = wx * k, wy * k, wz * k, math.cos(half)
-        ax, ay, az, aw = self._q0
-        return np.array([aw * bx + ax * bw + ay * bz - az * by,
-                         aw * by - ax * bz + ay * bw + az * bx,
-                         aw * bz + ax * by - ay * bx + az * bw,
-                         aw * bw - ax * bx - ay * by - az * bz])
+        wx, wy, wz = self.angular_velocity
+        return rotation.multiply(self._q0, (wx * k, wy * k, wz * k, math.cos(half)))
 
     def world_velocity(self, R: np.ndarray) -> np.ndarray:
         vel = np.asarray(self.velocity)

@@ -88,12 +88,10 @@ from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.io.bag import is_bag, read_motor_bag, write_estimate_bag
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
-from wind_vector_estimator.io.tables import write_table
+from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, COVARIANCE_INDEX, write_table
 from wind_vector_estimator.ros.runtime.components import stack_nodes
 
 #: The velocity covariance's upper triangle: column suffixes and row-major indices.
-COVARIANCE_COLUMNS = ("xx", "xy", "xz", "yy", "yz", "zz")
-COVARIANCE_INDEX = (0, 1, 2, 4, 5, 8)
 
 
 def _stamps(t: np.ndarray) -> np.ndarray:

@@ -20,9 +20,8 @@ from wind_vector_estimator.config.build import world_wind_config
 from wind_vector_estimator.config.loading import merged
 from wind_vector_estimator.core.frames.world import WorldWindTransform
 from wind_vector_estimator.io.odometry_log import odometry_samples, read_odometry
-from wind_vector_estimator.io.tables import read_table
+from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, COVARIANCE_INDEX, read_table
 
-TRIANGLE = (("xx", 0), ("xy", 1), ("xz", 2), ("yy", 4), ("yz", 5), ("zz", 8))
 #: The motor log's column that says it carries odometry.
 LOG_MARK = "odom_orientation_w"
 
@@ -46,8 +45,9 @@ def world_columns(blocks, stamps: np.ndarray, wind: dict, input_path: str,
     world = transform.run_batch(stamps, wind["status"], wind["velocity"],
                                 wind["velocity_covariance"], odometry)
     header = ["world_status", "world_velocity_x", "world_velocity_y", "world_velocity_z",
-              "world_extrapolated", *(f"world_velocity_covariance_{c}" for c, _ in TRIANGLE)]
+              "world_extrapolated",
+              *(f"world_velocity_covariance_{c}" for c in COVARIANCE_COLUMNS)]
     cov = world["velocity_covariance"]
     cols = [world["status"], *world["velocity"].T, world["extrapolated"].astype(int),
-            *(cov[:, k] for _, k in TRIANGLE)]
+            *(cov[:, k] for k in COVARIANCE_INDEX)]
     return header, cols, bad

@@ -31,21 +31,20 @@ import numpy as np
 from wind_vector_estimator.core.frames.odometry import Odometry, make_odometry
 from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.io.motor_log import LogError
-from wind_vector_estimator.io.tables import read_table
+from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, read_table
 
-TRIANGLE = ("xx", "xy", "xz", "yy", "yz", "zz")
 REQUIRED = ("orientation_x", "orientation_y", "orientation_z", "orientation_w",
             "velocity_x", "velocity_y", "velocity_z")
 OPTIONAL = ("position_x", "position_y", "position_z", "angular_velocity_x",
             "angular_velocity_y", "angular_velocity_z",
-            *(f"velocity_covariance_{c}" for c in TRIANGLE),
-            *(f"orientation_covariance_{c}" for c in TRIANGLE))
+            *(f"velocity_covariance_{c}" for c in COVARIANCE_COLUMNS),
+            *(f"orientation_covariance_{c}" for c in COVARIANCE_COLUMNS))
 #: Every column, in the order the simulator writes them (prefixed ``odom_`` in its log).
 COLUMNS = (*OPTIONAL[:3], *REQUIRED, *OPTIONAL[3:])
 
 
 def _symmetric(table, prefix: str, k: int) -> np.ndarray:
-    upper = [table[f"{prefix}_{c}"][k] for c in TRIANGLE]
+    upper = [table[f"{prefix}_{c}"][k] for c in COVARIANCE_COLUMNS]
     xx, xy, xz, yy, yz, zz = upper
     return np.array([[xx, xy, xz], [xy, yy, yz], [xz, yz, zz]])
 

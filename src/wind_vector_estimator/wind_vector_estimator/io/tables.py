@@ -13,6 +13,11 @@ from pathlib import Path
 
 import numpy as np
 
+#: A 3x3 covariance's upper triangle in a table: the column suffixes and the row-major
+#: indices of those entries.
+COVARIANCE_COLUMNS = ("xx", "xy", "xz", "yy", "yz", "zz")
+COVARIANCE_INDEX = (0, 1, 2, 4, 5, 8)
+
 #: Cells read as missing (NaN): only the empty cell; ``nan`` is a number (NaN).
 NULL_VALUES = [""]
 

@@ -82,7 +82,9 @@ def wind_msg(sample: WindSample, ns: int, frame_id: str) -> WindEstimate:
 
 
 def twist_msg(sample: WindSample, ns: int, frame_id: str) -> TwistWithCovarianceStamped:
-    """The airflow velocity as a TwistWithCovarianceStamped (linear part; angular unknown)."""
+    """A velocity (``sample.velocity``, ``sample.velocity_covariance`` row-major: the
+    airflow's WindSample or the wind over the ground's WorldWind) as a
+    TwistWithCovarianceStamped (linear part; angular unknown)."""
     msg = TwistWithCovarianceStamped()
     set_stamp(msg.header, ns)
     msg.header.frame_id = frame_id

@@ -48,6 +48,11 @@ class Odometry(NamedTuple):
     orientation_covariance : ndarray (3, 3)
         Covariance of the attitude as a small rotation about the odom frame's fixed x, y,
         z axes [rad^2] (nav_msgs/Odometry's pose covariance, lower-right block).
+    rotation : ndarray (3, 3)
+        R(q), body -> odom.
+    odom_velocity, odom_velocity_covariance : ndarray (3,), (3, 3)
+        ``velocity`` and its covariance in the odom frame, R v and R S R' (a sample is
+        used by every wind sample around it: converted once).
     """
 
     stamp: int
@@ -56,6 +61,9 @@ class Odometry(NamedTuple):
     velocity_covariance: np.ndarray
     angular_velocity: np.ndarray
     orientation_covariance: np.ndarray
+    rotation: np.ndarray
+    odom_velocity: np.ndarray
+    odom_velocity_covariance: np.ndarray
 
 
 class Frame(NamedTuple):
@@ -92,15 +100,16 @@ def make_odometry(stamp: int, orientation, velocity, velocity_covariance=None,
         covs.append(0.5 * (c + c.T))
     if not (np.all(np.isfinite(v)) and np.all(np.isfinite(w))):
         raise ValueError(f"velocity {v.tolist()} / angular velocity {w.tolist()}: not finite")
-    return Odometry(int(stamp), q, v, covs[0], w, covs[1])
+    R = rotation.matrix(q)
+    return Odometry(int(stamp), q, v, covs[0], w, covs[1], R, R @ v, R @ covs[0] @ R.T)
 
 
 def _frame(o: Odometry, dt: float, extrapolated: bool) -> Frame:
-    q = o.orientation if dt == 0.0 else rotation.normalized(
-        rotation.multiply(o.orientation, rotation.from_rotation_vector(o.angular_velocity * dt)))
-    Rk = rotation.matrix(o.orientation)  # the velocity is held in the odom frame
-    return Frame(rotation.matrix(q), Rk @ o.velocity, Rk @ o.velocity_covariance @ Rk.T,
-                 o.orientation_covariance, extrapolated)
+    R = o.rotation if dt == 0.0 else rotation.matrix(rotation.normalized(
+        rotation.multiply(o.orientation, rotation.from_rotation_vector(o.angular_velocity * dt))))
+    # the velocity is held in the odom frame
+    return Frame(R, o.odom_velocity, o.odom_velocity_covariance, o.orientation_covariance,
+                 extrapolated)
 
 
 def odometry_at(t: int, before: Odometry | None, after: Odometry | None, max_gap: float,
@@ -113,10 +122,8 @@ def odometry_at(t: int, before: Odometry | None, after: Odometry | None, max_gap
             return _frame(before, 0.0, False)
         f = (t - before.stamp) / (after.stamp - before.stamp)
         q = rotation.slerp(before.orientation, after.orientation, f)
-        Ra, Rb = rotation.matrix(before.orientation), rotation.matrix(after.orientation)
-        velocity = (1.0 - f) * (Ra @ before.velocity) + f * (Rb @ after.velocity)
-        cov = (1.0 - f) * (Ra @ before.velocity_covariance @ Ra.T) + \
-            f * (Rb @ after.velocity_covariance @ Rb.T)
+        velocity = (1.0 - f) * before.odom_velocity + f * after.odom_velocity
+        cov = (1.0 - f) * before.odom_velocity_covariance + f * after.odom_velocity_covariance
         att = (1.0 - f) * before.orientation_covariance + f * after.orientation_covariance
         return Frame(rotation.matrix(q), velocity, cov, att, False)
     candidates = [o for o in (before, after) if o is not None]

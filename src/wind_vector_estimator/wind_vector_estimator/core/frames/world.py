@@ -54,10 +54,12 @@ import numpy as np
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.frames.odometry import Frame, Odometry, odometry_at
 from wind_vector_estimator.core.frames.rotation import skew
-from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, WindStatus
+from wind_vector_estimator.core.fusion.base import UNOBSERVED_COVARIANCE
+from wind_vector_estimator.core.rotor.gate import InputLimits
+from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.timebase import NS_PER_S
 
-UNOBSERVED_3X3 = tuple((UNOBSERVED_VARIANCE if i % 4 == 0 else 0.0) for i in range(9))
+UNOBSERVED_3X3 = UNOBSERVED_COVARIANCE
 
 
 @dataclass(frozen=True)
@@ -101,7 +103,7 @@ class WorldWindConfig:
         "timeout": (v.Interval(0.0, 10.0, low_open=True), "s"),
         "max_gap": (v.Interval(0.0, 10.0, low_open=True), "s"),
         "max_extrapolation": (v.Interval(0.0, 1.0), "s"),
-        "restart_jump": (v.Interval(0.0, 1e4, low_open=True), "s"),
+        "restart_jump": InputLimits.RANGES["restart_jump"],
         "max_odometry": (v.Interval(2, 1e6), ""),
         "estimate_lag": (v.Interval(0.0, 10.0), "s"),
     }

@@ -49,7 +49,7 @@ from rclpy.serialization import serialize_message
 
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
-from wind_vector_estimator.io.tables import write_table
+from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, write_table
 from wind_vector_estimator.ros.conversions import stamp_ns
 from wind_vector_estimator.ros.diagnostics import MATCHED
 
@@ -62,8 +62,7 @@ WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y
                 "velocity_covariance_zz", "rotors_used")
 #: The columns of wind_world.csv, in order (see the module docstring).
 WORLD_COLUMNS = ("time", "world_velocity_x", "world_velocity_y", "world_velocity_z",
-                 *(f"world_velocity_covariance_{c}" for c in ("xx", "xy", "xz", "yy", "yz",
-                                                               "zz")))
+                 *(f"world_velocity_covariance_{c}" for c in COVARIANCE_COLUMNS))
 
 
 def _write_columns(path: Path, header: tuple[str, ...], columns: Columns,

@@ -35,9 +35,9 @@ from wind_vector_estimator.config.build import world_wind_config
 from wind_vector_estimator.config.schema import wind_world_parameters
 from wind_vector_estimator.core.frames.world import WorldWindTransform
 from wind_vector_estimator.core.status import WindStatus
-from wind_vector_estimator.ros.conversions import stamp_ns
+from wind_vector_estimator.ros.conversions import stamp_ns, twist_msg
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
-from wind_vector_estimator.ros.frames import odometry, world_twist_msg
+from wind_vector_estimator.ros.frames import odometry
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -97,7 +97,7 @@ class WindWorldNode(Node):
         for _, ns, world in results:
             if world is None:  # a late wind sample: dropped
                 continue
-            self.pub.publish(world_twist_msg(world, ns, self.frame))
+            self.pub.publish(twist_msg(world, ns, self.frame))
             self.published += 1
 
     def destroy_node(self):
