@@ -36,10 +36,6 @@ def airflow_msg(est: RotorEstimate, header, sequence: int,
     return RotorAirflow(header=header, sequence=sequence, **est._asdict(), **extra)
 
 
-def rotor_loads(msg: RotorAirflow) -> RotorLoads:
-    return RotorLoads(*(getattr(msg, name) for name in RotorLoads._fields))
-
-
 def wrench_msgs(status: int, wrench: np.ndarray, covariance: np.ndarray, ns: int,
                 frame_id: str) -> tuple[WrenchStamped, WrenchEstimate]:
     """The propulsion wrench as (geometry_msgs/WrenchStamped, wind_msgs/WrenchEstimate)."""

@@ -73,3 +73,29 @@ def test_non_finite_loads_from_a_message_give_an_invalid_finite_wrench():
     assert status == WrenchStatus.INVALID
     assert np.all(np.isfinite(w)) and np.all(np.isfinite(cov))
     assert cov[2, 2] == UNOBSERVED_VARIANCE
+
+
+def test_a_rotor_lagging_beyond_restart_jump_is_no_new_run():
+    """Defect: the buffer restarted when any rotor's stamp was restart_jump behind the
+    newest of all rotors (the fusion restarts only on a rotor's own jump back): with rotor
+    a 0.7 s ahead the wrench stayed STALE while the wind fused those stamps."""
+    out = VehicleOutputs(GEOMETRY, None, restart_jump_ns=500_000_000)
+    ms = 1_000_000
+    for k in range(1000):
+        add(out, "a", k * ms, 1.0)
+        if k >= 700:
+            add(out, "b", (k - 700) * ms, 1.0)
+    status, w, _ = out.wrench_at(0)
+    assert status == WrenchStatus.OK and w[2] == 2.0
+
+
+def test_a_held_wind_sample_reuses_the_last_force():
+    out = VehicleOutputs(None, DragConfig((0.1, 0.1, 0.1)))
+    v, cov = (3.0, 0.0, 0.0), tuple(1e6 * np.eye(3).ravel())
+    first = out.force_of(v, cov, 3)
+    again = out.force_of(v, cov, 3)
+    np.testing.assert_array_equal(first[1], again[1])
+    np.testing.assert_array_equal(first[2], again[2])
+    f, c = out.drag.force_one(v, cov)
+    np.testing.assert_array_equal(again[1], f)
+    np.testing.assert_array_equal(again[2], c)

@@ -122,13 +122,12 @@ class ThrustModel:
         n = abs(w) / TWO_PI
         rpm = 60.0 * n
         dyn = self._scale * n * n  # rho n^2 D^4
+        lo, hi = self.cf.domain(rpm)
         if not abs(w) >= self.config.min_speed:
-            lo, hi = self.cf.domain(rpm)
             cf = self.cf.evaluate_scalar(min(max(0.0, lo), hi), rpm)[0]
             f = cf * dyn
             return RotorLoads(f, f * f, cf, True, self._var_q)
         J = advance_ratio
-        lo, hi = self.cf.domain(rpm)
         cf, slope = self.cf.evaluate_scalar(min(max(J, lo), hi), rpm)
         dfdv = slope * dyn / (n * self._D)  # eq. T1
         model = dyn * self._std

@@ -44,7 +44,8 @@ class VehicleOutputs:
         self.drag = DragModel(drag) if drag is not None else None
         self.restart_jump_ns = restart_jump_ns
         self._pending: dict[int, dict[str, tuple]] = {}
-        self._newest: int | None = None
+        self._newest: dict[str, int] = {}  # per rotor, as the fusion's pairing
+        self._force_last: tuple | None = None  # ((velocity, covariance), force, covariance)
         self.last_wrench = (int(WrenchStatus.INVALID), np.zeros(6), UNOBSERVED_WRENCH.copy())
 
     # ------------------------------------------------------------------ per stamp
@@ -62,10 +63,14 @@ class VehicleOutputs:
             status = int(RotorStatus.INVALID_INPUT)
             thrust, counter_torque = 0.0, 0.0
             thrust_variance = counter_torque_variance = UNOBSERVED_VARIANCE
-        if self._newest is not None and self._newest - stamp > self.restart_jump_ns:
+        # a new run when this rotor's own stamps jump back (one lagging behind the others
+        # is no new run: the fusion's rule, core/fusion/pipeline.py)
+        newest = self._newest.get(rotor)
+        if newest is not None and newest - stamp > self.restart_jump_ns:
             self._pending.clear()
-            self._newest = None
-        self._newest = stamp if self._newest is None else max(self._newest, stamp)
+            self._newest.clear()
+            newest = None
+        self._newest[rotor] = stamp if newest is None else max(newest, stamp)
         self._pending.setdefault(stamp, {})[rotor] = (
             int(status), float(thrust), float(thrust_variance), float(counter_torque),
             float(counter_torque_variance), bool(thrust_available))
@@ -89,9 +94,13 @@ class VehicleOutputs:
 
     def force_of(self, velocity: Sequence[float], velocity_covariance: Sequence[float],
                  status: int) -> tuple[int, np.ndarray, np.ndarray]:
-        """(status of the wind, force (3,), covariance (3, 3)) of one wind sample."""
-        f, cov = self.drag.force_one(velocity, velocity_covariance)
-        return int(status), f, cov
+        """(status of the wind, force (3,), covariance (3, 3)) of one wind sample. A held
+        sample (STALE, DEGRADED: the same numbers again) reuses the last result."""
+        key = (tuple(velocity), tuple(velocity_covariance))
+        if self._force_last is None or self._force_last[0] != key:
+            self._force_last = (key, *self.drag.force_one(velocity, velocity_covariance))
+        _, f, cov = self._force_last
+        return int(status), f.copy(), cov.copy()
 
     # ---------------------------------------------------------------------- batch
     def wrench_batch(self, status, thrust, thrust_variance, counter_torque,

@@ -50,7 +50,6 @@ from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.ros.conversions import (
     force_msgs,
     rotor_estimate,
-    rotor_loads,
     stamp_ns,
     twist_msg,
     wind_msg,
@@ -121,13 +120,13 @@ class FusionNode(Node):
         its queue for a silent one. Wired directly (composed mode): now."""
         self.received[rotor] += 1
         restarts = self.core.restarts
+        ns = stamp_ns(msg.header)
         if self.wrench_pubs is not None:
-            loads = rotor_loads(msg)
-            self.vehicle.add(rotor, stamp_ns(msg.header), msg.status, loads.thrust,
-                             loads.thrust_variance, msg.counter_torque,
-                             loads.counter_torque_variance, loads.thrust_available)
-        for stamp, sample in self.core.on_estimate(rotor, stamp_ns(msg.header),
-                                                  rotor_estimate(msg), arrival(info)):
+            self.vehicle.add(rotor, ns, msg.status, msg.thrust, msg.thrust_variance,
+                             msg.counter_torque, msg.counter_torque_variance,
+                             msg.thrust_available)
+        for stamp, sample in self.core.on_estimate(rotor, ns, rotor_estimate(msg),
+                                                  arrival(info)):
             self.publish(sample, stamp)
         if self.core.restarts != restarts:
             self.get_logger().warning("stamps jumped back: the fusion restarted")
