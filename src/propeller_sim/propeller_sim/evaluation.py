@@ -25,6 +25,7 @@ from wind_vector_estimator.config.build import fused_rotors, pipeline_config, ro
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.core.fusion.paper_rls import TwoRotorGeometry
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
+from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.timebase import NS_PER_S
 
 
@@ -51,8 +52,10 @@ class Run:
     true_inflow: np.ndarray          # (N, rotors) V_p [m/s]
     true_velocity: np.ndarray        # (N, 3) air velocity, body frame [m/s]
     true_angle: np.ndarray           # alpha in the plane of the first two fused rotors [rad]
-    rotors: dict[str, dict[str, np.ndarray]]  # per rotor: RotorEstimate fields
+    rotors: dict[str, dict[str, np.ndarray]]  # per rotor: RotorEstimate and RotorLoads fields
     wind: dict[str, np.ndarray]      # WindSample fields
+    true_thrust: np.ndarray          # (N, rotors) [N]
+    true_torque: np.ndarray          # (N, rotors) counter-torque [N m]
 
     @property
     def true_speed(self) -> np.ndarray:
@@ -82,8 +85,11 @@ def simulate_and_estimate(params_files: Sequence, sim_overrides: Mapping[str, An
         setup = rotor_setup({**load_params_file(files, f"/{name}/observer"), **extra}, name)
         cols = np.array([(s.rotors[i].current, s.rotors[i].angular_velocity, s.rotors[i].angle)
                          for s in samples])
-        rotor_out[name] = setup.estimator().process_batch(t, cols[:, 0], cols[:, 1],
-                                                          cols[:, 2])
+        out = setup.estimator().process_batch(t, cols[:, 0], cols[:, 1], cols[:, 2])
+        out.update(ThrustModel(setup.thrust).loads_batch(
+            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
+            out["status"]))
+        rotor_out[name] = out
     fusion_values = {**load_params_file(files, "/fusion"), **extra}
     pipeline = WindPipeline(pipeline_config(fusion_values))
     stamps = np.rint(t * NS_PER_S).astype(np.int64)
@@ -97,7 +103,9 @@ def simulate_and_estimate(params_files: Sequence, sim_overrides: Mapping[str, An
     else:
         angle = np.zeros(len(t))
     return Run(t, np.array([[r.true_inflow for r in s.rotors] for s in samples]), velocity,
-               angle, rotor_out, wind)
+               angle, rotor_out, wind, np.array([[r.true_thrust for r in s.rotors]
+                                                 for s in samples]),
+               np.array([[r.true_torque for r in s.rotors] for s in samples]))
 
 
 def two_sigma_coverage(error: np.ndarray, variance: np.ndarray) -> tuple[float, float, float]:

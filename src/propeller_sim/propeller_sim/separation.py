@@ -29,26 +29,19 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from propeller_sim.params import sim_config
-from propeller_sim.simulator import Simulator
+from propeller_sim.evaluation import simulate_and_estimate
 from wind_vector_estimator.config.build import (
     drag_config,
     load_propeller_tables,
-    pipeline_config,
     rig_values,
     rotor_geometry,
-    rotor_setup,
 )
 from wind_vector_estimator.config.loading import load_params_file
 from wind_vector_estimator.config.schema import ROTOR, with_defaults
-from wind_vector_estimator.core.fusion.pipeline import WindPipeline
-from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import WindStatus
-from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.core.validation import ConfigError
-from wind_vector_estimator.core.vehicle.drag import DragModel
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
-from wind_vector_estimator.core.vehicle.wrench import PropulsionWrench, WrenchStatus
+from wind_vector_estimator.core.vehicle.wrench import WrenchStatus
 
 GRAVITY = np.array([0.0, 0.0, -9.81])
 TWO_PI = 2.0 * math.pi
@@ -113,7 +106,7 @@ class Vehicle:
                               prefix=f"{self.names[0]}.")
         self.diameter = rotor["diameter"]
         self.tables = load_propeller_tables(rotor["torque_coefficient_table"], "table")
-        self.G = PropulsionWrench(self.geometry).G
+        self.G = self.geometry.matrix()
 
     def hover_constants(self, rpm: float) -> tuple[float, float]:
         """(k [N s^2], k_Q [N m s^2]) of the hover model F = k n^2, Q = k_Q n^2 (n in
@@ -152,43 +145,22 @@ def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
     files = vehicle.files
     rpm_ref = vehicle.hover_rpm()
     rpm = vehicle.allocation(point, rpm_ref)
-    values = {**load_params_file(files, "/propeller_sim"), "duration": duration,
-              "wind.speed.times": [0.0], "wind.speed.values": [point.wind_speed],
-              "wind.angle.times": [0.0], "wind.angle.values": [point.wind_azimuth],
-              "wind.elevation.times": [0.0], "wind.elevation.values": [point.wind_elevation]}
+    overrides = {"duration": duration,
+                 "wind.speed.times": [0.0], "wind.speed.values": [point.wind_speed],
+                 "wind.angle.times": [0.0], "wind.angle.values": [point.wind_azimuth],
+                 "wind.elevation.times": [0.0], "wind.elevation.values": [point.wind_elevation]}
     for name, r in zip(vehicle.names, rpm, strict=True):
-        values[f"{name}.speed_command.times"] = [0.0]
-        values[f"{name}.speed_command.values"] = [float(r)]
-    config, _ = sim_config(values)
-    samples = Simulator(config).run()
-    t = np.array([s.time for s in samples])
-    rotors = {}
-    for i, name in enumerate(vehicle.names):
-        setup = rotor_setup(load_params_file(files, f"/{name}/observer"), name)
-        cols = np.array([(s.rotors[i].current, s.rotors[i].angular_velocity,
-                          s.rotors[i].angle) for s in samples])
-        out = setup.estimator().process_batch(t, cols[:, 0], cols[:, 1], cols[:, 2])
-        out.update(ThrustModel(setup.thrust).loads_batch(
-            out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
-            out["status"]))
-        rotors[name] = out
-    pipeline = WindPipeline(pipeline_config(load_params_file(files, "/fusion")))
-    wind = pipeline.run_batch(np.rint(t * NS_PER_S).astype(np.int64),
-                              [rotors[r] for r in pipeline.config.rotors])
+        overrides[f"{name}.speed_command.times"] = [0.0]
+        overrides[f"{name}.speed_command.values"] = [float(r)]
+    run = simulate_and_estimate(files, overrides)
+    t, wind = run.time, run.wind
     outputs = VehicleOutputs(vehicle.geometry, vehicle.drag)
-    cols = {k: np.column_stack([rotors[r][k] for r in vehicle.geometry.names]) for k in (
-        "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
-        "thrust_available")}
-    w_status, w, w_cov = outputs.wrench_batch(
-        cols["status"], cols["thrust"], cols["thrust_variance"], cols["counter_torque"],
-        cols["counter_torque_variance"], cols["thrust_available"].astype(bool))
+    w_status, w, w_cov = outputs.wrench_of_rotors(run.rotors)
     _, drag, d_cov = outputs.force_batch(wind)
-    true_thrust = np.array([[r.true_thrust for r in s.rotors] for s in samples])
-    true_torque = np.array([[r.true_torque for r in s.rotors] for s in samples])
-    true_w, _ = PropulsionWrench(vehicle.geometry).compute(
+    true_thrust, true_torque = run.true_thrust, run.true_torque
+    true_w, _ = outputs.wrench.compute(
         true_thrust, np.zeros_like(true_thrust), true_torque, np.zeros_like(true_torque))
-    true_v = np.array([s.wind_velocity for s in samples])
-    true_drag, _ = DragModel(vehicle.drag).force(true_v, np.zeros((len(t), 9)))
+    true_drag, _ = outputs.drag.force(run.true_velocity, np.zeros((len(t), 9)))
     sel = (t >= window[0]) & (t < window[1])
     weight = vehicle.mass * GRAVITY
     true_c = -(true_w[sel, :3] + true_drag[sel] + weight)
@@ -197,7 +169,8 @@ def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
     k, _ = vehicle.hover_constants(rpm_ref)
     return Result(point, rpm, true_c.mean(axis=0), wv_c.mean(axis=0),
                   -point.push * np.asarray(point.wall), true_thrust[sel].mean(axis=0),
-                  cols["thrust"][sel].mean(axis=0), k * (rpm / 60.0) ** 2,
+                  np.column_stack([run.rotors[r]["thrust"] for r in vehicle.names])[sel]
+                  .mean(axis=0), k * (rpm / 60.0) ** 2,
                   true_drag[sel].mean(axis=0), drag[sel].mean(axis=0),
                   float(np.mean(w_status[sel] == WrenchStatus.OK)),
                   float(np.mean(wind["status"][sel] == WindStatus.OK)),

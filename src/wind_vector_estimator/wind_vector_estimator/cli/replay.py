@@ -224,12 +224,7 @@ def _vehicle_columns(fusion_values, config, names, rotor_out, wind):
     vehicle = VehicleOutputs(geometry, drag_config(fusion_values))
     header, cols = [], []
     if geometry is not None:
-        rows = {k: np.column_stack([rotor_out[r][k] for r in geometry.names]) for k in (
-            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
-            "thrust_available")}
-        status, w, cov = vehicle.wrench_batch(
-            rows["status"], rows["thrust"], rows["thrust_variance"], rows["counter_torque"],
-            rows["counter_torque_variance"], rows["thrust_available"].astype(bool))
+        status, w, cov = vehicle.wrench_of_rotors(rotor_out)
         header += [f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]
         header += ["propulsion_status"]
         header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"]

@@ -112,6 +112,17 @@ class VehicleOutputs:
                                      counter_torque_variance)
         return wrench_status(status, thrust_available), w, cov
 
+    def wrench_of_rotors(self, rotors: dict[str, dict[str, np.ndarray]]
+                         ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """:meth:`wrench_batch` of the rotors' estimate arrays (dicts by rotor name with
+        the RotorEstimate and RotorLoads fields)."""
+        rows = {k: np.column_stack([rotors[r][k] for r in self.rotors]) for k in (
+            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
+            "thrust_available")}
+        return self.wrench_batch(rows["status"], rows["thrust"], rows["thrust_variance"],
+                                 rows["counter_torque"], rows["counter_torque_variance"],
+                                 rows["thrust_available"].astype(bool))
+
     def force_batch(self, wind: dict[str, np.ndarray]
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
