@@ -124,15 +124,6 @@ class Run:
                                   for node, n in need.items())
 
 
-def truth_angle_rotors(fused) -> list[str]:
-    """The rotors whose axes' plane the simulator measures the true angle in: the fused
-    rotors' (the estimate's plane). One fused rotor has no plane: the rotor twice, which
-    the simulator treats as parallel axes (the truth's angle is then the body azimuth,
-    while the one-rotor estimate reports its angle as unobserved)."""
-    fused = list(fused)
-    return fused if len(fused) != 1 else fused * 2
-
-
 def ros_args(files: list[str]) -> list[str]:
     args = ["--ros-args"]
     for f in files:
@@ -197,8 +188,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
             return recorder, {}, False
         # the observers are wired directly; a bag's recorder subscribes motor_state
         overrides = [Parameter("wait_for_subscribers", value=int(run.bag)),
-                     Parameter("truth_angle_rotors", value=truth_angle_rotors(
-                         fusion.config.rotors))]
+                     Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
         if rate_factor is not None:
             overrides.append(Parameter("rate_factor", value=float(rate_factor)))
         if record is not None:
@@ -273,7 +263,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
             print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
         extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
-                 "-p", f"truth_angle_rotors:=[{','.join(truth_angle_rotors(run.fused))}]"]
+                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
         if run.world:
             extra += ["-p", "odometry.wait_for_subscribers:=1"]
         if rate_factor is not None:
