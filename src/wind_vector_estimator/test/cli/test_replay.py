@@ -221,3 +221,24 @@ def test_missing_samples_and_topics_of_a_bag(params, tmp_path, capsys):
     assert main([*args, "--input", str(tmp_path / "run.mcap"), "--namespace", "uav9"]) == 2
     err = capsys.readouterr().err
     assert "no topic /uav9/rotor1/motor_state" in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("suffix", [".arrow", ".feather", ".parquet"])
+def test_a_binary_log_gives_the_numbers_of_its_csv_and_binary_output_its_csv(
+        params, tmp_path, suffix):
+    from wind_vector_estimator.io.tables import read_table, write_table
+
+    cols = write_log(tmp_path / "log.csv", n=2500)
+    write_table(tmp_path / f"log{suffix}", list(cols), list(cols.values()))
+    assert main(["--params-file", str(params), "--input", str(tmp_path / "log.csv"),
+                 "--output", str(tmp_path / "est.csv")]) == 0
+    assert main(["--params-file", str(params), "--input", str(tmp_path / f"log{suffix}"),
+                 "--output", str(tmp_path / "est_b.csv")]) == 0
+    # the same text: the same numbers to the bit
+    assert (tmp_path / "est_b.csv").read_bytes() == (tmp_path / "est.csv").read_bytes()
+    assert main(["--params-file", str(params), "--input", str(tmp_path / f"log{suffix}"),
+                 "--output", str(tmp_path / f"est{suffix}")]) == 0
+    text, binary = read_table(tmp_path / "est.csv"), read_table(tmp_path / f"est{suffix}")
+    assert list(binary) == list(text)
+    for k in text:
+        assert np.array_equal(binary[k].view(np.int64), text[k].view(np.int64)), k

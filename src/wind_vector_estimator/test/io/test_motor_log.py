@@ -109,3 +109,39 @@ def test_a_row_of_empty_cells_is_skipped_and_cells_elsewhere_do_not_count(tmp_pa
     path.write_text("time,current_1,omega_1,odom_x\n0.0,0.3,261.8,\n0.001,0.31,261.9,1\n")
     cols, bad = read_motor_log(path, 1, need_angle=False)
     assert bad == 0 and cols["omega_1"].tolist() == [261.8, 261.9]
+
+
+@pytest.mark.parametrize("suffix", [".arrow", ".parquet"])
+def test_a_binary_log_reads_as_its_csv(tmp_path, suffix):
+    rng = np.random.default_rng(1)
+    names = ["time", "current_1", "omega_1", "angle_1", "voltage_1", "true_x"]
+    cols = [np.arange(500) * 1e-3, *rng.normal(size=(5, 500)) * 10.0 ** rng.integers(
+        -8, 8, (5, 1))]
+    write_table(tmp_path / "log.csv", names, cols)
+    write_table(tmp_path / f"log{suffix}", names, cols)
+    a, bad_a = read_motor_log(tmp_path / "log.csv", 1, True, [1])
+    b, bad_b = read_motor_log(tmp_path / f"log{suffix}", 1, True, [1])
+    assert bad_a == bad_b == 0 and list(a) == list(b) == names[:5]
+    for k in a:
+        assert np.array_equal(a[k].view(np.int64), b[k].view(np.int64))
+
+
+def test_a_binary_log_with_nulls_missing_columns_or_text_is_flagged_or_refused(tmp_path):
+    import pyarrow as pa
+    import pyarrow.feather
+
+    pyarrow.feather.write_feather(pa.table({
+        "time": [0.0, 0.001, 0.002], "current_1": pa.array([0.3, None, 0.31]),
+        "omega_1": pa.array([261, 262, 263], pa.int32())}), tmp_path / "n.arrow")
+    cols, bad = read_motor_log(tmp_path / "n.arrow", 1, False)
+    assert bad == 1 and math.isnan(cols["current_1"][1])
+    assert cols["omega_1"].tolist() == [261.0, 262.0, 263.0]
+    with pytest.raises(LogError, match=r"missing column\(s\) angle_1"):
+        read_motor_log(tmp_path / "n.arrow", 1, True)
+    pyarrow.feather.write_feather(pa.table({"time": [0.0], "current_1": ["a"],
+                                            "omega_1": [1.0]}), tmp_path / "s.arrow")
+    with pytest.raises(LogError, match="current_1 is string, not a number"):
+        read_motor_log(tmp_path / "s.arrow", 1, False)
+    (tmp_path / "bad.parquet").write_text("time,current_1,omega_1\n0,1,2\n")
+    with pytest.raises(LogError, match="not a readable parquet table"):
+        read_motor_log(tmp_path / "bad.parquet", 1, False)

@@ -1,8 +1,15 @@
 import csv
 
 import numpy as np
+import pytest
 
-from wind_vector_estimator.io.tables import read_table, write_table
+from wind_vector_estimator.io.tables import (
+    binary_header,
+    read_binary_columns,
+    read_table,
+    table_format,
+    write_table,
+)
 
 
 def awkward_doubles(n=20000, seed=3):
@@ -66,3 +73,55 @@ def test_a_long_table_formatted_in_parts_is_the_same_text(tmp_path, monkeypatch)
     monkeypatch.setattr(tables, "PART_ROWS", 300)
     write_table(tmp_path / "parts.csv", ["x"], [x])
     assert (tmp_path / "parts.csv").read_bytes() == (tmp_path / "one.csv").read_bytes()
+
+
+@pytest.mark.parametrize("suffix", [".arrow", ".feather", ".parquet"])
+def test_binary_tables_round_trip_every_double_and_integer_exactly(tmp_path, suffix):
+    x = awkward_doubles()
+    status = np.arange(len(x)) % 7
+    path = tmp_path / f"t{suffix}"
+    write_table(path, ["x", "status"], [x, status], integer=["status"])
+    assert table_format(path) != "csv"
+    assert binary_header(path) == ["x", "status"]
+    back = read_table(path)
+    assert list(back) == ["x", "status"]
+    assert np.array_equal(back["x"].view(np.int64), x.view(np.int64))  # every bit, NaN too
+    assert np.array_equal(back["status"], status)
+    # the integer column is stored as an integer, the doubles as float64
+    import pyarrow.feather
+    import pyarrow.parquet
+
+    schema = (pyarrow.parquet.read_schema(path) if suffix == ".parquet"
+              else pyarrow.feather.read_table(path).schema)
+    assert [str(t) for t in schema.types] == ["double", "int64"]
+
+
+@pytest.mark.parametrize("suffix", [".arrow", ".parquet"])
+def test_binary_and_csv_tables_read_back_the_same_numbers(tmp_path, suffix):
+    x = awkward_doubles(n=3000)
+    write_table(tmp_path / "t.csv", ["a", "b"], [x, x[::-1]])
+    write_table(tmp_path / f"t{suffix}", ["a", "b"], [x, x[::-1]])
+    csv_back, binary_back = read_table(tmp_path / "t.csv"), read_table(tmp_path / f"t{suffix}")
+    for k in ("a", "b"):
+        assert np.array_equal(csv_back[k], binary_back[k], equal_nan=True)
+
+
+def test_binary_nulls_read_as_nan_and_are_counted_and_text_is_refused(tmp_path):
+    import pyarrow as pa
+    import pyarrow.feather
+
+    pyarrow.feather.write_feather(pa.table({"a": pa.array([1.0, None, 3.0]),
+                                            "i": pa.array([1, 2, None]),
+                                            "s": pa.array(["x", "y", "z"])}),
+                                  tmp_path / "n.arrow")
+    cols, nulls = read_binary_columns(tmp_path / "n.arrow", ["a", "i"])
+    assert nulls == 2
+    assert cols["a"][0] == 1.0 and np.isnan(cols["a"][1]) and cols["i"].tolist()[:2] == [1, 2]
+    assert np.isnan(cols["i"][2]) and cols["i"].dtype == np.float64
+    with pytest.raises(TypeError, match="column s is string"):
+        read_binary_columns(tmp_path / "n.arrow", ["s"])
+
+
+def test_repeated_names_are_refused_in_a_binary_table(tmp_path):
+    with pytest.raises(ValueError, match="repeated"):
+        write_table(tmp_path / "t.parquet", ["a", "a"], [np.zeros(2), np.ones(2)])

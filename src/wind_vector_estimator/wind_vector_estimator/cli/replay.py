@@ -1,13 +1,15 @@
 """wind_replay: offline estimation of a logged run with the same core, no ROS graph.
 
-    wind_replay --params-file P.yaml [--params-file MORE.yaml] --input LOG.csv|RUN.mcap \\
-                --output EST.csv|EST.mcap [--namespace NS] [--cq-table CQ.csv]
-                [--odometry ODOM.csv]
+    wind_replay --params-file P.yaml [--params-file MORE.yaml]
+                --input LOG.csv|LOG.arrow|LOG.parquet|RUN.mcap
+                --output EST.csv|EST.arrow|EST.parquet|EST.mcap [--namespace NS]
+                [--cq-table CQ.csv] [--odometry ODOM.csv]
 
-Input, by its name: a CSV log (or CSV.gz), or a ROS 2 bag (``.mcap``, ``.db3``, or a
-rosbag2 directory with metadata.yaml).
+Input, by its name: a CSV log (or CSV.gz), the same columns as a binary table
+(``.arrow`` / ``.feather``: Arrow IPC, or ``.parquet``; :mod:`..io.tables`), or a ROS 2
+bag (``.mcap``, ``.db3``, or a rosbag2 directory with metadata.yaml).
 
-* CSV: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``),
+* CSV or binary table: ``time`` [s] and, for each rotor i = 1..N (the order of ``rotor_names``),
   ``current_i`` [A] and ``omega_i`` [rad/s], optionally ``angle_i`` [rad] (needed for
   ``measurement: angle``) and ``voltage_i`` [V] (the bus voltage, needed for a rotor
   whose ``torque_input`` is ``electrical_power``; ``current_i`` is then the
@@ -18,7 +20,9 @@ rosbag2 directory with metadata.yaml).
   first appear), ``voltage`` where MotorState has it. A rotor without a sample at a
   row's stamp is flagged there (INVALID_INPUT), as a bad CSV cell.
 
-Output, by its name: a CSV, or a bag (``.mcap``, ``.db3``) of what the nodes publish:
+Output, by its name: a CSV, a binary table (``.arrow``, ``.feather``, ``.parquet``: the
+CSV's columns, doubles as float64, statuses as int64), or a bag (``.mcap``, ``.db3``)
+of what the nodes publish:
 ``<NS>/<rotor>/airflow`` (wind_msgs/RotorAirflow: stamp, frame and sequence of the
 input sample; a CSV row k is sequence k and frame ``<rotor>``, as the simulator
 publishes), ``<NS>/wind`` (wind_msgs/WindEstimate, frame ``body_frame``) and, unless
@@ -44,8 +48,8 @@ diagonal of its covariance ``propulsion_force_variance_x``.. [N^2],
 (as wind_msgs/ForceEstimate) ``wind_force_x``, ``_y``, ``_z`` [N] and the upper triangle
 of its covariance ``wind_force_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``,
 ``_zz`` [N^2]. Doubles are written in their shortest exact form
-(they read back bit for bit). A bag output has the topics above (not the world
-wind, thrust wrench or wind force columns).
+(they read back bit for bit; a binary table holds the float64 values themselves).
+A bag output has the topics above (not the world wind, thrust wrench or wind force columns).
 
 Parameters are read from the params files as the nodes would read them (node
 ``<NS>/<rotor>/observer`` for each rotor, ``<NS>/fusion`` for the fusion). ``--cq-table``
@@ -187,7 +191,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
 
 def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind: dict,
               world=None, vehicle=([], [])) -> None:
-    """The estimate CSV (columns: the module docstring), with ``world`` (header, columns)
+    """The estimate table, CSV or binary by ``path``'s suffix (columns: the module
+    docstring), with ``world`` (header, columns)
     appended when there is odometry, then the thrusts and ``vehicle`` (header, columns)."""
     header = ["time"]
     cols = [t]
@@ -244,11 +249,13 @@ def main(argv: list[str] | None = None) -> int:
         "(same core as the nodes, no ROS graph).")
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
-    parser.add_argument("--input", required=True, help="log CSV (or .csv.gz): time, "
+    parser.add_argument("--input", required=True, help="log CSV (or .csv.gz, .arrow, "
+                        ".feather, .parquet): time, "
                         "current_i, omega_i [, angle_i] [, voltage_i]; or a ROS 2 bag "
                         "(.mcap, .db3, or a rosbag2 directory) with <rotor>/motor_state")
-    parser.add_argument("--output", required=True, help="estimates to write: CSV, or a "
-                        "bag (.mcap, .db3) of the nodes' topics")
+    parser.add_argument("--output", required=True, help="estimates to write: CSV, "
+                        ".arrow/.feather or .parquet, or a bag (.mcap, .db3) of the nodes' "
+                        "topics")
     parser.add_argument("--namespace", default="", help="the vehicle's namespace: of the "
                         "bag's topics and of the nodes in the params files (as wind_stack's)")
     parser.add_argument("--cq-table", help="C_Q CSV replacing every rotor's table")

@@ -20,13 +20,21 @@ from wind_vector_estimator.config.build import world_wind_config
 from wind_vector_estimator.config.loading import merged
 from wind_vector_estimator.core.frames.world import WorldWindTransform
 from wind_vector_estimator.io.odometry_log import odometry_samples, read_odometry
-from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, COVARIANCE_INDEX, read_table
+from wind_vector_estimator.io.tables import (
+    COVARIANCE_COLUMNS,
+    COVARIANCE_INDEX,
+    binary_header,
+    read_table,
+    table_format,
+)
 
 #: The motor log's column that says it carries odometry.
 LOG_MARK = "odom_orientation_w"
 
 
 def log_has_odometry(path: str | Path) -> bool:
+    if table_format(path) != "csv":
+        return LOG_MARK in binary_header(path)
     with Path(path).open(newline="") as f:
         return LOG_MARK in [h.strip() for h in next(csv.reader(f), [])]
 

@@ -8,6 +8,10 @@ other columns (e.g. the simulator's ``true_*``) are ignored unless asked for as
 estimator flags their rows. A file whose name ends in ``.gz`` is read as gzip. Rows
 whose time goes backwards are kept as they are: the estimator flags them.
 
+A binary table (``.arrow``, ``.feather``: Arrow IPC; ``.parquet``; see
+:mod:`.tables`) has the same columns, numeric (read as float64: exactly the values
+stored); a null is a bad cell (NaN, counted).
+
 A clean file is parsed by pyarrow's CSV reader (:func:`.tables.read_columns`: C++,
 multi-threaded, only the wanted columns converted); a file it refuses (a non-numeric
 cell, a short row) or with empty cells in the wanted columns is read again cell by
@@ -24,7 +28,13 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.io.tables import csv_modules, read_columns
+from wind_vector_estimator.io.tables import (
+    binary_header,
+    csv_modules,
+    read_binary_columns,
+    read_columns,
+    table_format,
+)
 
 
 class LogError(Exception):
@@ -59,26 +69,27 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
           ) -> tuple[dict[str, np.ndarray], int]:
     need_extra = list(need_extra)
     optional = set(extra) | set(need_extra)
-    with _open(path) as f:
-        reader = csv.reader(f)
-        header = next(reader, None)
-        if not header:
-            raise LogError(f"{path}: empty file (a header row is required)")
-        header = [h.strip() for h in header]
-        required = ["time"] + [f"{c}_{i}" for i in range(1, n_rotors + 1)
-                               for c in ("current", "omega")]
-        if need_angle:
-            required += [f"angle_{i}" for i in range(1, n_rotors + 1)]
-        required += [f"voltage_{i}" for i in need_voltage]
-        missing = [c for c in required + need_extra if c not in header]
-        if missing:
-            raise LogError(f"{path}: missing column(s) {', '.join(missing)} "
-                           f"(the params give {n_rotors} rotors; found: {', '.join(header)})")
-        rotor_columns = {f"{c}_{i}" for i in range(1, n_rotors + 1)
-                         for c in ("angle", "voltage")}
-        wanted = list(dict.fromkeys(c for c in header if c in required or c in rotor_columns
-                                    or c in optional))
-        index = {c: header.index(c) for c in wanted}
+    binary = table_format(path) != "csv"
+    header = _binary_header(path) if binary else _csv_header(path)
+    required = ["time"] + [f"{c}_{i}" for i in range(1, n_rotors + 1)
+                           for c in ("current", "omega")]
+    if need_angle:
+        required += [f"angle_{i}" for i in range(1, n_rotors + 1)]
+    required += [f"voltage_{i}" for i in need_voltage]
+    missing = [c for c in required + need_extra if c not in header]
+    if missing:
+        raise LogError(f"{path}: missing column(s) {', '.join(missing)} "
+                       f"(the params give {n_rotors} rotors; found: {', '.join(header)})")
+    rotor_columns = {f"{c}_{i}" for i in range(1, n_rotors + 1)
+                     for c in ("angle", "voltage")}
+    wanted = list(dict.fromkeys(c for c in header if c in required or c in rotor_columns
+                                or c in optional))
+    index = {c: header.index(c) for c in wanted}
+    if binary:
+        try:
+            return read_binary_columns(path, wanted)
+        except TypeError as exc:
+            raise LogError(f"{path}: {exc}") from None
     pa, _ = csv_modules()
     try:  # fast path: pyarrow's parser, for a clean file
         columns, empty = read_columns(path, wanted, _unique(header))
@@ -105,6 +116,23 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
             rows.append(values)
     data = np.array(rows, dtype=float).reshape(len(rows), len(wanted))
     return {c: data[:, k] for k, c in enumerate(wanted)}, bad
+
+
+def _csv_header(path: Path) -> list[str]:
+    with _open(path) as f:
+        header = next(csv.reader(f), None)
+    if not header:
+        raise LogError(f"{path}: empty file (a header row is required)")
+    return [h.strip() for h in header]
+
+
+def _binary_header(path: Path) -> list[str]:
+    """The column names of a binary table; a file that is not one is a LogError."""
+    pa, _ = csv_modules()
+    try:
+        return binary_header(path)
+    except (pa.ArrowInvalid, pa.ArrowTypeError) as exc:
+        raise LogError(f"{path}: not a readable {table_format(path)} table ({exc})") from None
 
 
 def _unique(header: list[str]) -> list[str]:

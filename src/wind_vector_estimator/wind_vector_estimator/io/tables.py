@@ -1,9 +1,16 @@
-"""Numeric CSV tables: estimates out (exact round trip), any numeric CSV in.
+"""Numeric tables: estimates out (exact round trip), any numeric table in.
 
-Both directions use pyarrow's CSV writer and reader (C++, multi-threaded reading).
-The writer formats a double as the shortest decimal that reads back as the same
-double (``0.1``, ``1e-07``, ``-0``, ``inf``, ``nan``): every double round-trips exactly,
-through pyarrow, Python's ``float`` or numpy alike (test/io/test_tables.py).
+Formats, by the file's name (:func:`table_format`): CSV (``.csv``, read also as
+``.csv.gz``), and two binary columnar formats of Apache Arrow, for long logs: Arrow IPC
+/ Feather v2 (``.arrow``, ``.feather``; uncompressed) and Parquet (``.parquet``; plain
+encoding, uncompressed). A binary table stores each column as float64 (integer columns,
+e.g. statuses, as int64): every value reads back bit for bit, and reading or writing it
+is a copy, with no text to parse or format.
+
+CSV in both directions uses pyarrow's CSV writer and reader (C++, multi-threaded
+reading). The writer formats a double as the shortest decimal that reads back as the
+same double (``0.1``, ``1e-07``, ``-0``, ``inf``, ``nan``): every double round-trips
+exactly, through pyarrow, Python's ``float`` or numpy alike (test/io/test_tables.py).
 """
 
 from __future__ import annotations
@@ -22,6 +29,16 @@ COVARIANCE_INDEX = (0, 1, 2, 4, 5, 8)
 NULL_VALUES = [""]
 
 
+#: Binary table formats by file suffix.
+BINARY_FORMATS = {".arrow": "arrow", ".feather": "arrow", ".parquet": "parquet"}
+
+
+def table_format(path: str | Path) -> str:
+    """``"arrow"``, ``"parquet"`` (by the suffix, :data:`BINARY_FORMATS`) or ``"csv"``
+    (any other name)."""
+    return BINARY_FORMATS.get(Path(path).suffix.lower(), "csv")
+
+
 def csv_modules():
     """pyarrow's ``pyarrow`` and ``pyarrow.csv`` (imported on first use)."""
     import pyarrow
@@ -38,6 +55,7 @@ def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.nd
     names = list(header)
     if len(names) != len(columns):
         raise ValueError(f"{len(names)} names for {len(columns)} columns")
+    integer = set(integer)
     arrays = []
     for name, c in zip(names, columns, strict=True):
         values = np.asarray(c)
@@ -45,6 +63,12 @@ def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.nd
             arrays.append(pa.array(values.astype(np.int64)))
         else:
             arrays.append(pa.array(values.astype(float, copy=False)))
+    kind = table_format(path)
+    if kind != "csv":
+        if len(set(names)) != len(names):
+            raise ValueError(f"repeated column names in {names}")
+        _write_binary(path, kind, pa.Table.from_arrays(arrays, names=names))
+        return
     with Path(path).open("wb") as f:
         f.write((",".join(names) + "\n").encode())
         if arrays and len(arrays[0]):
@@ -102,7 +126,65 @@ def read_columns(path: str | Path, names: Sequence[str], column_names: Sequence[
 
 
 def read_table(path: str | Path) -> dict[str, np.ndarray]:
-    """Every column of a numeric CSV as a float array (empty cells as NaN)."""
+    """Every column of a numeric table (CSV or binary) as a float array (empty cells,
+    nulls, as NaN)."""
+    if table_format(path) != "csv":
+        names = binary_header(path)
+        return read_binary_columns(path, names)[0]
     with Path(path).open() as f:
         header = f.readline().rstrip("\r\n").split(",")
     return read_columns(path, header, header)[0]
+
+
+def _write_binary(path: str | Path, kind: str, table) -> None:
+    if kind == "arrow":
+        import pyarrow.feather
+
+        pyarrow.feather.write_feather(table, str(path), compression="uncompressed")
+    else:
+        import pyarrow.parquet
+
+        pyarrow.parquet.write_table(table, str(path), compression="none",
+                                    use_dictionary=False, write_statistics=False)
+
+
+def binary_header(path: str | Path) -> list[str]:
+    """The column names of a binary table (its schema, no data read)."""
+    if table_format(path) == "arrow":
+        import pyarrow.ipc
+
+        with pyarrow.memory_map(str(path)) as source:
+            return list(pyarrow.ipc.open_file(source).schema.names)
+    import pyarrow.parquet
+
+    return list(pyarrow.parquet.read_schema(str(path)).names)
+
+
+def read_binary_columns(path: str | Path, names: Sequence[str]
+                        ) -> tuple[dict[str, np.ndarray], int]:
+    """Columns ``names`` of a binary table as float arrays (nulls as NaN) and the number
+    of nulls. Raises ``TypeError`` naming a column that is not numeric."""
+    pa, _ = csv_modules()
+    names = list(names)
+    if table_format(path) == "arrow":
+        import pyarrow.feather
+
+        table = pyarrow.feather.read_table(str(path), columns=names, memory_map=True)
+    else:
+        import pyarrow.parquet
+
+        table = pyarrow.parquet.read_table(str(path), columns=names, use_threads=True)
+    out, empty = {}, 0
+    for n in names:
+        column = table.column(n)
+        kind = column.type
+        if not (pa.types.is_floating(kind) or pa.types.is_integer(kind)
+                or pa.types.is_boolean(kind)):
+            raise TypeError(f"column {n} is {kind}, not a number")
+        if column.null_count:
+            empty += column.null_count
+        values = column.cast(pa.float64()) if kind != pa.float64() else column
+        if column.null_count:
+            values = values.fill_null(np.nan)
+        out[n] = np.array(values.to_numpy())  # a copy: writable, not the map
+    return out, empty
