@@ -145,20 +145,32 @@ def direction_batch(velocity: np.ndarray, covariance: np.ndarray):
     return az, el, out[0], out[1]
 
 
-def first_order(coefficient: np.ndarray, drive: np.ndarray, start: float) -> np.ndarray:
+def first_order(coefficient: np.ndarray, drive: np.ndarray, start) -> np.ndarray:
     """y[k] = coefficient[k] y[k-1] + drive[k], y[-1] = ``start``: linear filters over the
-    runs of constant coefficient (``lfilter`` steps, as the per-sample recursions do)."""
+    runs of constant coefficient (``lfilter`` steps, as the per-sample recursions do).
+
+    ``drive`` (n,) with a float ``start``, or (n, F) with ``start`` (F,): F filters of the
+    same coefficient at once (each column's numbers are those of its own 1-D call)."""
+    drive = np.asarray(drive, dtype=float)
     n = len(drive)
-    out = np.empty(n)
+    out = np.empty(drive.shape)
     if n == 0:
         return out
-    bounds = np.flatnonzero(np.diff(coefficient)) + 1
-    y = start
-    for a, b in zip(np.concatenate(([0], bounds)), np.concatenate((bounds, [n])), strict=True):
+    coefficient = np.asarray(coefficient, dtype=float)
+    y = np.asarray(start, dtype=float)
+    k0 = coefficient[0]
+    bounds = np.flatnonzero(coefficient[1:] != coefficient[:-1]) + 1 if \
+        (coefficient != k0).any() else ()
+    a = 0
+    for b in (*bounds, n):
         k = float(coefficient[a])
-        out[a:b] = lfilter([1.0], [1.0, -k], drive[a:b], zi=[k * y])[0]
-        y = float(out[b - 1])
+        out[a:b] = lfilter(_ONE, [1.0, -k], drive[a:b], axis=0, zi=(k * y)[None])[0]
+        y = out[b - 1]
+        a = b
     return out
+
+
+_ONE = np.ones(1)
 
 
 def hold_batch(out: dict[str, np.ndarray], mask: np.ndarray, status: np.ndarray,

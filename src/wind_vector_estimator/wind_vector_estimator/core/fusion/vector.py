@@ -89,6 +89,11 @@ LAG_GATE = 14.0
 MIN_VARIANCE = 1e-8
 #: Added to 2 Cov q in the lag test, so that a noiseless run does not divide by 0.
 _FLOOR = MIN_VARIANCE * np.eye(3)
+#: A symmetric 3x3 as its upper triangle: the (row, column) indices, the diagonal's
+#: positions in it, and the full matrix's entries as positions in it.
+_UPPER = (np.array([0, 0, 0, 1, 1, 2]), np.array([0, 1, 2, 1, 2, 2]))
+_DIAGONAL = [0, 3, 5]
+_FULL = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
 
 
 @dataclass(frozen=True)
@@ -191,6 +196,7 @@ class VectorFusion:
         self._w = np.array(config.sensitivity_gain)
         self._psi = np.array(config.sensitivity_phase)
         self.geometry_rank = span(self.A)[0]
+        self._AA = self.A[:, _UPPER[0]] * self.A[:, _UPPER[1]]  # a_i a_i', upper triangles
         # The angle's plane: the first two rotors' (as the paper's alpha), if any.
         self._plane = None
         if self.n >= 2:
@@ -354,85 +360,88 @@ class VectorFusion:
 
     # ----------------------------------------------------------------------- batch
     def update_batch(self, estimates) -> dict[str, np.ndarray]:
-        """:meth:`update` over arrays (the rotors' dicts named as RotorEstimate)."""
+        """:meth:`update` over arrays (the rotors' dicts named as RotorEstimate).
+
+        In the linear case every rotor's terms lie along its axis: H_i = a_i, so
+        X_i = x_i a_i (x_i = sigma_i w_i), c_i = gamma_i a_i, m_i = beta_i a_i, and the sums
+        over the rotors are products with the table of the axes' outer products
+        a_i a_i' (upper triangles). The recursions are first-order filters over the
+        samples (:func:`first_order`, all those of one coefficient in one call)::
+
+            gamma_i = lambda rho_i gamma_i + x_i          beta_i = lambda beta_i + mu_i w_i
+            V_S = lambda^2 V_S + sum_i (2 lambda rho_i gamma_i,prev + x_i) x_i a_i a_i'
+            M R_m M' = (1 - r) sum_i beta_i^2 a_i a_i' + r (sum_i beta_i a_i)(...)'
+        """
         if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
             return self._update_loop(estimates)
         lam, n_r = self._lam, self.n
-        status = np.array([np.asarray(f["status"]) for f in estimates])          # (N, n)
-        n = status.shape[1]
+
+        def rows(name):  # (n, N): one column per rotor
+            return np.column_stack([np.asarray(f[name], dtype=float) for f in estimates])
+
+        status = np.column_stack([np.asarray(f["status"]) for f in estimates])
+        n = len(status)
         use = np.isin(status, _MEASURED)
-        used = use.any(axis=0)
-        all_unusable = np.isin(status, _UNUSABLE).all(axis=0)
-        var = np.array([np.asarray(f["inflow_velocity_variance"], dtype=float)
-                        for f in estimates])
-        z = np.array([np.asarray(f["inflow_velocity"], dtype=float) for f in estimates])
-        rho = np.array([np.asarray(f["inflow_velocity_correlation"], dtype=float)
-                        for f in estimates])
-        sd = np.sqrt(np.array([np.asarray(f["inflow_velocity_noise_variance"], dtype=float)
-                               for f in estimates]))
-        mu = np.array([np.asarray(f["inflow_velocity_model_error"], dtype=float)
-                       for f in estimates])
-        w = np.where(use, 1.0 / np.maximum(var, MIN_VARIANCE), 0.0)             # (N, n)
-        A = self.A
-        # R and S: linear filters over the samples that use a rotor (held elsewhere).
+        used = use.any(axis=1)
+        z, rho = rows("inflow_velocity"), rows("inflow_velocity_correlation")
+        w = np.where(use, 1.0 / np.maximum(rows("inflow_velocity_variance"), MIN_VARIANCE),
+                     0.0)
+        x = np.sqrt(rows("inflow_velocity_noise_variance")) * w
+        A, AA, J, K = self.A, self._AA, _UPPER[0], _UPPER[1]
         decay = np.where(used, lam, 1.0)
-        floor = np.where(used, (1.0 - lam) * self._eps, 0.0)
-        G = np.einsum("in,ij,ik->njk", w, A, A) + floor[:, None, None] * np.eye(3)
-        R = np.empty((n, 3, 3))
-        for j in range(3):
-            for k in range(j, 3):
-                R[:, j, k] = first_order(decay, G[:, j, k], float(self.R[j, k]))
-                R[:, k, j] = R[:, j, k]
-        drive_S = np.einsum("in,ij->nj", w * np.where(use, z, 0.0), A)
-        S = np.column_stack([first_order(decay, drive_S[:, j], float(self.S[j]))
-                             for j in range(3)])
+        # R (upper triangle), S and beta: filters of coefficient lambda over the samples
+        # that use a rotor (held elsewhere).
+        G = w @ AA
+        G[:, _DIAGONAL] += np.where(used, (1.0 - lam) * self._eps, 0.0)[:, None]
+        filtered = first_order(decay, np.concatenate(
+            (G, np.where(use, w * z, 0.0) @ A, rows("inflow_velocity_model_error") * w),
+            axis=1), np.concatenate((self.R[J, K], self.S, np.sum(self.m * A, axis=1))))
+        R = filtered[:, _FULL]
+        S = filtered[:, 6:9]
+        beta = filtered[:, 9:]
         q = np.linalg.solve(R, S[:, :, None])[:, :, 0]
-        # The error recursion.
-        B = w.T[:, :, None] * A[None, :, :]                                     # (n, N, 3)
-        X = sd.T[:, :, None] * B
-        c = np.empty((n, n_r, 3))
-        m = np.empty((n, n_r, 3))
-        for i in range(n_r):
-            coef_c = np.where(used, lam * rho[i], rho[i])
-            for j in range(3):
-                c[:, i, j] = first_order(coef_c, X[:, i, j], float(self.c[i, j]))
-                m[:, i, j] = first_order(decay, mu[i] * B[:, i, j], float(self.m[i, j]))
-        prev_c = np.concatenate((self.c[None], c[:-1]), axis=0)
-        cross = np.einsum("ni,nij,nik->njk", rho.T, prev_c, X)
-        drive_V = np.where(used[:, None, None], lam * (cross + cross.transpose(0, 2, 1))
-                           + np.einsum("nij,nik->njk", X, X), 0.0)
-        coef_V = np.where(used, lam * lam, 1.0)
-        VS = np.empty((n, 3, 3))
-        for j in range(3):
-            for k in range(j, 3):
-                VS[:, j, k] = first_order(coef_V, drive_V[:, j, k], float(self.VS[j, k]))
-                VS[:, k, j] = VS[:, j, k]
+        # The noise's memory gamma_i (coefficient lambda rho_i), rotors of one rho together.
+        gamma = np.empty((n, n_r))
+        coef = np.where(used[:, None], lam * rho, rho)
+        gamma0 = np.sum(self.c * A, axis=1)
+        todo = list(range(n_r))
+        while todo:
+            same = [j for j in todo if np.array_equal(coef[:, j], coef[:, todo[0]])]
+            todo = [j for j in todo if j not in same]
+            gamma[:, same] = first_order(coef[:, same[0]], x[:, same], gamma0[same])
+        prev = np.concatenate((gamma0[None], gamma[:-1]))
+        drive_V = np.where(used[:, None], ((2.0 * lam) * rho * prev + x) * x, 0.0) @ AA
+        VS = first_order(np.where(used, lam * lam, 1.0), drive_V, self.VS[J, K])
+        r_m = self.config.model_correlation
+        model = (1.0 - r_m) * ((beta * beta) @ AA)
+        if r_m:
+            total = beta @ A
+            model += r_m * total[:, J] * total[:, K]
         Rinv = np.linalg.inv(R)
-        MRM = np.einsum("nij,ik,nkl->njl", m, self._Rm, m)
-        cov_q = np.einsum("nij,njk,nlk->nil", Rinv, VS + MRM, Rinv)
+        cov_q = Rinv @ (VS + model)[:, _FULL] @ Rinv.transpose(0, 2, 1)
         cov_q = 0.5 * (cov_q + cov_q.transpose(0, 2, 1))
         # The lag: innovations against the previous sample's estimate, averaged as S.
         q_prev = np.concatenate((self.q[None], q[:-1]))
-        r = np.where(use, z - (q_prev @ A.T).T, 0.0)                             # (n, N)
-        drive_D = np.einsum("in,ij->nj", w * r, A)
-        D = np.column_stack([first_order(decay, drive_D[:, j], float(self.D[j]))
-                             for j in range(3)])
-        lag = np.einsum("nij,nj->ni", Rinv, D)
-        gate = np.einsum("ni,ni->n", lag,
-                         np.linalg.solve(2.0 * cov_q + _FLOOR, lag[:, :, None])[:, :, 0])
-        published = cov_q + np.where((gate > LAG_GATE)[:, None, None],
-                                     np.einsum("ni,nj->nij", lag, lag), 0.0)
-        masks = (use.astype(np.int64) << np.arange(n_r)[:, None]).sum(axis=0)
-        out = self._outputs_batch(q, published, masks)
+        r = np.where(use, z - q_prev @ A.T, 0.0)                                 # (n, N)
+        D = first_order(decay, (w * r) @ A, self.D)
+        lag = (Rinv @ D[:, :, None])[:, :, 0]
+        gate = np.sum(lag * np.linalg.solve(2.0 * cov_q + _FLOOR, lag[:, :, None])[:, :, 0],
+                      axis=1)
+        lagging = gate > LAG_GATE
+        if lagging.any():
+            cov_q[lagging] += lag[lagging, :, None] * lag[lagging, None, :]
+        masks = use.astype(np.int64) @ (1 << np.arange(n_r, dtype=np.int64))
+        out = self._outputs_batch(q, cov_q, masks)
         held = ~used
         if held.any():
+            all_unusable = np.isin(status, _UNUSABLE).all(axis=1)
             hold_batch(out, held, np.where(all_unusable, WindStatus.INVALID,
                                            WindStatus.DEGRADED).astype(np.uint8), self.last)
         if n:
-            self.q, self.R, self.S, self.VS = q[-1].copy(), R[-1].copy(), S[-1].copy(), \
-                VS[-1].copy()
+            self.q, self.R, self.S = q[-1].copy(), R[-1].copy(), S[-1].copy()
+            self.VS = VS[-1][_FULL]
             self.D = D[-1].copy()
-            self.c, self.m = c[-1].copy(), m[-1].copy()
+            self.c, self.m = gamma[-1][:, None] * A, beta[-1][:, None] * A
             self.last = last_sample(out)
         return out
 
