@@ -60,6 +60,7 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.fusion import symmetric as sym
 from wind_vector_estimator.core.fusion.base import (
     EMPTY_SAMPLE,
     WindSample,
@@ -89,11 +90,6 @@ LAG_GATE = 14.0
 MIN_VARIANCE = 1e-8
 #: Added to 2 Cov q in the lag test, so that a noiseless run does not divide by 0.
 _FLOOR = MIN_VARIANCE * np.eye(3)
-#: A symmetric 3x3 as its upper triangle: the (row, column) indices, the diagonal's
-#: positions in it, and the full matrix's entries as positions in it.
-_UPPER = (np.array([0, 0, 0, 1, 1, 2]), np.array([0, 1, 2, 1, 2, 2]))
-_DIAGONAL = [0, 3, 5]
-_FULL = np.array([[0, 1, 2], [1, 3, 4], [2, 4, 5]])
 
 
 @dataclass(frozen=True)
@@ -196,7 +192,7 @@ class VectorFusion:
         self._w = np.array(config.sensitivity_gain)
         self._psi = np.array(config.sensitivity_phase)
         self.geometry_rank = span(self.A)[0]
-        self._AA = self.A[:, _UPPER[0]] * self.A[:, _UPPER[1]]  # a_i a_i', upper triangles
+        self._AA = self.A[:, sym.UPPER[0]] * self.A[:, sym.UPPER[1]]  # a_i a_i', upper
         # The angle's plane: the first two rotors' (as the paper's alpha), if any.
         self._plane = None
         if self.n >= 2:
@@ -387,19 +383,18 @@ class VectorFusion:
         w = np.where(use, 1.0 / np.maximum(rows("inflow_velocity_variance"), MIN_VARIANCE),
                      0.0)
         x = np.sqrt(rows("inflow_velocity_noise_variance")) * w
-        A, AA, J, K = self.A, self._AA, _UPPER[0], _UPPER[1]
+        A, AA, (J, K) = self.A, self._AA, sym.UPPER
         decay = np.where(used, lam, 1.0)
         # R (upper triangle), S and beta: filters of coefficient lambda over the samples
         # that use a rotor (held elsewhere).
         G = w @ AA
-        G[:, _DIAGONAL] += np.where(used, (1.0 - lam) * self._eps, 0.0)[:, None]
+        G[:, sym.DIAGONAL] += np.where(used, (1.0 - lam) * self._eps, 0.0)[:, None]
         filtered = first_order(decay, np.concatenate(
             (G, np.where(use, w * z, 0.0) @ A, rows("inflow_velocity_model_error") * w),
             axis=1), np.concatenate((self.R[J, K], self.S, np.sum(self.m * A, axis=1))))
-        R = filtered[:, _FULL]
-        S = filtered[:, 6:9]
-        beta = filtered[:, 9:]
-        q = np.linalg.solve(R, S[:, :, None])[:, :, 0]
+        R, S, beta = filtered[:, :6], filtered[:, 6:9], filtered[:, 9:]
+        factor = sym.cholesky(R)
+        q = sym.solve(factor, S)
         # The noise's memory gamma_i (coefficient lambda rho_i), rotors of one rho together.
         gamma = np.empty((n, n_r))
         coef = np.where(used[:, None], lam * rho, rho)
@@ -417,29 +412,28 @@ class VectorFusion:
         if r_m:
             total = beta @ A
             model += r_m * total[:, J] * total[:, K]
-        Rinv = np.linalg.inv(R)
-        cov_q = Rinv @ (VS + model)[:, _FULL] @ Rinv.transpose(0, 2, 1)
-        cov_q = 0.5 * (cov_q + cov_q.transpose(0, 2, 1))
+        cov_q = sym.sandwich(sym.inverse(factor), VS + model)
         # The lag: innovations against the previous sample's estimate, averaged as S.
         q_prev = np.concatenate((self.q[None], q[:-1]))
         r = np.where(use, z - q_prev @ A.T, 0.0)                                 # (n, N)
         D = first_order(decay, (w * r) @ A, self.D)
-        lag = (Rinv @ D[:, :, None])[:, :, 0]
-        gate = np.sum(lag * np.linalg.solve(2.0 * cov_q + _FLOOR, lag[:, :, None])[:, :, 0],
-                      axis=1)
-        lagging = gate > LAG_GATE
+        lag = sym.solve(factor, D)
+        tested = 2.0 * cov_q
+        tested[:, sym.DIAGONAL] += MIN_VARIANCE  # 2 Cov q + floor
+        # (2 Cov q may be indefinite by rounding where a direction is unobserved)
+        lagging = sym.quadratic(sym.cofactor_inverse(tested), lag) > LAG_GATE
         if lagging.any():
-            cov_q[lagging] += lag[lagging, :, None] * lag[lagging, None, :]
+            cov_q[lagging] += lag[lagging][:, J] * lag[lagging][:, K]
         masks = use.astype(np.int64) @ (1 << np.arange(n_r, dtype=np.int64))
-        out = self._outputs_batch(q, cov_q, masks)
+        out = self._outputs_batch(q, sym.full(cov_q), masks)
         held = ~used
         if held.any():
             all_unusable = np.isin(status, _UNUSABLE).all(axis=1)
             hold_batch(out, held, np.where(all_unusable, WindStatus.INVALID,
                                            WindStatus.DEGRADED).astype(np.uint8), self.last)
         if n:
-            self.q, self.R, self.S = q[-1].copy(), R[-1].copy(), S[-1].copy()
-            self.VS = VS[-1][_FULL]
+            self.q, self.R, self.S = q[-1].copy(), R[-1][sym.FULL], S[-1].copy()
+            self.VS = VS[-1][sym.FULL]
             self.D = D[-1].copy()
             self.c, self.m = gamma[-1][:, None] * A, beta[-1][:, None] * A
             self.last = last_sample(out)

@@ -61,6 +61,7 @@ def _standard_points(m: int = POINTS) -> np.ndarray:
 
 
 _Z = _standard_points()
+_ZT = np.ascontiguousarray(_Z.T)
 
 
 @dataclass(frozen=True)
@@ -142,9 +143,12 @@ def _second_order(vel: np.ndarray, S: np.ndarray) -> np.ndarray:
 
 
 def _over_points(vel: np.ndarray, S: np.ndarray, g0: np.ndarray) -> np.ndarray:
-    """Eq. D3 without K, rows (m, 3), (m, 3, 3) and g(v_hat) (m, 3)."""
+    """Eq. D3 without K, rows (m, 3), (m, 3, 3) and g(v_hat) (m, 3). The points are held
+    component-major, (m, 3, points), so that every step runs along the points."""
     vals, vecs = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
     root = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]     # S^(1/2) (one root)
-    pts = vel[:, None, :] + _Z @ np.swapaxes(root, 1, 2)         # (m, s, 3)
-    d = np.sqrt(np.sum(pts * pts, axis=2))[:, :, None] * pts - g0[:, None, :]
-    return np.swapaxes(d, 1, 2) @ d / len(_Z)
+    pts = root @ _ZT                                             # (m, 3, s)
+    pts += vel[:, :, None]
+    pts *= np.sqrt(np.einsum("mks,mks->ms", pts, pts))[:, None, :]
+    pts -= g0[:, :, None]                                        # g(v_s) - g(v_hat)
+    return pts @ np.swapaxes(pts, 1, 2) / _ZT.shape[1]

@@ -127,5 +127,13 @@ class VehicleOutputs:
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
         (the fields of WindSample as arrays)."""
-        f, cov = self.drag.force(wind["velocity"], wind["velocity_covariance"])
+        vel = np.asarray(wind["velocity"], dtype=float)
+        flat = np.asarray(wind["velocity_covariance"], dtype=float).reshape(len(vel), 9)
+        # a row that repeats the one before (a held sample) reuses its result, as force_of
+        fresh = np.ones(len(vel), dtype=bool)
+        fresh[1:] = ~((vel[1:] == vel[:-1]).all(axis=1) & (flat[1:] == flat[:-1]).all(axis=1))
+        f, cov = self.drag.force(vel[fresh], flat[fresh])
+        if not fresh.all():
+            source = np.cumsum(fresh) - 1
+            f, cov = f[source], cov[source]
         return np.asarray(wind["status"]).astype(np.uint8), f, cov
