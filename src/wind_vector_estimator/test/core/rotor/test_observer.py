@@ -97,9 +97,23 @@ def test_batch_and_per_sample_paths_are_identical(table1_motor, measurement):
     w2, q2 = batch.run_batch(current[20000:], omega[20000:], angle[20000:])  # continues
     q = np.concatenate([q1, q2])
     w = np.concatenate([w1, w2])
-    # Same floating-point operations in the same order: equal bit for bit (1e-12 asked).
-    assert np.array_equal(q, ref[:, 1]) and np.array_equal(w, ref[:, 0])
-    assert batch.s == scalar.s
+    # The same recursions, summed in blocks (core/recursion.py): equal to rounding
+    # (1e-12 asked; the difference is about 1e-15).
+    np.testing.assert_allclose(q, ref[:, 1], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(w, ref[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(batch.s, scalar.s, rtol=1e-12, atol=1e-12)
+    # a batch of at most 16 samples is the plain loop: bit for bit
+    small = CounterTorqueObserver(cfg)
+    small.s, small.last_angle, small.last_input = list(scalar.s), scalar.last_angle, \
+        scalar.last_input
+    more = CounterTorqueObserver(cfg)
+    more.s, more.last_angle, more.last_input = list(scalar.s), scalar.last_angle, \
+        scalar.last_input
+    w16, q16 = small.run_batch(current[:16], omega[:16], angle[-1] + np.cumsum(omega[:16]) * T)
+    one = np.array([more.update(i, w, a) for i, w, a in zip(
+        current[:16].tolist(), omega[:16].tolist(),
+        (angle[-1] + np.cumsum(omega[:16]) * T).tolist(), strict=True)])
+    assert np.array_equal(w16, one[:, 0]) and np.array_equal(q16, one[:, 1])
 
 
 def test_predict_skips_the_correction(table1_motor):
@@ -176,7 +190,8 @@ def test_repeated_and_close_poles_run_like_the_plain_state_space_form(table1_mot
     np.testing.assert_allclose(got, want, rtol=1e-9, atol=1e-10)
     batch = CounterTorqueObserver(cfg)
     w, q = batch.run_batch(current, omega, angle)
-    assert np.array_equal(w, got[:, 0]) and np.array_equal(q, got[:, 1])
+    np.testing.assert_allclose(w, got[:, 0], rtol=1e-12)
+    np.testing.assert_allclose(q, got[:, 1], rtol=1e-12, atol=1e-15)
 
 
 @pytest.mark.parametrize("kwargs,match", [
@@ -218,7 +233,7 @@ def test_small_and_large_rotors_are_designed_without_ill_conditioning(inertia, m
 
 def test_the_electrical_power_input_runs_batch_and_per_sample_alike():
     """ESC telemetry: battery current and bus voltage drive the observer through the DC
-    motor model; both paths are equal bit for bit, and Q_hat settles at the motor's torque
+    motor model; both paths agree to rounding, and Q_hat settles at the motor's torque
     minus the inertia's share (here a constant speed: all of it)."""
     from wind_vector_estimator.core.rotor.drive import DriveConfig, DriveTorque
     from wind_vector_estimator.core.rotor.observer import MotorParameters
@@ -236,6 +251,7 @@ def test_the_electrical_power_input_runs_batch_and_per_sample_alike():
                     zip(current.tolist(), omega.tolist(), voltage.tolist(), strict=True)])
     batch = CounterTorqueObserver(cfg)
     w_b, q_b = batch.run_batch(current, omega, None, voltage)
-    assert np.array_equal(q_b, ref[:, 1]) and np.array_equal(w_b, ref[:, 0])
+    np.testing.assert_allclose(q_b, ref[:, 1], rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(w_b, ref[:, 0], rtol=1e-12)
     torque = DriveTorque(drive, 8.06e-3, 0.0).torque(6.0, 900.0, 15.5)
     assert np.mean(q_b[2000:]) == pytest.approx(torque, rel=2e-3)

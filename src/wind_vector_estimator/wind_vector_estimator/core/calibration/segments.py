@@ -32,7 +32,6 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from scipy.signal import butter, filtfilt
 
 from wind_vector_estimator.core import validation as v
 
@@ -127,6 +126,8 @@ def lowpass(x: np.ndarray, period: float, corner: float) -> np.ndarray:
     nyquist = 0.5 / period
     if corner >= nyquist or len(x) < 16:
         return filled
+    from scipy.signal import butter, filtfilt  # here: its import costs 0.3 s
+
     b, a = butter(2, corner / nyquist)
     return filtfilt(b, a, filled, padlen=min(len(x) - 1, 3 * max(len(a), len(b))))
 

@@ -14,8 +14,8 @@ import math
 from typing import NamedTuple, Protocol
 
 import numpy as np
-from scipy.signal import lfilter
 
+from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 
 #: Row-major 3x3 covariance of a quantity nobody observes [m^2/s^2].
@@ -147,7 +147,8 @@ def direction_batch(velocity: np.ndarray, covariance: np.ndarray):
 
 def first_order(coefficient: np.ndarray, drive: np.ndarray, start) -> np.ndarray:
     """y[k] = coefficient[k] y[k-1] + drive[k], y[-1] = ``start``: linear filters over the
-    runs of constant coefficient (``lfilter`` steps, as the per-sample recursions do).
+    runs of constant coefficient (:func:`..recursion.recursion`: the per-sample
+    recursions to rounding).
 
     ``drive`` (n,) with a float ``start``, or (n, F) with ``start`` (F,): F filters of the
     same coefficient at once (each column's numbers are those of its own 1-D call)."""
@@ -164,13 +165,10 @@ def first_order(coefficient: np.ndarray, drive: np.ndarray, start) -> np.ndarray
     a = 0
     for b in (*bounds, n):
         k = float(coefficient[a])
-        out[a:b] = lfilter(_ONE, [1.0, -k], drive[a:b], axis=0, zi=(k * y)[None])[0]
+        out[a:b] = recursion(k, drive[a:b], y)
         y = out[b - 1]
         a = b
     return out
-
-
-_ONE = np.ones(1)
 
 
 def hold_batch(out: dict[str, np.ndarray], mask: np.ndarray, status: np.ndarray,

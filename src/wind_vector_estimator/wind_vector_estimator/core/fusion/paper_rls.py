@@ -50,7 +50,6 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from scipy.signal import lfilter
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.fusion.base import (
@@ -64,6 +63,7 @@ from wind_vector_estimator.core.fusion.base import (
     last_sample,
 )
 from wind_vector_estimator.core.fusion.base import held as held_sample
+from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.status import (
     ROTOR_MEASURED,
     ROTOR_UNUSABLE,
@@ -367,8 +367,8 @@ class PaperRlsFusion:
         R0 = 1.0 / self.P
         S0 = self.theta * R0
         e_a, y_a = eta[accept], Y[accept]
-        R_acc = lfilter([1.0], [1.0, -lam], e_a * e_a, zi=[lam * R0])[0]
-        S_acc = lfilter([1.0], [1.0, -lam], e_a * y_a, zi=[lam * S0])[0]
+        R_acc = recursion(lam, e_a * e_a, R0)
+        S_acc = recursion(lam, e_a * y_a, S0)
         # Index of the latest accepted sample at or before each sample (-1: none yet).
         pos = np.where(accept, np.cumsum(accept) - 1, -1)
         pos = np.maximum.accumulate(pos) if n else pos

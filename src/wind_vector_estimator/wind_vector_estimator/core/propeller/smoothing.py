@@ -46,7 +46,6 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import lsq_linear
 
 #: Node spacing of the slope spline [-]: the penalty smooths, the spacing only bounds
 #: how sharp a knee can be.
@@ -105,6 +104,8 @@ def _solve(A, y, w, R, penalty, floor=None) -> np.ndarray:
     scale = np.maximum(np.abs(M).max(axis=0), 1e-300)
     low = np.zeros(A.shape[1]) if floor is None else np.concatenate(([0.0], floor))
     low[0] = -np.inf
+    from scipy.optimize import lsq_linear  # here: scipy.optimize's import costs 0.15 s
+
     res = lsq_linear(M / scale, rhs, bounds=(low * scale, np.inf), method="bvls", tol=1e-15,
                      max_iter=5000)
     return np.maximum(res.x / scale, low)

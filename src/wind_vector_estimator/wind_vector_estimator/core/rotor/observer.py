@@ -48,9 +48,9 @@ from typing import ClassVar
 
 import numpy as np
 from scipy.linalg import expm, solve_discrete_lyapunov
-from scipy.signal import lfilter
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.rotor.drive import CURRENT_DRIVE, DriveConfig, DriveTorque
 
 MEASUREMENTS = ("speed", "angle")
@@ -388,7 +388,7 @@ def triangular_form(F: np.ndarray, eigenvalues) -> tuple[np.ndarray, np.ndarray]
 
 
 class CounterTorqueObserver:
-    """Per-sample observer (plain floats) and a vectorised batch path, identical in numbers.
+    """Per-sample observer (plain floats) and a vectorised batch path, the same numbers.
 
     Both run the prior recursion in triangular coordinates: with the scaled error
     dynamics F_s = U T U^T (U orthogonal, T upper triangular, :func:`triangular_form`)
@@ -397,9 +397,10 @@ class CounterTorqueObserver:
     W^-1 (L - e_1) on the angle increments in angle mode). Component i depends only on
     components j > i, so the last one is a
     first-order filter, and each one above it a first-order filter driven by the ones
-    below: the batch path runs them as ``lfilter`` steps from the last up, and
-    :meth:`update` performs exactly the same floating-point operations per sample, so
-    the two paths give the same numbers bit for bit.
+    below: the batch path runs them as first-order recursions
+    (:func:`..recursion.recursion`) from the last up, and :meth:`update` performs the
+    same recursions per sample, so the two paths agree to rounding (relative 1e-14; bit
+    for bit for batches of at most 16 samples, where the recursion is the plain loop).
     """
 
     def __init__(self, config: ObserverConfig):
@@ -559,8 +560,7 @@ class CounterTorqueObserver:
             for j in range(i + 1, order):
                 drive = drive + self._coupling_arr[i, j] * s[j, :n]
             s[i, 0] = self.s[i]
-            s[i, 1:] = lfilter([1.0], [1.0, -self._diag[i]], drive,
-                               zi=[self._diag[i] * self.s[i]])[0]
+            s[i, 1:] = recursion(self._diag[i], drive, self.s[i])
         body = s[:, :n]
 
         def row(j):

@@ -38,10 +38,10 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from scipy.stats import norm, qmc
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.vehicle.covariance import capped
+from wind_vector_estimator.core.vehicle.drag_points import SOBOL_NORMAL
 
 #: Eq. D2 where |v|^2 >= this times tr S, else eq. D3.
 ANALYTIC_RATIO = 25.0
@@ -53,8 +53,9 @@ CHUNK = 128
 
 def _standard_points(m: int = POINTS) -> np.ndarray:
     """m antithetic points (m/2 pairs +-z of a scrambled Sobol sequence mapped to the
-    normal) with sample mean 0 and covariance I exactly."""
-    z = norm.ppf(qmc.Sobol(3, scramble=True, seed=0).random(m // 2))
+    normal: :data:`.drag_points.SOBOL_NORMAL`) with sample mean 0 and covariance I
+    exactly."""
+    z = np.array(SOBOL_NORMAL[:m // 2])
     z = np.concatenate([z, -z])
     L = np.linalg.cholesky(z.T @ z / len(z))
     return z @ np.linalg.inv(L).T
