@@ -14,7 +14,11 @@ from wind_vector_estimator.core.fusion.paper_rls import (
 from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 from wind_vector_estimator.core.validation import ConfigError
-from wind_vector_estimator.testing.estimates import inflow_arrays, inflow_estimates
+from wind_vector_estimator.testing.estimates import (
+    inflow_arrays,
+    inflow_estimate,
+    inflow_estimates,
+)
 
 #: A canted hexarotor: tilted +-30 deg about the arm, canted 20 deg, alternating.
 HEX = tuple(
@@ -272,3 +276,38 @@ def test_a_lagging_estimate_reports_its_lag_in_the_covariance():
                  var=4e-4)
     assert np.sqrt(np.max(np.linalg.eigvalsh(np.reshape(steady.velocity_covariance,
                                                         (3, 3))))) < 0.02
+
+
+@pytest.mark.parametrize("correlation", [0.0, 0.4])
+def test_batches_of_ten_rows_with_unequal_rotors_are_the_per_sample_path(correlation, twins):
+    """The lead's nodes call update_batch on ~10 rows at a time: every chunking gives the
+    per-sample numbers; rotors with their own noise correlation and model errors, a
+    correlated model error (R_m not the identity), PARTIAL and DEGRADED rows."""
+    rng = np.random.default_rng(11)
+    n = 1500
+    q = np.array([5.0, -1.0, 2.0])
+    vp = q @ np.array([unit(a) for a in HEX]).T + rng.normal(0, 0.03, (n, 6))
+    status = np.full((n, 6), RotorStatus.OK)
+    status[400:470, 2:] = RotorStatus.OUT_OF_RANGE        # two left: PARTIAL
+    status[900:930, :] = RotorStatus.REVERSE_FLOW
+    rho = (0.9, 0.9, 0.8, 0.9, 0.5, 0.0)
+    mu = (0.02, 0.01, 0.03, 0.0, 0.02, 0.05)
+    config = VectorConfig(HEX, NAMES6, model_correlation=correlation)
+    arrays = [inflow_arrays(vp[:, i], 9e-4 + 1e-4 * i, status[:, i], noise_variance=5e-4,
+                            model_error=mu[i], correlation=rho[i]) for i in range(6)]
+    scalar = VectorFusion(config)
+    ref = [scalar.update(tuple(
+        inflow_estimate(vp[k, i], 9e-4 + 1e-4 * i, status[k, i], noise_variance=5e-4,
+                        model_error=mu[i], correlation=rho[i]) for i in range(6)))
+        for k in range(n)]
+    fields = ("status", "speed", "angle", "speed_variance", "angle_variance", "velocity",
+              "velocity_covariance", "azimuth", "elevation", "azimuth_variance",
+              "elevation_variance", "rotors_used")
+    for step in (10, 7, n):
+        batch = VectorFusion(config)
+        parts = [batch.update_batch([{f: a[f][s:s + step] for f in a} for a in arrays])
+                 for s in range(0, n, step)]
+        out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+        twins(ref, out, fields, rtol=1e-9, atol=1e-9)
+    assert {WindStatus.PARTIAL, WindStatus.DEGRADED, WindStatus.OK} <= set(
+        out["status"].tolist())
