@@ -40,6 +40,10 @@ class RotorEstimate(NamedTuple):
     inflow_velocity_correlation: float     # AR(1) coefficient of the noise part [-]
 
 
+#: Batches of fewer samples than this go through the per-sample path (measured: 10
+#: samples take 0.3 ms one by one and 1 ms vectorised; the two cost the same at about 40).
+SMALL_BATCH = 32
+
 EMPTY_ESTIMATE = RotorEstimate(RotorStatus.INVALID_INPUT, 0.0, 0.0, 0.0, UNOBSERVED_VARIANCE,
                                0.0, 0.0, 0.0, UNOBSERVED_VARIANCE, 0.0, 0.0)
 
@@ -152,7 +156,9 @@ class RotorEstimator:
         """:meth:`process` over arrays; a dict of arrays named as :class:`RotorEstimate`.
 
         Runs of regular samples (usable, one period apart) go through the vectorised
-        observer and inversion; every other sample through :meth:`process`.
+        observer and inversion; every other sample through :meth:`process`. A batch of
+        fewer than :data:`SMALL_BATCH` samples goes through :meth:`process` whole (the
+        vectorised path's set-up costs more than it saves there).
         """
         t = np.asarray(t, dtype=float)
         current = np.asarray(current, dtype=float)
@@ -161,6 +167,15 @@ class RotorEstimator:
         voltage = np.full_like(t, np.nan) if voltage is None else \
             np.asarray(voltage, dtype=float)
         n = len(t)
+        if 0 < n < SMALL_BATCH:
+            rows = [self.process(*sample) for sample in zip(
+                t.tolist(), current.tolist(), angular_velocity.tolist(), angle.tolist(),
+                voltage.tolist(), strict=True)]
+            out = {name: np.array(column, dtype=float)
+                   for name, column in zip(RotorEstimate._fields, zip(*rows, strict=True),
+                                           strict=True)}
+            out["status"] = out["status"].astype(np.uint8)
+            return out
         out = {name: np.empty(n) for name in RotorEstimate._fields}
         out["status"] = np.empty(n, dtype=np.uint8)
         volts = voltage if self.needs_voltage else np.ones_like(voltage)
