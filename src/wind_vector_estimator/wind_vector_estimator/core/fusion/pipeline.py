@@ -193,7 +193,8 @@ class WindPipeline:
 
     def _run_segment(self, seg: slice, late: np.ndarray, estimates) -> dict[str, np.ndarray]:
         before = self.method.last
-        rows = [checked_batch({k: a[seg][~late] for k, a in e.items()}) for e in estimates]
+        keep = slice(None) if not late.any() else ~late  # a view unless rows are dropped
+        rows = [checked_batch({k: a[seg][keep] for k, a in e.items()}) for e in estimates]
         fused = self.method.update_batch(rows)
         if self.notch is not None:
             self._notch_batch(fused, rows)

@@ -98,8 +98,12 @@ def quadratic(m6: np.ndarray, g: np.ndarray) -> np.ndarray:
 
 
 def sandwich(a6: np.ndarray, m6: np.ndarray) -> np.ndarray:
-    """A M A (n, 6) of symmetric A and M (n, 6): symmetric by construction."""
-    A, M = full(a6), full(m6)
-    AM = A @ M
-    return np.column_stack([np.sum(AM[:, j, :] * A[:, :, k], axis=1)
+    """A M A (n, 6) of symmetric A and M (n, 6): B = A M, then (B A)_jk for j <= k."""
+    a = [np.ascontiguousarray(c) for c in a6.T]
+    m = [np.ascontiguousarray(c) for c in m6.T]
+    A = [[a[FULL[j, k]] for k in range(3)] for j in range(3)]
+    M = [[m[FULL[j, k]] for k in range(3)] for j in range(3)]
+    B = [[A[j][0] * M[0][k] + A[j][1] * M[1][k] + A[j][2] * M[2][k] for k in range(3)]
+         for j in range(3)]
+    return np.column_stack([B[j][0] * A[0][k] + B[j][1] * A[1][k] + B[j][2] * A[2][k]
                             for j, k in zip(*UPPER, strict=True)])

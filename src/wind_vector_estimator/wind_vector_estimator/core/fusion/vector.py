@@ -456,14 +456,23 @@ class VectorFusion:
                 hidden[sel] = UNOBSERVED_VARIANCE * U
                 q[sel] = q[sel] - q[sel] @ U
 
+        some = rank < 3  # rows with an unobserved part (hidden is 0 elsewhere)
+        part = some if not some.all() else slice(None)
+
         def quadratic(g, C):
             return np.einsum("ni,nij,nj->n", g, C, g)
+
+        def with_hidden(g):  # g' Cov q g + g' hidden g, the second where there is one
+            total = quadratic(g, cov_q)
+            if some.any():
+                total[part] += quadratic(g[part], hidden[part])
+            return total
 
         speed = np.linalg.norm(q, axis=1)
         safe = np.where(speed > 0.0, speed, 1.0)
         u = q / safe[:, None]
-        var_v = np.where(speed > 0.0, np.minimum(quadratic(u, cov_q) + quadratic(u, hidden),
-                                                 UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
+        var_v = np.where(speed > 0.0, np.minimum(with_hidden(u), UNOBSERVED_VARIANCE),
+                         UNOBSERVED_VARIANCE)
         if self._plane is None:
             alpha, var_a = np.zeros(n), np.full(n, UNOBSERVED_VARIANCE)
         else:
@@ -473,19 +482,18 @@ class VectorFusion:
             g = (-y[:, None] * b + x[:, None] * p) / np.where(r2 < 1e-12, 1.0, r2)[:, None]
             alpha = np.where(r2 < 1e-12, 0.0, np.arctan2(y, x))
             var_a = np.where(r2 < 1e-12, UNOBSERVED_VARIANCE, np.minimum(
-                quadratic(g, cov_q) + quadratic(g, hidden), UNOBSERVED_VARIANCE))
+                with_hidden(g), UNOBSERVED_VARIANCE))
         out = {"speed": speed, "angle": alpha, "velocity": -q,
                "velocity_covariance": (cov_q + hidden).reshape(n, 9),
                "speed_variance": var_v, "angle_variance": var_a,
                "rotors_used": masks.astype(np.uint32)}
         (out["azimuth"], out["elevation"], var_az, var_el) = direction_batch(
             -q, cov_q.reshape(n, 9))
-        _, _, hid_az, hid_el = direction_batch(-q, hidden.reshape(n, 9))
-        some = rank < 3
-        out["azimuth_variance"] = np.where(some, np.minimum(var_az + hid_az,
-                                                            UNOBSERVED_VARIANCE), var_az)
-        out["elevation_variance"] = np.where(some, np.minimum(var_el + hid_el,
-                                                              UNOBSERVED_VARIANCE), var_el)
+        if some.any():
+            _, _, hid_az, hid_el = direction_batch(-q[part], hidden[part].reshape(-1, 9))
+            var_az[part] = np.minimum(var_az[part] + hid_az, UNOBSERVED_VARIANCE)
+            var_el[part] = np.minimum(var_el[part] + hid_el, UNOBSERVED_VARIANCE)
+        out["azimuth_variance"], out["elevation_variance"] = var_az, var_el
         partial = rank < self.geometry_rank
         calm = ~partial & (speed <= self.config.dead_zone)
         status = np.where(partial, WindStatus.PARTIAL,
