@@ -12,6 +12,8 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/WindEstimate.msg"
   "msg/WrenchEstimate.msg"
   "msg/ForceEstimate.msg"
+  "msg/MotorStateBatch.msg"
+  "msg/RotorAirflowBatch.msg"
   DEPENDENCIES std_msgs geometry_msgs
 )
 

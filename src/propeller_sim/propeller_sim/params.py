@@ -156,6 +156,11 @@ SIM_NODE = spec_table(
               "s", Interval(0.0, 3600.0)),
     ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
               "samples", Interval(1, 100_000)),
+    ParamSpec("batch_size", 1, "samples per motor message: 1 publishes each sample as a "
+              "wind_msgs/MotorState on <rotor>/motor_state; N > 1 publishes N consecutive "
+              "samples as one wind_msgs/MotorStateBatch on <rotor>/motor_state/batch when "
+              "the N-th is due (the last of a run may be shorter), as a driver sending "
+              "10 ms batches does", "samples", Interval(1, 10_000)),
     ParamSpec("odometry.wait_for_subscribers", 0, "in the vehicle motion mode, subscribers "
               "odom needs before the first sample (wind_stack --world-wind sets 1)", "-",
               Interval(0, 1000)),

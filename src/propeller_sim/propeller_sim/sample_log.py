@@ -62,6 +62,13 @@ class SampleLog:
         for column, value in zip(self.columns, values, strict=True):
             column.append(value)
 
+    def set_wall_time(self, rows: int, wall: float) -> None:
+        """Set the publication wall time [s] of the last ``rows`` samples (those of a
+        batch go out together, when it is full)."""
+        column = self.columns[self.names.index("publish_wall_time")]
+        for k in range(len(column) - rows, len(column)):
+            column[k] = wall
+
     def write(self, path: str | Path) -> None:
         """As CSV (wind_replay's input columns first), complete or not at all."""
         target = Path(path)

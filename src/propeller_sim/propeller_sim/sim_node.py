@@ -3,7 +3,9 @@
 Publishes, at the sample period (paced by ``rate_factor``; samples are never
 dropped or reordered, a late timer publishes the backlog):
 
-* ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle;
+* ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle; with
+  ``batch_size`` N > 1 instead ``<rotor>/motor_state/batch`` (wind_msgs/MotorStateBatch),
+  N consecutive samples per message, published when the N-th is due;
 * ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
 * ``wind_truth`` (wind_msgs/WindEstimate): the truth in the estimate's definitions
   (:mod:`propeller_sim.truth`): speed, angle (in the plane of the first two rotors of
@@ -40,12 +42,13 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
+from propeller_sim.motor_batch import MotorBatcher
 from propeller_sim.odometry import OdometryReading
 from propeller_sim.params import odometry_schedule, sim_config, sim_parameters
 from propeller_sim.sample_log import SampleLog, sample_stamp_ns
 from propeller_sim.simulator import Sample, Simulator
 from propeller_sim.truth import TruthDefinitions
-from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, WindEstimate
 from wind_vector_estimator.config.schema import RIG
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import set_stamp
@@ -74,7 +77,11 @@ class PropellerSimNode(Node):
             else None
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
+        batch = values["batch_size"]
+        self.batcher = MotorBatcher(self.names, batch) if batch > 1 else None
         self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
+                           if batch == 1 else
+                           self.create_publisher(MotorStateBatch, f"{n}/motor_state/batch", qos)
                            for n in self.names]
         # In composed mode the stack connects these to the observers (see wiring.Outlet).
         self.motor_outlets = {n: Outlet(p) for n, p in zip(self.names, self.motor_pubs,
@@ -135,12 +142,17 @@ class PropellerSimNode(Node):
             self.log.append(seconds_from_ns(ns), sample, truth, time.time(), odom)
         if odom is not None:
             self.odom_outlet.emit(self.odometry_msg(odom, ns))
-        for name, r in zip(self.names, sample.rotors, strict=True):
-            msg = MotorState(sequence=sample.index, current=r.current,
-                             angular_velocity=r.angular_velocity, angle=r.angle)
-            set_stamp(msg.header, ns)
-            msg.header.frame_id = name
-            self.motor_outlets[name].emit(msg)
+        if self.batcher is not None:
+            if self.batcher.add(ns, sample.index, sample.rotors) or \
+                    sample.index + 1 >= self.total:
+                self.flush_batch()
+        else:
+            for name, r in zip(self.names, sample.rotors, strict=True):
+                msg = MotorState(sequence=sample.index, current=r.current,
+                                 angular_velocity=r.angular_velocity, angle=r.angle)
+                set_stamp(msg.header, ns)
+                msg.header.frame_id = name
+                self.motor_outlets[name].emit(msg)
         if publish_truth:
             for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
                 n = r.true_angular_velocity / (2 * math.pi)
@@ -166,6 +178,14 @@ class PropellerSimNode(Node):
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = divmod(ns, 1_000_000_000)
             self.clock_pub.publish(clock)
+
+    def flush_batch(self) -> None:
+        """Publish the pending samples, one MotorStateBatch per rotor."""
+        rows = len(self.batcher)
+        if self.log is not None:  # they all go out now
+            self.log.set_wall_time(rows, time.time())
+        for name, msg in self.batcher.flush().items():
+            self.motor_outlets[name].emit(msg)
 
     def read_odometry(self, sample: Sample) -> OdometryReading | None:
         if not self.moving:

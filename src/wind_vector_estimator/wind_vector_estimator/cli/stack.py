@@ -1,10 +1,14 @@
 """wind_stack: compose simulator + observers + fusion from one params YAML and run it.
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
-               [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
+               [--mode multi|grouped|single] [--namespace NS] [--output DIR]
+               [--rate-factor X]
                [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
 
-``--mode multi`` (default) runs one process per node; ``single`` composes every node in
+``--mode multi`` (default) runs one process per node; ``grouped`` runs the observers of
+the vehicle as one process (one node per rotor, one executor, one DDS participant) and
+the fusion (and wind_world) each as another, which an 8-rotor vehicle at 1 kHz needs on
+a small computer (docs/benchmarks.md); ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
 (simulator -> observers -> fusion by function call; rclpy has no intra-process
 transport), still publishing every topic that has subscribers. ``--namespace``
@@ -34,6 +38,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from wind_vector_estimator.config.build import (
     pipeline_config,
     rig_values,
@@ -41,6 +47,7 @@ from wind_vector_estimator.config.build import (
     world_wind_config,
 )
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
+from wind_vector_estimator.config.schema import FUSION_NODE
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.ros.runtime.components import component, stack_nodes
 from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
@@ -69,6 +76,8 @@ class Configuration:
         for r in self.rotors:
             rotor_setup(merged(blocks, namespaced(ns, f"{r}/observer")), r)
         self.fused = pipeline_config(fusion_values).rotors
+        self.output_period = float(fusion_values.get(
+            "output_period", FUSION_NODE["output_period"].default))
         self.samples = self.period = self.rate_factor = None
         if with_sim:
             facts = component(SIMULATOR).check_parameters(
@@ -87,7 +96,7 @@ class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
     def __init__(self, rotors, samples, period, timeout, fused, record_airflow, world=False,
-                 bag=False):
+                 bag=False, output_period: float = 0.0):
         self.rotors = rotors
         self.world = world
         self.fused = fused
@@ -98,6 +107,14 @@ class Run:
         self.motor_readers = 1 + bool(bag)
         self.samples = samples
         self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
+        # with the fusion's output_period, the estimates it publishes: the first stamp at
+        # or after each multiple of the period (the last one at or after the last multiple)
+        self.expected = samples
+        out_ns = int(round(output_period * 1e9))
+        if samples is not None and out_ns > 0:
+            stamps = np.arange(samples, dtype=np.int64) * int(round(period * 1e9))
+            self.expected = int(np.unique(stamps // out_ns).size)
+            self.last_ns = int(stamps[-1] // out_ns * out_ns)
         self.deadline = time.monotonic() + timeout
 
     def complete(self, recorder) -> bool:
@@ -161,6 +178,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     if with_sim:
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
+            observers[r].batch_outlet.connect(
+                lambda msg, _r=r: fusion.on_airflow_batch(_r, msg))
     nodes = [*observers.values(), fusion]
     world = component("wind_world").node_class()(direct_odometry=with_sim, namespace=ns or "/") \
         if run.world else None
@@ -196,7 +215,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         sim = component(SIMULATOR).node_class()(namespace=ns or "/",
                                                 parameter_overrides=overrides)
         for name, outlet in sim.motor_outlets.items():
-            outlet.connect(observers[name].on_sample)
+            outlet.connect(observers[name].on_batch if sim.batcher is not None
+                           else observers[name].on_sample)
         if world is not None and getattr(sim, "odom_outlet", None) is not None:
             sim.odom_outlet.connect(world.on_odometry)
         executor.add_node(sim)
@@ -218,7 +238,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
 
 
 def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
-              airflow: bool, log_dir: Path):
+              airflow: bool, log_dir: Path, grouped: bool = False):
     import rclpy
 
     from wind_vector_estimator.ros.nodes.recorder import Recorder
@@ -238,8 +258,13 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         procs.append(proc.start())
         return proc
 
-    for r in run.rotors:
-        start(f"observer_{r}", "observer", namespaced(ns, r))
+    if grouped:  # one process, one node per rotor
+        cmd = [python, "-m", COMPONENTS_MODULE, "observer", "--rotors", ",".join(run.rotors),
+               "--namespace", ns, "--ros-args", *params]
+        procs.append(NodeProcess("observers", cmd, env, log_dir).start())
+    else:
+        for r in run.rotors:
+            start(f"observer_{r}", "observer", namespaced(ns, r))
     start("fusion", "fusion", ns or "/")
     if run.world:
         start("wind_world", "wind_world", ns or "/")
@@ -293,8 +318,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
-    parser.add_argument("--mode", choices=("multi", "single"), default="multi",
-                        help="one process per node (default) or all nodes in this process")
+    parser.add_argument("--mode", choices=("multi", "grouped", "single"), default="multi",
+                        help="one process per node (default), the observers in one process "
+                        "and the fusion in another, or all nodes in this process")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph")
     parser.add_argument("--output", help="record the run here; write fig7.png and results.md")
     parser.add_argument("--record-airflow", action="store_true",
@@ -325,7 +351,7 @@ def main(argv: list[str] | None = None) -> int:
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
     run = Run(rotors, samples, period, timeout, fused, args.record_airflow, args.world_wind,
-              bool(args.bag))
+              bool(args.bag), config.output_period)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()
@@ -337,7 +363,7 @@ def main(argv: list[str] | None = None) -> int:
         else:
             recorder, codes, complete = run_multi(args.params_file, ns, run, with_sim,
                                                   args.rate_factor, out, args.record_airflow,
-                                                  log_dir)
+                                                  log_dir, grouped=args.mode == "grouped")
         winds = len(recorder.wind)
         if out is not None:
             recorder.write(out)
@@ -350,7 +376,7 @@ def main(argv: list[str] | None = None) -> int:
     elapsed = time.monotonic() - start
     bad = {name: code for name, code in codes.items() if code != 0}
     print(f"wind_stack: {args.mode} mode, {elapsed:.1f} s; wind estimates {winds}"
-          + (f" of {samples}" if samples else ""))
+          + (f" of {run.expected}" if samples else ""))
     for name, code in bad.items():
         proc_log = log_dir / f"{name}.stderr"
         tail = proc_log.read_text()[-2000:] if proc_log.exists() else ""
@@ -363,8 +389,8 @@ def main(argv: list[str] | None = None) -> int:
               f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, logs/)")
     if bad:
         return next(iter(bad.values())) or 1
-    if with_sim and samples and winds < samples:
-        print(f"wind_stack: {samples - winds} of {samples} wind estimates were lost "
+    if with_sim and samples and winds < run.expected:
+        print(f"wind_stack: {run.expected - winds} of {run.expected} wind estimates were lost "
               "(the machine did not keep up, or a node matched its readers late)",
               file=sys.stderr)
         return EXIT_INCOMPLETE

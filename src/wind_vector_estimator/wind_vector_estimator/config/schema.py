@@ -271,6 +271,10 @@ FUSION = spec_table(
 FUSION_NODE = spec_table(
     ParamSpec("publish_twist", True, "also publish wind/twist "
               "(geometry_msgs/TwistWithCovarianceStamped)"),
+    ParamSpec("output_period", 0.0, "publish one estimate per this period of stamp time (the "
+              "first stamp at or after each multiple of it) on wind, wind/twist, "
+              "propulsion_wrench and wind/force; every stamp is still fused; 0: every "
+              "estimate", "s", Interval(0.0, 10.0)),
     _qos_depth(),
 )
 

@@ -32,6 +32,7 @@ from wind_vector_estimator.core.timebase import NS_PER_S
 from wind_vector_estimator.io.motor_log import LogError
 
 MOTOR_STATE = "wind_msgs/msg/MotorState"
+MOTOR_STATE_BATCH = "wind_msgs/msg/MotorStateBatch"
 ROTOR_AIRFLOW = "wind_msgs/msg/RotorAirflow"
 WIND_ESTIMATE = "wind_msgs/msg/WindEstimate"
 TWIST = "geometry_msgs/msg/TwistWithCovarianceStamped"
@@ -154,37 +155,52 @@ def read_motor_bag(path: str | Path, rotors: list[str], namespace: str = ""
     """The ``<namespace>/<rotor>/motor_state`` samples of the bag ``path`` (a ``.mcap``
     or ``.db3`` file, or a rosbag2 directory), one row per stamp in the order the
     stamps first appear in the bag (as the nodes receive them: a stamp that goes back
-    gives a row whose time goes back, which the estimator flags)."""
+    gives a row whose time goes back, which the estimator flags). A rotor's
+    ``motor_state/batch`` messages (wind_msgs/MotorStateBatch) count as their samples,
+    in their order, at the batch's place in the bag."""
     from rosbags.rosbag2 import Reader
 
     path = Path(path)
     if not path.exists():
         raise BagError(f"input file not found: {path}")
     topics = {topic_name(namespace, f"{r}/motor_state"): k for k, r in enumerate(rotors)}
+    batches = {topic_name(namespace, f"{r}/motor_state/batch"): k
+               for k, r in enumerate(rotors)}
     try:
         with Reader(path) as reader:
             found = {c.topic: c for c in reader.connections}
-            missing = [t for t in topics if t not in found]
+            batch_of = {k: t for t, k in batches.items()
+                        if t in found and found[t].msgtype == MOTOR_STATE_BATCH}
+            missing = [t for t, k in topics.items() if t not in found and k not in batch_of]
             if missing:
                 have = ", ".join(sorted(found)) or "none"
                 raise BagError(f"{path}: no topic {', '.join(missing)} (the params give "
                                f"rotors {', '.join(rotors)}, namespace "
                                f"'{namespace or '/'}'; topics in the bag: {have})")
             wrong = [f"{t} is {found[t].msgtype}" for t in topics
-                     if found[t].msgtype != MOTOR_STATE]
+                     if t in found and found[t].msgtype != MOTOR_STATE]
             if wrong:
                 raise BagError(f"{path}: {', '.join(wrong)}, not {MOTOR_STATE}")
-            conns = [c for c in reader.connections if c.topic in topics]
+            conns = [c for c in reader.connections if c.topic in topics
+                     or (c.topic in batches and batches[c.topic] in batch_of)]
             store = _reader_typestore(conns)
             numbers = [f for f in _fields(store, MOTOR_STATE) if f not in ("header",
                                                                           "sequence")]
             raws: list[list[bytes]] = [[] for _ in rotors]
             position: list[list[int]] = [[] for _ in rotors]
+            batch_raws: list[list[tuple[int, bytes]]] = [[] for _ in rotors]
             for i, (conn, _, raw) in enumerate(reader.messages(connections=conns)):
-                k = topics[conn.topic]
-                raws[k].append(bytes(raw))
-                position[k].append(i)
+                if conn.topic in topics:
+                    k = topics[conn.topic]
+                    raws[k].append(bytes(raw))
+                    position[k].append(i)
+                else:
+                    batch_raws[batches[conn.topic]].append((i, bytes(raw)))
             decoded = [_decode_motor_states(store, r, numbers) for r in raws]
+            for k, items in enumerate(batch_raws):
+                if items:
+                    decoded[k], position[k] = _with_batches(
+                        store, decoded[k], position[k], items, numbers)
     except BagError:
         raise
     except Exception as exc:  # rosbags raises its own errors, OSError, KeyError...
@@ -243,6 +259,50 @@ def _decode_motor_states(store, raws: list[bytes], numbers: list[str]):
             values[i] = [getattr(m, f) for f in numbers]
     frame = store.deserialize_cdr(raws[0], MOTOR_STATE).header.frame_id
     return stamps, sequence, values, frame
+
+
+def _deserialize_padded(store, raw: bytes, msgtype: str):
+    """rosbags' decoding of a CDR message that Fast CDR (rclpy's serialize_message, what
+    a recorder stores) may have padded at its end to an 8-byte boundary (a message
+    ending with an empty array: 4 bytes more than rosbags expects)."""
+    try:
+        return store.deserialize_cdr(raw, msgtype)
+    except Exception:
+        for cut in range(1, 8):
+            try:
+                return store.deserialize_cdr(raw[:-cut], msgtype)
+            except Exception:  # noqa: S112, PERF203 - try the next shorter length
+                continue
+        raise
+
+
+def _with_batches(store, decoded, position, items, numbers):
+    """A rotor's per-sample ``decoded`` arrays and positions with the samples of its
+    MotorStateBatch messages ``items`` ((position, CDR bytes)) appended."""
+    stamps, sequence, values, frame = decoded
+    add_stamps, add_seq, add_values, add_pos = [stamps], [sequence], [values], [position]
+    for at, raw in items:
+        m = _deserialize_padded(store, raw, MOTOR_STATE_BATCH)
+        offsets = np.asarray(m.stamp_offset, dtype=np.int64)
+        n = len(offsets)
+        base = m.header.stamp.sec * NS_PER_S + m.header.stamp.nanosec
+        cols = []
+        for f in numbers:
+            col = np.asarray(getattr(m, f, ()), dtype=float)
+            if len(col) == 0 and f in ("angle", "voltage"):
+                col = np.full(n, np.nan if f == "angle" else 0.0)
+            if len(col) != n:
+                raise BagError(f"a {MOTOR_STATE_BATCH} of {m.header.frame_id} has {n} stamp "
+                               f"offsets but {len(col)} {f}")
+            cols.append(col)
+        add_stamps.append(base + offsets)
+        add_seq.append(m.sequence + np.arange(n, dtype=np.int64))
+        add_values.append(np.column_stack(cols) if cols else np.empty((n, 0)))
+        add_pos.append([at] * n)
+        frame = frame or m.header.frame_id
+    return ((np.concatenate(add_stamps), np.concatenate(add_seq),
+             np.concatenate(add_values), frame),
+            [p for group in add_pos for p in group])
 
 
 def _align(decoded, position, rotors, numbers, topics) -> MotorBag:

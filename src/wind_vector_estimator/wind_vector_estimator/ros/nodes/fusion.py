@@ -1,7 +1,11 @@
 """fusion_node: pairs the rotors' airflow estimates by stamp and publishes the wind.
 
-Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) of the rotors named by
-``rotors`` (all of ``rotor_names`` when empty); publishes, in stamp order:
+Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) and ``<rotor>/airflow/batch``
+(wind_msgs/RotorAirflowBatch, several samples per message: each sample is taken as a
+RotorAirflow would be) of the rotors named by ``rotors`` (all of ``rotor_names`` when
+empty); publishes, in stamp order (with ``output_period`` > 0 only the estimate of the
+first stamp at or after each multiple of ``output_period`` on every output below;
+every stamp is still fused):
 
 * ``wind`` (wind_msgs/WindEstimate), one per set of samples with equal stamps (one from
   each fused rotor);
@@ -35,7 +39,13 @@ from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from wind_msgs.msg import ForceEstimate, RotorAirflow, WindEstimate, WrenchEstimate
+from wind_msgs.msg import (
+    ForceEstimate,
+    RotorAirflow,
+    RotorAirflowBatch,
+    WindEstimate,
+    WrenchEstimate,
+)
 from wind_vector_estimator.config.build import (
     drag_config,
     fused_rotors,
@@ -48,6 +58,8 @@ from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.ros.conversions import (
+    MalformedBatchError,
+    batch_estimates,
     force_msgs,
     rotor_estimate,
     stamp_ns,
@@ -70,7 +82,7 @@ def arrival(info) -> float:
 
 class FusionNode(Node):
     """``direct=True`` (composed mode): no airflow subscriptions; the composer connects
-    the observers' outlets to :meth:`on_airflow`."""
+    the observers' outlets to :meth:`on_airflow` and :meth:`on_airflow_batch`."""
 
     def __init__(self, direct: bool = False, **kwargs):
         super().__init__("fusion", **kwargs)
@@ -98,11 +110,17 @@ class FusionNode(Node):
         self.force_pubs = (self.create_publisher(WrenchStamped, "wind/force", qos),
                            self.create_publisher(ForceEstimate, "wind/force/estimate", qos)) \
             if self.vehicle.drag is not None else None
+        self.output_period_ns = int(round(node["output_period"] * 1e9))
+        self._next_output: int | None = None
         self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow",
             lambda msg, info, _n=name: self.on_airflow(_n, msg, info), qos)
+            for name in self.config.rotors] + [self.create_subscription(
+                RotorAirflowBatch, f"{name}/airflow/batch",
+                lambda msg, info, _n=name: self.on_airflow_batch(_n, msg, info), qos)
             for name in self.config.rotors]
         self.received = {name: 0 for name in self.config.rotors}
+        self.malformed = 0
         self.published = 0
         self.counts = {s: 0 for s in WindStatus}
         self._rate_window = (time.monotonic(), dict(self.received))
@@ -118,20 +136,53 @@ class FusionNode(Node):
         middleware received it (``info``: rclpy's MessageInfo), not when this callback
         runs: a fusion busy with a backlog must not take a rotor whose messages wait in
         its queue for a silent one. Wired directly (composed mode): now."""
+        self._take(rotor, stamp_ns(msg.header), rotor_estimate(msg), msg.thrust,
+                   msg.thrust_variance, msg.counter_torque_variance, msg.thrust_available,
+                   arrival(info))
+
+    def on_airflow_batch(self, rotor: str, msg: RotorAirflowBatch, info=None) -> None:
+        """A batch of one rotor's estimates: each sample as :meth:`on_airflow` takes a
+        RotorAirflow (all with the batch's arrival time)."""
+        now = arrival(info)
+        try:
+            samples = list(batch_estimates(msg))
+        except MalformedBatchError as exc:
+            self.malformed += 1
+            self.core.last_error = f"{rotor}: batch {msg.sequence} dropped: {exc}"
+            self.get_logger().error(self.core.last_error, throttle_duration_sec=5.0)
+            return
+        available = msg.thrust_available
+        for ns, est, (thrust, thrust_variance, torque_variance) in samples:
+            self._take(rotor, ns, est, thrust, thrust_variance, torque_variance, available,
+                       now)
+
+    def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
+              counter_torque_variance: float, thrust_available: bool, now: float) -> None:
         self.received[rotor] += 1
         restarts = self.core.restarts
-        ns = stamp_ns(msg.header)
         if self.wrench_pubs is not None:
-            self.vehicle.add(rotor, ns, msg.status, msg.thrust, msg.thrust_variance,
-                             msg.counter_torque, msg.counter_torque_variance,
-                             msg.thrust_available)
-        for stamp, sample in self.core.on_estimate(rotor, ns, rotor_estimate(msg),
-                                                  arrival(info)):
+            self.vehicle.add(rotor, ns, est.status, thrust, thrust_variance,
+                             est.counter_torque, counter_torque_variance, thrust_available)
+        for stamp, sample in self.core.on_estimate(rotor, ns, est, now):
             self.publish(sample, stamp)
         if self.core.restarts != restarts:
+            self._next_output = None
             self.get_logger().warning("stamps jumped back: the fusion restarted")
 
+    def _due(self, ns: int) -> bool:
+        """Whether the estimate of stamp ``ns`` is published (``output_period``)."""
+        period = self.output_period_ns
+        if period <= 0:
+            return True
+        if self._next_output is not None and ns < self._next_output:
+            return False
+        self._next_output = (ns // period + 1) * period
+        return True
+
     def publish(self, sample, ns: int) -> None:
+        self.counts[WindStatus(sample.status)] += 1
+        if not self._due(ns):
+            return
         self.pub.publish(wind_msg(sample, ns, self.frame))
         if self.wrench_pubs is not None:
             wrench = self.vehicle.wrench_at(ns, sample.status == WindStatus.STALE)
@@ -147,7 +198,6 @@ class FusionNode(Node):
         if self.twist is not None and self.twist.has_subscribers():
             self.twist.emit(twist_msg(sample, ns, self.frame))
         self.published += 1
-        self.counts[WindStatus(sample.status)] += 1
 
     def destroy_node(self):
         pairer = self.core.pairer
@@ -169,6 +219,7 @@ class FusionNode(Node):
         values = {f"input rate {r} [Hz]": f"{rates[r]:.1f}" for r in rates}
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
         values["published"] = str(self.published)
+        values["malformed batches"] = str(self.malformed)
         values["paired"] = str(pairer.paired)
         values.update({f"unpaired {r}": str(n) for r, n in pairer.unpaired.items()})
         values.update({f"late {r}": str(n) for r, n in pairer.late.items()})

@@ -3,7 +3,12 @@
 Runs in the rotor's namespace (e.g. ``/rotor1``); subscribes ``motor_state``
 (wind_msgs/MotorState), publishes ``airflow`` (wind_msgs/RotorAirflow), one per
 sample, with the sample's stamp, frame and sequence, and the rotor's thrust
-(:mod:`core.rotor.thrust`). The rotor is the last token
+(:mod:`core.rotor.thrust`). It also subscribes ``motor_state/batch``
+(wind_msgs/MotorStateBatch: several consecutive samples per message, e.g. 10 every
+10 ms) and publishes the estimates of each batch as one ``airflow/batch``
+(wind_msgs/RotorAirflowBatch): the same core, sample by sample, the same numbers; a
+tenth of the messages. A batch whose arrays disagree in length is dropped with an
+error (counted in the diagnostics). The rotor is the last token
 of the namespace unless parameter ``rotor`` names it. Parameters: the rig and the
 rotor's (``<rotor>.*``), and the observer's (see README / ``config.schema``).
 """
@@ -15,13 +20,19 @@ import sys
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from wind_msgs.msg import MotorState, RotorAirflow
+from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, RotorAirflowBatch
 from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
 from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
-from wind_vector_estimator.ros.conversions import airflow_msg, motor_sample
+from wind_vector_estimator.ros.conversions import (
+    MalformedBatchError,
+    airflow_batch_msg,
+    airflow_msg,
+    batch_samples,
+    motor_sample,
+)
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
@@ -29,8 +40,9 @@ from wind_vector_estimator.ros.runtime.runner import run
 
 
 class ObserverNode(Node):
-    """``direct=True`` (composed mode): no motor_state subscription; the composer calls
-    :meth:`on_sample` and connects :attr:`outlet` to the fusion."""
+    """``direct=True`` (composed mode): no motor_state subscriptions; the composer calls
+    :meth:`on_sample` / :meth:`on_batch` and connects :attr:`outlet` /
+    :attr:`batch_outlet` to the fusion."""
 
     def __init__(self, direct: bool = False, **kwargs):
         super().__init__("observer", **kwargs)
@@ -48,9 +60,16 @@ class ObserverNode(Node):
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(RotorAirflow, "airflow", qos)
         self.outlet = Outlet(self.pub)
+        self.batch_pub = self.create_publisher(RotorAirflowBatch, "airflow/batch", qos)
+        self.batch_outlet = Outlet(self.batch_pub)
         if not direct:
             self.sub = self.create_subscription(MotorState, "motor_state", self.on_sample, qos)
+            self.batch_sub = self.create_subscription(MotorStateBatch, "motor_state/batch",
+                                                      self.on_batch, qos)
         self.counts = [0] * (max(RotorStatus) + 1)
+        self.batches = 0
+        self.malformed = 0
+        self.last_error = ""
         self.diagnostics = DiagnosticsPublisher(self, f"{self.get_fully_qualified_name()}",
                                                 self.report)
         self.get_logger().info(
@@ -67,12 +86,39 @@ class ObserverNode(Node):
                                   est.inflow_velocity_variance, est.status)
         self.outlet.emit(airflow_msg(est, msg.header, msg.sequence, loads))
 
+    def on_batch(self, msg: MotorStateBatch) -> None:
+        """A batch of samples: each through the core as :meth:`on_sample` would take it,
+        the estimates out as one RotorAirflowBatch."""
+        try:
+            samples = batch_samples(msg)
+        except MalformedBatchError as exc:
+            self.malformed += 1
+            self.last_error = f"batch {msg.sequence} dropped: {exc}"
+            self.get_logger().error(self.last_error, throttle_duration_sec=5.0)
+            return
+        self.batches += 1
+        process, loads_of, counts = self.estimator.process, self.thrust.loads, self.counts
+        estimates, loads = [], []
+        for _, t, current, omega, angle, voltage in samples:
+            est = process(t, current, omega, angle, voltage)
+            counts[est.status] += 1
+            estimates.append(est)
+            loads.append(loads_of(est.angular_velocity, est.advance_ratio,
+                                  est.inflow_velocity_variance, est.status))
+        self.batch_outlet.emit(airflow_batch_msg(msg.header, msg.sequence, msg.stamp_offset,
+                                                 estimates, loads))
+
     def report(self):
         """(level, message, key/values) for /diagnostics."""
         last = RotorStatus(self.estimator.last.status)
         values = {f"samples {s.name}": str(self.counts[s]) for s in RotorStatus}
         values["last status"] = last.name
-        values[MATCHED] = str(self.pub.get_subscription_count())
+        values["batches"] = str(self.batches)
+        values["malformed batches"] = str(self.malformed)
+        values["last error"] = self.last_error
+        # the readers of the output this node produces (per sample, or batches)
+        values[MATCHED] = str(max(self.pub.get_subscription_count(),
+                                  self.batch_pub.get_subscription_count()))
         level = 0 if last in (RotorStatus.OK, RotorStatus.CONVERGING) else 1
         if last in (RotorStatus.STALLED, RotorStatus.INVALID_INPUT):
             level = 2

@@ -1,6 +1,7 @@
 """A node that records the estimator's outputs and writes them as CSV files.
 
-Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airflow``;
+Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airflow`` and
+``<rotor>/airflow/batch`` (each sample of a batch as one RotorAirflow);
 :meth:`write` produces
 
 * ``airflow.csv``: ``time``, per rotor Q_hat, V_p_hat, its variance, status;
@@ -21,8 +22,10 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
 
 With ``bag=True`` it also keeps every message it receives as CDR bytes, with the wall
 time of arrival [ns], and subscribes ``<rotor>/motor_state`` too (raw: the bytes are
-not decoded), so that :meth:`write_bag` writes an MCAP (or sqlite3) bag of the run:
-``<rotor>/motor_state``, ``wind``, with ``airflow=True`` ``<rotor>/airflow`` and with
+not decoded) and ``<rotor>/motor_state/batch`` (kept as they came, counted by sample),
+so that :meth:`write_bag` writes an MCAP (or sqlite3) bag of the run:
+``<rotor>/motor_state`` (and ``<rotor>/motor_state/batch``), ``wind``, with
+``airflow=True`` ``<rotor>/airflow`` (and ``<rotor>/airflow/batch``) and with
 ``world=True`` ``wind/world`` (wind_replay replays such a bag as it replays the
 simulator's CSV log).
 
@@ -47,10 +50,16 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
-from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from wind_msgs.msg import (
+    MotorState,
+    MotorStateBatch,
+    RotorAirflow,
+    RotorAirflowBatch,
+    WindEstimate,
+)
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, write_table
-from wind_vector_estimator.ros.conversions import stamp_ns
+from wind_vector_estimator.ros.conversions import MalformedBatchError, batch_estimates, stamp_ns
 from wind_vector_estimator.ros.diagnostics import MATCHED
 
 #: The columns of wind.csv, in order (see the module docstring).
@@ -109,6 +118,9 @@ class Recorder(Node):
         self.subs = [self.create_subscription(
             RotorAirflow, f"{r}/airflow", lambda m, _r=r: self.on_airflow(_r, m), qos)
             for r in rotors if airflow]
+        self.subs += [self.create_subscription(
+            RotorAirflowBatch, f"{r}/airflow/batch",
+            lambda m, _r=r: self.on_airflow_batch(_r, m), qos) for r in rotors if airflow]
         self.subs.append(self.create_subscription(WindEstimate, "wind", self.on_wind, qos))
         self.world = Columns(len(WORLD_COLUMNS) - 1) if world else None
         if world:
@@ -129,6 +141,14 @@ class Recorder(Node):
                 MotorState, f"{r}/motor_state",
                 lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
                 for r in rotors]
+            batch = {r: self._bag_topic(f"{r}/motor_state/batch", MotorStateBatch)
+                     for r in rotors}
+            self.subs += [self.create_subscription(
+                MotorStateBatch, f"{r}/motor_state/batch",
+                lambda m, _r=r: self.on_motor_batch(_r, batch[_r], m), qos) for r in rotors]
+            self._airflow_batch_topic = {
+                r: self._bag_topic(f"{r}/airflow/batch", RotorAirflowBatch)
+                for r in rotors if airflow}
 
     def on_world(self, m: TwistWithCovarianceStamped) -> None:
         if self.bag is not None:
@@ -151,6 +171,24 @@ class Recorder(Node):
     def on_motor_state(self, rotor: str, topic: int, raw: bytes) -> None:
         self.motor_samples[rotor] += 1
         self.bag.append((topic, time.time_ns(), raw))
+
+    def on_motor_batch(self, rotor: str, topic: int, m: MotorStateBatch) -> None:
+        self.motor_samples[rotor] += len(m.stamp_offset)
+        self.bag.append((topic, time.time_ns(), serialize_message(m)))
+
+    def on_airflow_batch(self, rotor: str, m: RotorAirflowBatch) -> None:
+        try:
+            samples = list(batch_estimates(m))
+        except MalformedBatchError as exc:
+            self.get_logger().error(f"{rotor}/airflow/batch: {exc}", throttle_duration_sec=5.0)
+            return
+        column = self.airflow[rotor]
+        for ns, est, _ in samples:
+            column.append(ns, est.counter_torque, est.inflow_velocity,
+                          est.inflow_velocity_variance, est.status)
+        if self.bag is not None:
+            self.bag.append((self._airflow_batch_topic[rotor], time.time_ns(),
+                             serialize_message(m)))
 
     def on_airflow(self, rotor: str, m: RotorAirflow) -> None:
         self.airflow[rotor].append(stamp_ns(m.header), m.counter_torque, m.inflow_velocity,

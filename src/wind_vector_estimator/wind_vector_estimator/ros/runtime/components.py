@@ -9,7 +9,11 @@ simulator (which depends on it): there is no package cycle, and a vehicle packag
 a user can add its own nodes to the graph the same way.
 
 ``python -m wind_vector_estimator.ros.runtime.components NAME --ros-args ...`` runs the
-component NAME as a process (wind_stack's multi-process mode does this).
+component NAME as a process (wind_stack's multi-process mode does this);
+``... NAME --rotors r1,r2,... [--namespace NS] --ros-args ...`` runs one node of a
+per-rotor component for each rotor (in ``NS/<rotor>``) in one process, on one executor
+(wind_stack's grouped mode: one DDS participant for all the observers of a vehicle,
+still one node per rotor).
 """
 
 from __future__ import annotations
@@ -125,12 +129,25 @@ def main(argv: list[str] | None = None) -> int:
         return 2
     from wind_vector_estimator.ros.runtime.runner import run
 
+    name, rest = argv[1], argv[2:]
+    options = {}
+    while len(rest) >= 2 and rest[0] in ("--rotors", "--namespace"):
+        options[rest[0]] = rest[1]
+        rest = rest[2:]
     try:
-        node_class = component(argv[1]).node_class()
+        comp = component(name)
+        node_class = comp.node_class()
     except ConfigError as exc:
         print(f"[ERROR] {exc}", file=sys.stderr)
         return 2
-    return run(node_class, [argv[0], *argv[2:]])
+    if "--rotors" not in options:
+        return run(node_class, [argv[0], *rest])
+    if not comp.per_rotor:
+        print(f"[ERROR] --rotors: {name} is not a per-rotor component", file=sys.stderr)
+        return 2
+    ns = options.get("--namespace", "").rstrip("/")
+    rotors = [r for r in options["--rotors"].split(",") if r]
+    return run(lambda: [node_class(namespace=f"{ns}/{r}") for r in rotors], [argv[0], *rest])
 
 
 if __name__ == "__main__":

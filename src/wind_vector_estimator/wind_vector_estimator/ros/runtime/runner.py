@@ -66,30 +66,37 @@ def check_params_files(argv: list[str], node: Node) -> None:
     check_keys(blocks, stack_nodes(vehicle, rotors))
 
 
-def run(factory: Callable[[], Node], argv: list[str] | None = None) -> int:
+def run(factory: Callable[[], Node | list[Node]], argv: list[str] | None = None) -> int:
+    """Run the node ``factory`` makes (or the nodes: several in one process, one
+    executor, e.g. the observers of a vehicle) until SIGINT or until every node is
+    ``finished``."""
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
     argv = list(argv if argv is not None else sys.argv)
     rclpy.init(args=argv)
-    node = None
+    nodes: list[Node] = []
     code = 0
     try:
-        node = factory()
-        check_params_files(argv, node)
+        made = factory()
+        nodes = list(made) if isinstance(made, list | tuple) else [made]
+        for node in nodes:
+            check_params_files(argv, node)
         enter_steady_state()
-        executor = make_executor(node.get_logger())
-        executor.add_node(node)
-        while rclpy.ok() and not getattr(node, "finished", False):
+        executor = make_executor(nodes[0].get_logger())
+        for node in nodes:
+            executor.add_node(node)
+        while rclpy.ok() and not all(getattr(n, "finished", False) for n in nodes):
             executor.spin_once(timeout_sec=0.1)
-        finish = getattr(node, "on_finished", None)
-        if finish is not None and rclpy.ok():
-            finish()
+        for node in nodes:
+            finish = getattr(node, "on_finished", None)
+            if finish is not None and rclpy.ok():
+                finish()
     except ConfigError as exc:
         print(f"[ERROR] invalid configuration: {exc}", file=sys.stderr, flush=True)
         code = EXIT_CONFIG_ERROR
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     finally:
-        if node is not None:
+        for node in nodes:
             node.destroy_node()
         shutdown()
     return code
