@@ -149,6 +149,8 @@ def role(pid: int) -> str | None:
             return None
     except OSError:
         return None
+    if "components observer" in cmd and "--rotors" in cmd:
+        return "observers"
     if "components observer" in cmd or "observer_node" in cmd:
         return "observer " + cmd.split("__ns:=/")[1].split()[0].split("/")[-1]
     for key, name in (("components fusion", "fusion"), ("components propeller_sim",
@@ -177,15 +179,22 @@ def peak_rss_mb(pid: int) -> float | None:
 
 
 def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
-           domain: int) -> dict:
-    tag = f"{rotors}r_{mode}_{rate:g}x_{int(seconds)}s"
+           domain: int, batch: int = 1, output_period: float = 0.0) -> dict:
+    """One wind_stack run. ``mode``: multi, grouped, single (everything in one process,
+    the simulator wired directly) or composed (the estimator in one process, the
+    simulator in its own: ``--mode single --sim-process``). ``batch``: the simulator's
+    batch_size; ``output_period``: the fusion's."""
+    tag = f"{rotors}r_{mode}_{rate:g}x_{int(seconds)}s_b{batch}_o{output_period:g}"
     out = work / tag
     overlay = work / f"{tag}.yaml"
-    overlay.write_text(yaml.safe_dump({"/**/propeller_sim": {"ros__parameters": {
-        "duration": float(seconds)}}}))
+    overlay.write_text(yaml.safe_dump({
+        "/**/propeller_sim": {"ros__parameters": {"duration": float(seconds),
+                                                  "batch_size": int(batch)}},
+        "/**/fusion": {"ros__parameters": {"output_period": float(output_period)}}}))
     files = params_files(rotors) + [str(overlay)]
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
-    cmd = ["wind_stack", *sum((["--params-file", f] for f in files), []), "--mode", mode,
+    flags = ["--mode", "single", "--sim-process"] if mode == "composed" else ["--mode", mode]
+    cmd = ["wind_stack", *sum((["--params-file", f] for f in files), []), *flags,
            "--rate-factor", str(rate), "--output", str(out),
            "--timeout", str(seconds / rate + 20.0)]
     proc = subprocess.Popen(cmd, env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
@@ -208,7 +217,7 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
         time.sleep(0.5)
     output = proc.communicate()[0]
     result = {"tag": tag, "rotors": rotors, "mode": mode, "rate": rate, "seconds": seconds,
-              "exit": proc.returncode}
+              "exit": proc.returncode, "batch": batch, "output_period": output_period}
     log, wind = out / "motor_log.csv", out / "wind.csv"
     if not log.exists() or not wind.exists():
         result["error"] = output[-2000:]
@@ -219,8 +228,12 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
     lat = np.array([a - published[t] for t, a in zip(est["time"].tolist(),
                                                      est["arrival_wall_time"].tolist(),
                                                      strict=True) if t in published])
-    result.update(samples=len(pub["time"]), estimates=len(est["time"]),
-                  drops=len(pub["time"]) - len(set(est["time"].tolist())),
+    # the stamps the fusion publishes: the first at or after each multiple of the period
+    stamps = np.round(pub["time"] * 1e9).astype(np.int64)
+    out_ns = int(round(output_period * 1e9))
+    expected = len(np.unique(stamps // out_ns)) if out_ns > 0 else len(stamps)
+    result.update(samples=len(pub["time"]), estimates=len(est["time"]), expected=expected,
+                  drops=expected - len(set(est["time"].tolist())),
                   stale=int(np.sum(est["status"] == 3)),
                   latency_p50_ms=1e3 * float(np.percentile(lat, 50)) if len(lat) else math.nan,
                   latency_p99_ms=1e3 * float(np.percentile(lat, 99)) if len(lat) else math.nan,

@@ -13,6 +13,8 @@ this process on one single-threaded executor (:class:`BatchExecutor`), wired dir
 (simulator -> observers -> fusion by function call; rclpy has no intra-process
 transport), still publishing every topic that has subscribers. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
+``--sim-process`` (single mode) runs the simulator in its own process instead, so the
+composed estimator takes the motor samples over DDS as it would from a real driver.
 ``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
 Ctrl-C. ``--world-wind`` adds the ``wind_world`` node (the wind over the ground from
 ``wind`` and ``odom``, on ``wind/world``; the simulator publishes ``odom`` in its
@@ -158,10 +160,35 @@ def spin_until(executor, condition, deadline: float, poll=None) -> bool:
     return False
 
 
+def simulator_process(files, ns, run: Run, rate_factor, record: Path | None, log_dir: Path,
+                      env: dict[str, str]) -> NodeProcess:
+    """Start the simulator as its own process, waiting for the estimator's subscribers."""
+    extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
+             "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
+    if run.world:
+        extra += ["-p", "odometry.wait_for_subscribers:=1"]
+    if rate_factor is not None:
+        extra += ["-p", f"rate_factor:={float(rate_factor)}"]
+    if record is not None:
+        extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
+    cmd = [sys.executable, "-m", COMPONENTS_MODULE, SIMULATOR, "--ros-args", "-r",
+           f"__ns:={ns or '/'}", *ros_args(files)[1:], *extra]
+    return NodeProcess(SIMULATOR, cmd, env, log_dir).start()
+
+
+def node_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
 def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
-               airflow: bool):
+               airflow: bool, sim_process: bool = False, log_dir: Path | None = None):
     """Every node in this process, wired directly (simulator -> observers -> fusion by
-    function call, see :mod:`wiring`); topics are still published while subscribed."""
+    function call, see :mod:`wiring`); topics are still published while subscribed.
+    ``sim_process``: the estimator's nodes here, the simulator in its own process
+    (the motor samples come over DDS, as from a real driver)."""
     import rclpy
     from rclpy.parameter import Parameter
 
@@ -171,7 +198,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     from wind_vector_estimator.ros.runtime.executor import make_executor
 
     rclpy.init(args=ros_args(files))
-    observers = {r: ObserverNode(direct=with_sim, namespace=namespaced(ns, r))
+    direct = with_sim and not sim_process  # simulator -> observers by function call
+    observers = {r: ObserverNode(direct=direct, namespace=namespaced(ns, r))
                  for r in run.rotors}
     fusion = FusionNode(direct=with_sim, namespace=ns or "/")
     executor = make_executor(fusion.get_logger())
@@ -181,7 +209,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
             observers[r].batch_outlet.connect(
                 lambda msg, _r=r: fusion.on_airflow_batch(_r, msg))
     nodes = [*observers.values(), fusion]
-    world = component("wind_world").node_class()(direct_odometry=with_sim, namespace=ns or "/") \
+    world = component("wind_world").node_class()(direct_odometry=direct, namespace=ns or "/") \
         if run.world else None
     if world is not None:
         nodes.append(world)
@@ -205,6 +233,16 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if not spin_until(executor, recorder_connected, run.deadline):
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
+        if sim_process:
+            enter_steady_state()
+            proc = simulator_process(files, ns, run, rate_factor, record, log_dir, node_env())
+            try:
+                ok = spin_until(executor, lambda: run.complete(recorder), run.deadline,
+                                lambda: proc.returncode not in (None, 0))
+                spin_until(executor, lambda: not proc.is_running(), time.monotonic() + 30.0)
+            finally:
+                proc.stop()
+            return recorder, {"single process": 0, SIMULATOR: proc.returncode}, ok
         # the observers are wired directly; a bag's recorder subscribes motor_state
         overrides = [Parameter("wait_for_subscribers", value=int(run.bag)),
                      Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
@@ -244,9 +282,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
     from wind_vector_estimator.ros.nodes.recorder import Recorder
     from wind_vector_estimator.ros.runtime.executor import make_executor
 
-    env = dict(os.environ)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env["PYTHONUNBUFFERED"] = "1"
+    env = node_env()
     params = ros_args(files)[1:]
     python = sys.executable
     procs: list[NodeProcess] = []
@@ -287,16 +323,9 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
                           failed):
             print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
-        extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
-                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
-        if run.world:
-            extra += ["-p", "odometry.wait_for_subscribers:=1"]
-        if rate_factor is not None:
-            extra += ["-p", f"rate_factor:={float(rate_factor)}"]
-        if record is not None:
-            extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
         enter_steady_state()
-        sim = start(SIMULATOR, SIMULATOR, ns or "/", extra)
+        sim = simulator_process(files, ns, run, rate_factor, record, log_dir, env)
+        procs.append(sim)
         ok = spin_until(executor, lambda: run.complete(recorder), run.deadline, failed)
         # The simulator ends by itself after the last sample (log written, all acked).
         spin_until(executor, lambda: not sim.is_running(), time.monotonic() + 30.0)
@@ -328,6 +357,10 @@ def main(argv: list[str] | None = None) -> int:
                         "(airflow.csv, the V_p panels of fig7.png; costs CPU at 1 kHz)")
     parser.add_argument("--rate-factor", type=float, help="override the simulator's "
                         "rate_factor (simulated seconds per wall-clock second)")
+    parser.add_argument("--sim-process", action="store_true",
+                        help="with --mode single: run the simulator in its own process "
+                        "(the composed estimator gets the motor samples over DDS, as from "
+                        "a real driver)")
     parser.add_argument("--no-sim", action="store_true",
                         help="estimator only (real motor drivers), until Ctrl-C")
     parser.add_argument("--timeout", type=float, help="give up after this many seconds")
@@ -359,7 +392,8 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.mode == "single":
             recorder, codes, complete = run_single(args.params_file, ns, run, with_sim,
-                                                   args.rate_factor, out, args.record_airflow)
+                                                   args.rate_factor, out, args.record_airflow,
+                                                   args.sim_process, log_dir)
         else:
             recorder, codes, complete = run_multi(args.params_file, ns, run, with_sim,
                                                   args.rate_factor, out, args.record_airflow,

@@ -201,6 +201,7 @@ class VectorFusion:
                 nu = nu / np.linalg.norm(nu)
                 self._plane = (b, np.cross(nu, b))
         self._nullspace_cache: dict[int, tuple[int, np.ndarray]] = {}
+        self._linear = config.linear
         self.reset()
 
     @property
@@ -315,25 +316,29 @@ class VectorFusion:
                 self.last = self.held(WindStatus.DEGRADED)
             return self.last
         q_prev = self.q
-        R = lam * self.R + (1.0 - lam) * self._eps * np.eye(3)
-        S = lam * self.S
+        used = [i for i in range(self.n) if use[i]]
+        # the used rotors' rows: H_i, h_i(q), weight 1 / Var V_p_i (eq. 18 linearised)
+        if self._linear:
+            H = self.A[used]
+            h = H @ q_prev
+        else:
+            rows = [self._jacobian(q_prev, i) for i in used]
+            H = np.array([r[0] for r in rows])
+            h = np.array([r[1] for r in rows])
+        vp = np.array([estimates[i].inflow_velocity for i in used])
+        w = 1.0 / np.maximum([estimates[i].inflow_velocity_variance for i in used],
+                             MIN_VARIANCE)
+        wH = w[:, None] * H
+        R = lam * self.R + (1.0 - lam) * self._eps * np.eye(3) + wH.T @ H
+        S = lam * self.S + wH.T @ (vp - h + H @ q_prev)
+        D = lam * self.D + wH.T @ (vp - h)
         B = np.zeros((self.n, 3))
+        B[used] = wH
         sd = np.zeros(self.n)
+        sd[used] = np.sqrt([estimates[i].inflow_velocity_noise_variance for i in used])
         mu = np.zeros(self.n)
-        mask = 0
-        D = lam * self.D
-        for i, e in enumerate(estimates):
-            if not use[i]:
-                continue
-            H, h = self._jacobian(q_prev, i)
-            w = 1.0 / max(e.inflow_velocity_variance, MIN_VARIANCE)
-            D = D + w * H * (e.inflow_velocity - h)
-            R = R + w * np.outer(H, H)
-            S = S + w * H * (e.inflow_velocity - h + H @ q_prev)
-            B[i] = w * H
-            sd[i] = math.sqrt(e.inflow_velocity_noise_variance)
-            mu[i] = e.inflow_velocity_model_error
-            mask |= 1 << i
+        mu[used] = [estimates[i].inflow_velocity_model_error for i in used]
+        mask = sum(1 << i for i in used)
         X = sd[:, None] * B
         cross = (rho[:, None] * self.c).T @ X
         self.VS = lam * lam * self.VS + lam * (cross + cross.T) + X.T @ X

@@ -256,6 +256,7 @@ class CoefficientMap:
         self.speed_dependent = not math.isnan(curves[0].rpm)
         self.rpm_levels = np.array([c.rpm for c in curves]) if self.speed_dependent else None
         self._levels = self.rpm_levels.tolist() if self.speed_dependent else []
+        self._bracket_memo: tuple[float, tuple[int, int, float]] = (math.nan, (0, 0, 0.0))
         # Row k: (J_min, branch_lo, branch_hi, J_max, margin) of the pair (curve k, k+1);
         # a value above the top by less than the margin (ABOVE_MARGIN scatters) is FLAT.
         pairs = [(c, c) for c in curves] if len(curves) == 1 else list(
@@ -401,11 +402,18 @@ class CoefficientMap:
         return [(k, np.flatnonzero(i == k)) for k in range(first, last + 1) if (i == k).any()], t
 
     def _bracket_scalar(self, rpm: float) -> tuple[int, int, float]:
+        """(curve i, curve j, blend weight t) at ``rpm``. One sample's inversion, slope,
+        flatness and thrust all ask at the same rpm (about a dozen times): the last
+        answer is kept (the same numbers, computed once)."""
         if len(self.curves) == 1:
             return 0, 0, 0.0
+        memo_rpm, memo = self._bracket_memo
+        if rpm == memo_rpm:
+            return memo
         r = self._levels
         i = min(max(bisect_right(r, rpm) - 1, 0), len(r) - 2)
         t = min(max((rpm - r[i]) / (r[i + 1] - r[i]), 0.0), 1.0)
+        self._bracket_memo = (rpm, (i, i + 1, t))
         return i, i + 1, t
 
     def _limit_row(self, k: int, t: float) -> list[float]:
