@@ -7,7 +7,7 @@ Run inside the workspace: ``source setup.sh && python tools/param_docs.py --upda
 rewrites the README's section between its parameters markers.
 """
 
-from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR, VEHICLE
+from propeller_sim.params import SIM_NODE, SIM_ROTOR, SIMULATOR, VEHICLE, WALL
 from wind_vector_estimator.config.schema import (
     CALIBRATE,
     FUSION,
@@ -29,6 +29,7 @@ SECTIONS = [
      [WIND_WORLD], ""),
     ("Simulator node (key `/**/propeller_sim`)", [SIMULATOR, SIM_NODE], ""),
     ("Simulator, vehicle motion mode and odometry (key `/**/propeller_sim`)", [VEHICLE], ""),
+    ("Simulator, wall-contact mode (key `/**/propeller_sim`)", [WALL], ""),
     ("Simulator, per rotor (key `/**/propeller_sim`, nested under the rotor's name)",
      [SIM_ROTOR], "<rotor>."),
     ("Log player (key `/**/wind_player`)", [PLAYER_NODE], ""),

@@ -97,9 +97,11 @@
   ros__parameters:
     drag_areas: [0.02, 0.02, 0.04]
 
-# A default scenario the map calls fully observable (more in config/scenarios/).
+# A default scenario the map calls fully observable (more in config/scenarios/). The
+# body's true drag (wind/force_truth, contact_force_truth) is the fusion's drag model.
 /**/propeller_sim:
   ros__parameters:
+    plant: {drag_areas: [0.02, 0.02, 0.04]}                # (C_d A) x, y, z [m^2]
     duration: 6.0
     wind:
       speed: {times: [0.0, 1.0], values: [0.0, 10.0], interpolation: "step"}   # [m/s]

@@ -7,6 +7,9 @@ the two cannot disagree by accident. What only the simulator has is below; the
 plant's true angular sensitivity (``plant.sensitivity_gain/phase``) and C_Q table
 (``plant.torque_coefficient_table``) may differ from what the estimator is told.
 
+In the wall-contact mode (:data:`WALL`, :mod:`propeller_sim.wall`) the rotors' speeds
+are the hover-model allocation for a push against a wall (every speed command ignored).
+
 Each rotor may have its own speed schedule (:data:`SIM_ROTOR`, nested under the rotor's
 name in the simulator's block: ``rotor3: {speed_command: {times: [...], values:
 [...]}}``), as the allocation of a multi-directional vehicle makes its rotors' speeds
@@ -25,11 +28,13 @@ from propeller_sim.plant import PropellerModel
 from propeller_sim.scenario import Gust, Scenario, Schedule
 from propeller_sim.simulator import SimConfig, SimRotor
 from propeller_sim.truth import TruthDefinitions
+from propeller_sim.wall import HoverAllocation, Wall, table_constants
 from wind_vector_estimator.config.build import (
     load_propeller_tables,
     motor_parameters,
     rig_values,
     rotor_axis,
+    rotor_geometry,
 )
 from wind_vector_estimator.config.schema import (
     RIG,
@@ -39,7 +44,8 @@ from wind_vector_estimator.config.schema import (
     spec_table,
     with_defaults,
 )
-from wind_vector_estimator.core.validation import Interval
+from wind_vector_estimator.core.validation import ConfigError, Interval
+from wind_vector_estimator.core.vehicle.drag import DragConfig
 
 SIMULATOR = spec_table(
     ParamSpec.of(Scenario, "duration", 10.0, "scenario length; the node exits after the "
@@ -88,6 +94,10 @@ SIMULATOR = spec_table(
               "the measured points (a real propeller, as measured), 'monotone' the smoothed "
               "curve the estimator uses (a model-matched plant)",
               choices=("none", "monotone")),
+    ParamSpec("plant.drag_areas", [], "the body's true drag model (C_d A) along body x, y, "
+              "z, each in [0, 100], for the truth topics wind/force_truth and "
+              "contact_force_truth (set it as the fusion's drag_areas: the drag model's own "
+              "error is not simulated); empty: no wind force truth", "m^2", element=float),
     ParamSpec("clock_period", 0.01, "period of /clock messages in simulated time", "s",
               Interval(0.0001, 10.0)),
     ParamSpec("publish_truth", True, "publish the ground truth topics"),
@@ -138,6 +148,21 @@ VEHICLE = spec_table(
               "child_frame_id is body_frame)"),
 )
 
+#: The wall-contact mode (:mod:`propeller_sim.wall`).
+WALL = spec_table(
+    ParamSpec("wall.enabled", False, "wall-contact mode: the vehicle is held still and level "
+              "against a wall (wind.* in the body frame, as at rest), its rotor speeds are the "
+              "hover-model allocation for the push below with no torque (eq. S2; every "
+              "speed_command is ignored), and contact_force_truth (eq. S1) is published; "
+              "needs mass, every rotor's position and spin, a thrust coefficient in the "
+              "tables, and not vehicle.motion"),
+    ParamSpec.of(Wall, "push", 2.0, "the push P the controller asks for against the wall",
+                 name="wall.push"),
+    ParamSpec("wall.direction", [0.0, 1.0, 0.0], "body direction d of the wall (normalised; "
+              "[0, 1, 0]: on the left); the controller believes the contact force is -P d",
+              "-"),
+)
+
 #: Per rotor, nested under the rotor's name in the simulator's block (``<rotor>.``).
 SIM_ROTOR = spec_table(
     ParamSpec("speed_command.times", [], "breakpoints of this rotor's own speed command "
@@ -164,7 +189,7 @@ SIM_NODE = spec_table(
 
 def sim_parameters(rotor_names, rotor=None) -> dict[str, ParamSpec]:
     """Everything the simulator node declares: the rig, every rotor's, its own."""
-    specs = {**RIG, **SIMULATOR, **VEHICLE, **SIM_NODE}
+    specs = {**RIG, **SIMULATOR, **VEHICLE, **WALL, **SIM_NODE}
     for name in rotor_names or ():
         specs.update(rotor_specs(name))
         specs.update(sim_rotor_specs(name))
@@ -200,10 +225,24 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
     rig = rig_values(values)
     s = with_defaults(SIMULATOR, values)
     s.update(with_defaults(VEHICLE, values))
+    s.update(with_defaults(WALL, values))
+    s["drag"] = plant_drag(s, rig)
     speed_command = _schedule(s, "speed_command")
+    commands = speed_commands(values, rig["rotor_names"], speed_command)
+    if s["wall.enabled"]:
+        if s["vehicle.motion"]:
+            raise ConfigError("parameters 'wall.enabled' and 'vehicle.motion' are both true: "
+                              "the wall mode holds the vehicle still (turn one off)")
+        if s["drag"] is None:
+            raise ConfigError("parameter 'plant.drag_areas' is empty: the wall mode's contact "
+                              "force needs the body's drag (set it as the fusion's "
+                              "drag_areas)")
+        s["wall"] = wall_of(s)
+        s["wall.rpm"] = hover_allocation(values).allocation(s["wall"])
+        commands = tuple(Schedule((0.0,), (float(r),), "step", f"{n}.speed_command")
+                         for n, r in zip(rig["rotor_names"], s["wall.rpm"], strict=True))
     scenario = Scenario(s["duration"], _schedule(s, "wind.speed"), _schedule(s, "wind.angle"),
-                        _schedule(s, "wind.elevation"),
-                        speed_commands(values, rig["rotor_names"], speed_command),
+                        _schedule(s, "wind.elevation"), commands,
                         Gust(s["wind.gust.type"], s["wind.gust.amplitude"],
                              s["wind.gust.frequency"], 0.0, s["wind.gust.length_scale"],
                              s["wind.gust.seed"]))
@@ -225,6 +264,46 @@ def sim_config(values: Mapping[str, Any]) -> tuple[SimConfig, dict[str, Any]]:
                        s["plant.sensitivity_gain"], s["plant.sensitivity_phase"],
                        s["substeps"], s["seed"], vehicle_motion(s))
     return config, s
+
+
+def plant_drag(s: Mapping[str, Any], rig: Mapping[str, Any]) -> DragConfig | None:
+    """The body's true drag model (``plant.drag_areas``); None when not given."""
+    if not s["plant.drag_areas"]:
+        return None
+    try:
+        return DragConfig(tuple(s["plant.drag_areas"]), rig["air_density"])
+    except ConfigError as exc:
+        raise ConfigError(f"parameter 'plant.drag_areas': {exc}") from None
+
+
+def wall_of(s: Mapping[str, Any]) -> Wall:
+    return Wall(s["wall.push"], tuple(s["wall.direction"]))
+
+
+def hover_allocation(values: Mapping[str, Any]) -> HoverAllocation:
+    """The hover-model controller of the vehicle of ``values`` (mass, every rotor's
+    position, spin, axis, diameter and table: the static C_F and C_Q of the table the
+    estimator is given, with its smoothing)."""
+    rig = rig_values(values)
+    names = rig["rotor_names"]
+    geometry = rotor_geometry(values, names)
+    if geometry is None:
+        raise ConfigError("the wall mode needs every rotor's 'position' and 'spin'")
+    keys = ("diameter", "torque_coefficient_table", "torque_coefficient_smoothing")
+    thrust, torque, diameters = [], [], []
+    for name in names:
+        r = with_defaults({k: ROTOR[k] for k in keys}, values, prefix=f"{name}.")
+        param = f"{name}.torque_coefficient_table"
+        tables = load_propeller_tables(r["torque_coefficient_table"], param,
+                                       r["torque_coefficient_smoothing"])
+        if tables.thrust_coefficient is None:
+            raise ConfigError(f"parameter '{param}': the wall mode needs a table with a "
+                              "thrust coefficient (the hover model's k)")
+        thrust.append(tables.thrust_coefficient)
+        torque.append(tables.torque_coefficient)
+        diameters.append(r["diameter"])
+    return HoverAllocation(geometry, rig["mass"],
+                           table_constants(thrust, torque, diameters, rig["air_density"]))
 
 
 def vehicle_motion(s: Mapping[str, Any]) -> VehicleMotion | None:
@@ -252,5 +331,7 @@ def check(values: Mapping[str, Any]) -> dict[str, Any]:
     config, s = sim_config(values)
     odometry_noise(s)
     TruthDefinitions({r.name: r.axis for r in config.rotors}, s["truth_angle_rotors"])
+    every = max(1, int(round(s["truth_period"] / config.period)))
     return {"samples": config.samples, "period": config.period,
-            "rate_factor": s["rate_factor"]}
+            "rate_factor": s["rate_factor"], "truth_every": every if s["publish_truth"] else 0,
+            "wall": s["wall.enabled"]}

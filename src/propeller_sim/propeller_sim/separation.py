@@ -12,7 +12,8 @@ and C the force of the wall on the vehicle (the vehicle pushes the wall with -C)
 A controller that knows only the hover model (each rotor F_i = k n_i^2 along a_i, k from
 the static C_F, Q_i = k_Q n_i^2, no wind term) asks for a push P against the wall: it
 solves the six equations "propulsion force = P d - m g, propulsion torque = 0" for the
-n_i^2 (the hexarotor is fully actuated) and believes C = -P d. In wind the rotors give
+n_i^2 (the hexarotor is fully actuated; eq. S2 of :mod:`propeller_sim.wall`, the
+simulator's wall mode, which :func:`run_point` runs) and believes C = -P d. In wind the rotors give
 other thrusts (C_F falls with J) and the air pushes the body, so the true C differs.
 windvec estimates C from eq. S1 with its propulsion wrench (each rotor's C_F(J) thrust)
 and wind force (the drag model at the fused air velocity). Both are compared with the
@@ -23,28 +24,20 @@ The drag model is the same for truth and estimate (its own error is not simulate
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from propeller_sim.evaluation import simulate_and_estimate
-from wind_vector_estimator.config.build import (
-    drag_config,
-    load_propeller_tables,
-    rig_values,
-    rotor_geometry,
-)
+from propeller_sim.params import hover_allocation
+from propeller_sim.wall import Wall, contact_force
+from wind_vector_estimator.config.build import drag_config, rig_values, rotor_geometry
 from wind_vector_estimator.config.loading import load_params_file
-from wind_vector_estimator.config.schema import ROTOR, with_defaults
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.core.vehicle.wrench import WrenchStatus
-
-GRAVITY = np.array([0.0, 0.0, -9.81])
-TWO_PI = 2.0 * math.pi
 
 
 @dataclass(frozen=True)
@@ -88,7 +81,8 @@ class Result:
 
 
 class Vehicle:
-    """The vehicle of params files: geometry, mass, drag, hover constants k and k_Q."""
+    """The vehicle of params files: geometry, mass, drag, and its hover-model controller
+    (:class:`propeller_sim.wall.HoverAllocation`, the simulator's wall mode's)."""
 
     def __init__(self, files: Sequence):
         self.files = list(files)
@@ -100,43 +94,23 @@ class Vehicle:
         if self.geometry is None or self.drag is None or not self.mass > 0.0:
             raise ConfigError("the separation test needs every rotor's position and spin, "
                               "drag_areas and mass in the vehicle file")
-        self.air_density = rig_values(values)["air_density"]
-        rotor = with_defaults({k: ROTOR[k] for k in ("diameter", "torque_coefficient_table")},
-                              load_params_file(self.files, f"/{self.names[0]}/observer"),
-                              prefix=f"{self.names[0]}.")
-        self.diameter = rotor["diameter"]
-        self.tables = load_propeller_tables(rotor["torque_coefficient_table"], "table")
-        self.G = self.geometry.matrix()
+        self.controller = hover_allocation(load_params_file(self.files, "/propeller_sim"))
 
-    def hover_constants(self, rpm: float) -> tuple[float, float]:
-        """(k [N s^2], k_Q [N m s^2]) of the hover model F = k n^2, Q = k_Q n^2 (n in
-        rev/s): the static (J = 0) C_F and C_Q at ``rpm``."""
-        cf = self.tables.thrust_coefficient.evaluate_scalar(0.0, rpm)[0]
-        cq = self.tables.torque_coefficient.evaluate_scalar(0.0, rpm)[0]
-        rho, D = self.air_density, self.diameter
-        return cf * rho * D ** 4, cq * rho * D ** 5
+    def hover_constants(self, rpm: float) -> tuple[np.ndarray, np.ndarray]:
+        """(k [N s^2], k_Q [N m s^2]) per rotor of the hover model at ``rpm``."""
+        return self.controller.constants(rpm)
 
     def hover_rpm(self) -> float:
         """The common speed at which the hover model carries the weight [rpm]."""
-        lift = float(np.sum(self.G[2, :len(self.names)]))
-        rpm = 3000.0
-        for _ in range(20):  # k depends (weakly) on rpm
-            k, _ = self.hover_constants(rpm)
-            rpm = 60.0 * math.sqrt(self.mass * 9.81 / (lift * k))
-        return rpm
+        return self.controller.hover_rpm()
 
-    def allocation(self, point: OperatingPoint, rpm_ref: float) -> np.ndarray:
+    def allocation(self, point: OperatingPoint) -> np.ndarray:
         """The naive controller's rotor speeds [rpm] for push P against the wall."""
-        k, kq = self.hover_constants(rpm_ref)
-        n = len(self.names)
-        A = self.G[:, :n] * k + self.G[:, n:] * kq  # wrench per n_i^2
-        target = np.concatenate([point.push * np.asarray(point.wall) - self.mass * GRAVITY,
-                                 np.zeros(3)])
-        u = np.linalg.solve(A, target)
-        if np.any(u <= 0.0):
-            raise ValueError(f"the hover model cannot push {point.push} N towards "
-                             f"{point.wall} with positive rotor speeds: n^2 = {u}")
-        return 60.0 * np.sqrt(u)
+        return self.controller.allocation(wall(point))
+
+
+def wall(point: OperatingPoint) -> Wall:
+    return Wall(point.push, point.wall)
 
 
 def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
@@ -144,14 +118,14 @@ def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
     """Simulate the vehicle at ``point`` with the naive controller's speeds and estimate."""
     files = vehicle.files
     rpm_ref = vehicle.hover_rpm()
-    rpm = vehicle.allocation(point, rpm_ref)
-    overrides = {"duration": duration,
+    rpm = vehicle.allocation(point)
+    # the simulator's wall mode: the same allocation, the body's drag the fusion's
+    overrides = {"duration": duration, "wall.enabled": True, "wall.push": float(point.push),
+                 "wall.direction": [float(x) for x in point.wall],
+                 "plant.drag_areas": [float(x) for x in vehicle.drag.drag_areas],
                  "wind.speed.times": [0.0], "wind.speed.values": [point.wind_speed],
                  "wind.angle.times": [0.0], "wind.angle.values": [point.wind_azimuth],
                  "wind.elevation.times": [0.0], "wind.elevation.values": [point.wind_elevation]}
-    for name, r in zip(vehicle.names, rpm, strict=True):
-        overrides[f"{name}.speed_command.times"] = [0.0]
-        overrides[f"{name}.speed_command.values"] = [float(r)]
     run = simulate_and_estimate(files, overrides)
     t, wind = run.time, run.wind
     outputs = VehicleOutputs(vehicle.geometry, vehicle.drag)
@@ -162,13 +136,12 @@ def run_point(vehicle: Vehicle, point: OperatingPoint, duration: float = 3.0,
         true_thrust, np.zeros_like(true_thrust), true_torque, np.zeros_like(true_torque))
     true_drag, _ = outputs.drag.force(run.true_velocity, np.zeros((len(t), 9)))
     sel = (t >= window[0]) & (t < window[1])
-    weight = vehicle.mass * GRAVITY
-    true_c = -(true_w[sel, :3] + true_drag[sel] + weight)
-    wv_c = -(w[sel, :3] + drag[sel] + weight)
+    true_c = contact_force(true_w[sel, :3], true_drag[sel], vehicle.mass)
+    wv_c = contact_force(w[sel, :3], drag[sel], vehicle.mass)
     sigma = np.sqrt(np.diagonal(w_cov[sel, :3, :3] + d_cov[sel], axis1=1, axis2=2))
     k, _ = vehicle.hover_constants(rpm_ref)
     return Result(point, rpm, true_c.mean(axis=0), wv_c.mean(axis=0),
-                  -point.push * np.asarray(point.wall), true_thrust[sel].mean(axis=0),
+                  wall(point).believed_contact, true_thrust[sel].mean(axis=0),
                   np.column_stack([run.rotors[r]["thrust"] for r in vehicle.names])[sel]
                   .mean(axis=0), k * (rpm / 60.0) ** 2,
                   true_drag[sel].mean(axis=0), drag[sel].mean(axis=0),

@@ -12,6 +12,10 @@ dropped or reordered, a late timer publishes the backlog):
   variances, rotors_used 0;
   (both every ``truth_period`` of simulated time, 10 ms by default: each message
   costs CPU in every process, and the full-rate truth is in ``log_file``)
+* with them, the truth of the fusion's vehicle outputs (:mod:`propeller_sim.truth_topics`):
+  ``wind/world_truth``, ``propulsion_wrench_truth``, ``wind/force_truth`` and, in the
+  wall-contact mode (``wall.enabled``, :mod:`propeller_sim.wall`), ``contact_force_truth``;
+  ``<rotor>/airflow_truth`` carries the rotor's true thrust;
 * ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time;
 * in the vehicle motion mode (``vehicle.motion``), ``odom`` (nav_msgs/Odometry, REP-105:
   pose in ``odometry.frame_id``, twist in ``body_frame``) every 1 / ``odometry.rate`` of
@@ -45,6 +49,7 @@ from propeller_sim.params import odometry_schedule, sim_config, sim_parameters
 from propeller_sim.sample_log import SampleLog, sample_stamp_ns
 from propeller_sim.simulator import Sample, Simulator
 from propeller_sim.truth import TruthDefinitions
+from propeller_sim.truth_topics import TruthTopics
 from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
 from wind_vector_estimator.config.schema import RIG
 from wind_vector_estimator.core.timebase import seconds_from_ns
@@ -84,6 +89,7 @@ class PropellerSimNode(Node):
             self.truth_pubs = [self.create_publisher(RotorAirflow, f"{n}/airflow_truth", qos)
                                for n in self.names]
             self.wind_pub = self.create_publisher(WindEstimate, "wind_truth", qos)
+            self.truth_topics = TruthTopics(self, values, self.config, self.settings, qos)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
         if self.moving:
             self.odometry = odometry_schedule(self.settings, self.config.period)
@@ -151,6 +157,9 @@ class PropellerSimNode(Node):
                                    angular_velocity=r.true_angular_velocity,
                                    inflow_velocity=r.true_inflow,
                                    advance_ratio=r.true_advance_ratio,
+                                   thrust=r.true_thrust, thrust_available=True,
+                                   thrust_coefficient=r.true_thrust / (
+                                       p.air_density * n * n * p.diameter ** 4) if n else 0.0,
                                    torque_coefficient=coef)
                 set_stamp(msg.header, ns)
                 msg.header.frame_id = name
@@ -162,6 +171,7 @@ class PropellerSimNode(Node):
             set_stamp(wind.header, ns)
             wind.header.frame_id = self.node_settings["body_frame"]
             self.wind_pub.publish(wind)
+            self.truth_topics.publish(sample, ns)
         if sample.index % self.clock_every == 0:
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = divmod(ns, 1_000_000_000)
@@ -195,7 +205,7 @@ class PropellerSimNode(Node):
     def on_finished(self) -> None:
         """After the last sample: wait until the subscribers have everything."""
         pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
-                                        if self.truth else []) + \
+                                        + self.truth_topics.publishers if self.truth else []) + \
             ([self.odom_pub] if self.moving else [])
         if self.log is not None:
             self.log.write(self.settings["log_file"])
