@@ -113,9 +113,10 @@ class HoverAllocation:
                                 "the rotors cannot give that force with no torque (the "
                                 "vehicle is not fully actuated)")
         if np.any(u <= 0.0):
+            bad = [int(i) + 1 for i in np.flatnonzero(u <= 0.0)]
             raise v.ConfigError(f"wall.push = {wall.push} N towards {list(wall.direction)}: "
-                                f"the hover model needs n^2 <= 0 for rotors "
-                                f"{[i + 1 for i in np.flatnonzero(u <= 0.0)]} (n^2 = {u})")
+                                f"the hover model needs n^2 <= 0 for rotors {bad} "
+                                f"(n^2 = {[round(float(x), 3) for x in u]})")
         return 60.0 * np.sqrt(u)
 
 

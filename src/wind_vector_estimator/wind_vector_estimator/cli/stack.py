@@ -3,6 +3,7 @@
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
                [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
                [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
+               [--record-airflow] [--record-wrench]
 
 ``--mode multi`` (default) runs one process per node; ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
@@ -19,10 +20,16 @@ With the simulator, the estimator nodes start first; the simulator starts once t
 the scenario's last sample has arrived (non-zero if a node failed or samples were
 lost). ``--output DIR`` writes the simulator's log ``motor_log.csv`` (every sample and
 its truth; wind_replay's input format), the recorded estimates ``airflow.csv`` and
-``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs. ``--bag RUN.mcap`` (or
+``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs. ``--record-wrench`` also
+records the fusion's ``propulsion_wrench/estimate`` and ``wind/force/estimate`` (``wrench.csv``,
+``wind_force.csv``) and the simulator's truth of them (``truth.csv``: each rotor's thrust,
+the propulsion wrench, the wind force, the contact force in the wall mode, the wind over
+the ground; :mod:`propeller_sim.truth_topics`); the run then also waits for the last
+sample's wrench and force and the last truth stamp. ``--bag RUN.mcap`` (or
 ``.db3``) writes a ROS 2 bag of what the recorder receives: every ``<rotor>/motor_state``
 sample (the recorder subscribes them for this), ``wind`` and, with
-``--record-airflow``, ``<rotor>/airflow`` (``wind_replay --input RUN.mcap`` replays it).
+``--record-airflow``, ``<rotor>/airflow``, with ``--record-wrench`` its topics
+(``wind_replay --input RUN.mcap`` replays it).
 """
 
 from __future__ import annotations
@@ -35,8 +42,10 @@ import time
 from pathlib import Path
 
 from wind_vector_estimator.config.build import (
+    drag_config,
     pipeline_config,
     rig_values,
+    rotor_geometry,
     rotor_setup,
     world_wind_config,
 )
@@ -69,12 +78,18 @@ class Configuration:
         for r in self.rotors:
             rotor_setup(merged(blocks, namespaced(ns, f"{r}/observer")), r)
         self.fused = pipeline_config(fusion_values).rotors
+        # what the fusion publishes besides the wind (as fusion.py decides it)
+        self.wrench = set(self.fused) == set(self.rotors) and \
+            rotor_geometry(fusion_values, self.fused) is not None
+        self.force = drag_config(fusion_values) is not None
         self.samples = self.period = self.rate_factor = None
+        self.truth_every = 0
         if with_sim:
             facts = component(SIMULATOR).check_parameters(
                 merged(blocks, namespaced(ns, SIMULATOR)))
             self.samples, self.period = facts["samples"], facts["period"]
             self.rate_factor = facts["rate_factor"]
+            self.truth_every = facts["truth_every"]
 
 
 def check_configuration(files: list[str], ns: str, with_sim: bool):
@@ -87,7 +102,7 @@ class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
     def __init__(self, rotors, samples, period, timeout, fused, record_airflow, world=False,
-                 bag=False):
+                 bag=False, vehicle=None):
         self.rotors = rotors
         self.world = world
         self.fused = fused
@@ -99,13 +114,35 @@ class Run:
         self.samples = samples
         self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
         self.deadline = time.monotonic() + timeout
+        # --record-wrench: (fusion publishes the wrench, the force, truth every n samples)
+        self.vehicle = vehicle
+        self.recorder_options = {"vehicle": vehicle is not None,
+                                 "truth": vehicle is not None and samples is not None}
+        self.last_truth_ns = None
+        if vehicle is not None and vehicle[2] and samples:
+            every = vehicle[2]
+            self.last_truth_ns = (samples - 1) // every * every * int(round(period * 1e9))
 
     def complete(self, recorder) -> bool:
         """The last sample's wind estimate arrived (and, for a bag, every sample)."""
         return self.last_ns is not None and recorder.last_wind_stamp is not None and \
             recorder.last_wind_stamp >= self.last_ns and (
                 not self.bag or all(recorder.motor_samples[r] >= self.samples
-                                    for r in self.rotors))
+                                    for r in self.rotors)) and self.vehicle_complete(recorder)
+
+    def vehicle_complete(self, recorder) -> bool:
+        """--record-wrench: the last sample's wrench and force, and the last truth, came."""
+        if self.vehicle is None:
+            return True
+        wrench, force, _ = self.vehicle
+
+        def reached(stamp, last):
+            return stamp is not None and stamp >= last
+
+        return (not wrench or reached(recorder.last_stamp(recorder.wrench), self.last_ns)) \
+            and (not force or reached(recorder.last_stamp(recorder.force), self.last_ns)) \
+            and (self.last_truth_ns is None
+                 or reached(recorder.last_truth_stamp, self.last_truth_ns))
 
     def estimator_ready(self, recorder, ns: str) -> bool:
         """The estimator nodes subscribe to the simulator's topics, and every node process
@@ -167,7 +204,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     if world is not None:
         nodes.append(world)
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
-                        namespace=ns or "/")
+                        namespace=ns or "/", **run.recorder_options)
     for n in nodes + [recorder]:
         executor.add_node(n)
 
@@ -175,8 +212,11 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if world is not None and not (fusion.pub.get_subscription_count() > 1
                                       and world.pub.get_subscription_count() > 0):
             return False
+        vehicle = [p[1] for p in (fusion.wrench_pubs, fusion.force_pubs) if p is not None] \
+            if run.vehicle is not None else []
         return fusion.pub.get_subscription_count() > 0 and all(
-            not airflow or o.pub.get_subscription_count() > 0 for o in observers.values())
+            not airflow or o.pub.get_subscription_count() > 0 for o in observers.values()) \
+            and all(p.get_subscription_count() > 0 for p in vehicle)
 
     ok = True
     try:
@@ -245,7 +285,7 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         start("wind_world", "wind_world", ns or "/")
     rclpy.init(args=ros_args(files))
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
-                        namespace=ns or "/")
+                        namespace=ns or "/", **run.recorder_options)
     executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
@@ -300,6 +340,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--record-airflow", action="store_true",
                         help="with --output: also record every rotor's airflow estimate "
                         "(airflow.csv, the V_p panels of fig7.png; costs CPU at 1 kHz)")
+    parser.add_argument("--record-wrench", action="store_true",
+                        help="with --output or --bag: also record the fusion's "
+                        "propulsion_wrench/estimate and wind/force/estimate (wrench.csv, "
+                        "wind_force.csv) and the simulator's truth topics (truth.csv)")
     parser.add_argument("--rate-factor", type=float, help="override the simulator's "
                         "rate_factor (simulated seconds per wall-clock second)")
     parser.add_argument("--no-sim", action="store_true",
@@ -324,8 +368,9 @@ def main(argv: list[str] | None = None) -> int:
     rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
+    vehicle = (config.wrench, config.force, config.truth_every) if args.record_wrench else None
     run = Run(rotors, samples, period, timeout, fused, args.record_airflow, args.world_wind,
-              bool(args.bag))
+              bool(args.bag), vehicle)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()
@@ -360,7 +405,9 @@ def main(argv: list[str] | None = None) -> int:
         fig, md, _ = write_report(out, title="windvec: " + ", ".join(args.params_file))
         print(md.read_text())
         print(f"wind_stack: results in {out.resolve()} (fig7.png, results.md, motor_log.csv, "
-              f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, logs/)")
+              f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, "
+              f"{'wrench.csv, wind_force.csv, truth.csv, ' if args.record_wrench else ''}"
+              "logs/)")
     if bad:
         return next(iter(bad.values())) or 1
     if with_sim and samples and winds < samples:

@@ -3,7 +3,9 @@
 Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airflow``;
 :meth:`write` produces
 
-* ``airflow.csv``: ``time``, per rotor Q_hat, V_p_hat, its variance, status;
+* ``airflow.csv``: ``time``, per rotor i ``counter_torque_i`` (Q_hat [N m]),
+  ``inflow_velocity_i`` (V_p_hat [m/s]), ``inflow_velocity_variance_i`` [m^2/s^2],
+  ``status_i``, ``thrust_i`` [N], ``thrust_variance_i`` [N^2];
 * ``wind.csv``: the wind estimate, one row per message: ``time`` [s] (its stamp),
   ``wind_speed`` [m/s], ``airflow_angle`` [rad], ``velocity_x``, ``velocity_y``,
   ``velocity_z`` [m/s], ``wind_speed_variance`` [m^2/s^2], ``airflow_angle_variance``
@@ -19,12 +21,29 @@ Subscribes (relative names) ``wind`` and, with ``airflow=True``, ``<rotor>/airfl
   ``_xz``, ``_yy``, ``_yz``, ``_zz`` [m^2/s^2] (1e6 on the diagonal: STALE), ``frame_id``
   is not recorded.
 
+* with ``vehicle=True``, the fusion's vehicle outputs, one row per message, with
+  wind_replay's column names: ``wrench.csv`` (``propulsion_wrench/estimate``): ``time``,
+  ``propulsion_status``, ``propulsion_force_x``, ``_y``, ``_z`` [N],
+  ``propulsion_torque_x``, ``_y``, ``_z`` [N m], the covariance's diagonal
+  ``propulsion_force_variance_x``.. [N^2], ``propulsion_torque_variance_x``.. [N^2 m^2];
+  ``wind_force.csv`` (``wind/force/estimate``): ``time``, ``wind_force_status``,
+  ``wind_force_x``, ``_y``, ``_z`` [N], the covariance's upper triangle
+  ``wind_force_covariance_xx``, ``_xy``, ``_xz``, ``_yy``, ``_yz``, ``_zz`` [N^2];
+* with ``truth=True``, the simulator's truth of them (:mod:`propeller_sim.truth_topics`),
+  ``truth.csv``, one row per truth stamp: ``time``, ``true_thrust_i`` [N] per rotor
+  (``<rotor>/airflow_truth``), ``true_propulsion_force_x``.. [N],
+  ``true_propulsion_torque_x``.. [N m] (``propulsion_wrench_truth``),
+  ``true_wind_force_x``.. [N] (``wind/force_truth``), ``true_contact_force_x``.. [N],
+  ``true_contact_torque_x``.. [N m] (``contact_force_truth``, wall mode) and
+  ``true_wind_world_x``.. [m/s] (``wind/world_truth``); a topic not published leaves its
+  cells NaN (``nan``).
+
 With ``bag=True`` it also keeps every message it receives as CDR bytes, with the wall
 time of arrival [ns], and subscribes ``<rotor>/motor_state`` too (raw: the bytes are
 not decoded), so that :meth:`write_bag` writes an MCAP (or sqlite3) bag of the run:
-``<rotor>/motor_state``, ``wind``, with ``airflow=True`` ``<rotor>/airflow`` and with
-``world=True`` ``wind/world`` (wind_replay replays such a bag as it replays the
-simulator's CSV log).
+``<rotor>/motor_state``, ``wind``, with ``airflow=True`` ``<rotor>/airflow``, with
+``world=True`` ``wind/world``, and the topics of ``vehicle`` and ``truth`` (wind_replay
+replays such a bag as it replays the simulator's CSV log).
 
 Otherwise the motor samples and the truth are logged by the simulator itself (its
 ``log_file``), not received here: every extra subscription at 1 kHz costs CPU.
@@ -42,12 +61,12 @@ from pathlib import Path
 
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray
-from geometry_msgs.msg import TwistWithCovarianceStamped
+from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
-from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from wind_msgs.msg import ForceEstimate, MotorState, RotorAirflow, WindEstimate, WrenchEstimate
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, write_table
 from wind_vector_estimator.ros.conversions import stamp_ns
@@ -63,6 +82,23 @@ WIND_COLUMNS = ("time", "wind_speed", "airflow_angle", "velocity_x", "velocity_y
 #: The columns of wind_world.csv, in order (see the module docstring).
 WORLD_COLUMNS = ("time", "world_velocity_x", "world_velocity_y", "world_velocity_z",
                  *(f"world_velocity_covariance_{c}" for c in COVARIANCE_COLUMNS))
+#: The columns of wrench.csv and wind_force.csv (wind_replay's names).
+WRENCH_COLUMNS = ("time", "propulsion_status",
+                  *(f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"),
+                  *(f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"))
+FORCE_COLUMNS = ("time", "wind_force_status", *(f"wind_force_{c}" for c in "xyz"),
+                 *(f"wind_force_covariance_{c}" for c in COVARIANCE_COLUMNS))
+#: The truth topics (relative name, type, truth.csv column prefix and components).
+TRUTH_TOPICS = (
+    ("propulsion_wrench_truth", WrenchStamped,
+     [f"true_propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]),
+    ("wind/force_truth", WrenchStamped, [f"true_wind_force_{c}" for c in "xyz"]),
+    ("contact_force_truth", WrenchStamped,
+     [f"true_contact_{q}_{c}" for q in ("force", "torque") for c in "xyz"]),
+    ("wind/world_truth", TwistWithCovarianceStamped, [f"true_wind_world_{c}" for c in "xyz"]),
+)
+#: Indices of a row-major 3x3 covariance's upper triangle (COVARIANCE_COLUMNS' order).
+_UPPER = (0, 1, 2, 4, 5, 8)
 
 
 def _write_columns(path: Path, header: tuple[str, ...], columns: Columns,
@@ -94,13 +130,14 @@ class Columns:
 
 class Recorder(Node):
     def __init__(self, rotors: list[str], airflow: bool = False, depth: int = 10000,
-                 world: bool = False, bag: bool = False, **kwargs):
+                 world: bool = False, bag: bool = False, vehicle: bool = False,
+                 truth: bool = False, **kwargs):
         super().__init__("recorder", **kwargs)
         self.rotors = rotors
         self.record_airflow = airflow
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
                          reliability=ReliabilityPolicy.RELIABLE)
-        self.airflow = {r: Columns(4) for r in rotors}
+        self.airflow = {r: Columns(6) for r in rotors}
         self.wind = Columns(len(WIND_COLUMNS) - 1)
         #: With ``bag``: (topic index, arrival wall time [ns], CDR bytes) per message.
         self.bag = [] if bag else None
@@ -118,6 +155,20 @@ class Recorder(Node):
         self.matched: dict[str, int] = {}
         self.subs.append(self.create_subscription(DiagnosticArray, "/diagnostics",
                                                   self.on_diagnostics, 10))
+        self.wrench = Columns(len(WRENCH_COLUMNS) - 1) if vehicle else None
+        self.force = Columns(len(FORCE_COLUMNS) - 1) if vehicle else None
+        if vehicle:
+            self._subscribe("propulsion_wrench/estimate", WrenchEstimate, self.on_wrench, qos)
+            self._subscribe("wind/force/estimate", ForceEstimate, self.on_force, qos)
+        self.truth = {name: Columns(len(cols)) for name, _, cols in TRUTH_TOPICS} \
+            if truth else None
+        self.thrust_truth = {r: Columns(1) for r in rotors} if truth else None
+        if truth:
+            for name, kind, _ in TRUTH_TOPICS:
+                self._subscribe(name, kind, lambda m, _n=name: self.on_truth(_n, m), qos)
+            for r in rotors:
+                self._subscribe(f"{r}/airflow_truth", RotorAirflow,
+                                lambda m, _r=r: self.on_thrust_truth(_r, m), qos)
         if bag:
             self._wind_topic = self._bag_topic("wind", WindEstimate)
             self._airflow_topic = {r: self._bag_topic(f"{r}/airflow", RotorAirflow)
@@ -129,6 +180,42 @@ class Recorder(Node):
                 MotorState, f"{r}/motor_state",
                 lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
                 for r in rotors]
+
+    def _subscribe(self, name: str, kind, callback, qos) -> None:
+        """A subscription whose messages also go to the bag (``bag=True``)."""
+        if self.bag is None:
+            self.subs.append(self.create_subscription(kind, name, callback, qos))
+            return
+        topic = self._bag_topic(name, kind)
+
+        def recorded(m):
+            self.bag.append((topic, time.time_ns(), serialize_message(m)))
+            callback(m)
+
+        self.subs.append(self.create_subscription(kind, name, recorded, qos))
+
+    def on_wrench(self, m: WrenchEstimate) -> None:
+        f, t, c = m.wrench.force, m.wrench.torque, m.covariance
+        self.wrench.append(stamp_ns(m.header), m.status, f.x, f.y, f.z, t.x, t.y, t.z,
+                           *(c[7 * k] for k in range(6)))
+
+    def on_force(self, m: ForceEstimate) -> None:
+        f, c = m.force, m.force_covariance
+        self.force.append(stamp_ns(m.header), m.status, f.x, f.y, f.z,
+                          *(c[k] for k in _UPPER))
+
+    def on_truth(self, name: str, m) -> None:
+        if isinstance(m, WrenchStamped):
+            f, t = m.wrench.force, m.wrench.torque
+            values = (f.x, f.y, f.z) if name == "wind/force_truth" else \
+                (f.x, f.y, f.z, t.x, t.y, t.z)
+        else:
+            v = m.twist.twist.linear
+            values = (v.x, v.y, v.z)
+        self.truth[name].append(stamp_ns(m.header), *values)
+
+    def on_thrust_truth(self, rotor: str, m: RotorAirflow) -> None:
+        self.thrust_truth[rotor].append(stamp_ns(m.header), m.thrust)
 
     def on_world(self, m: TwistWithCovarianceStamped) -> None:
         if self.bag is not None:
@@ -154,7 +241,8 @@ class Recorder(Node):
 
     def on_airflow(self, rotor: str, m: RotorAirflow) -> None:
         self.airflow[rotor].append(stamp_ns(m.header), m.counter_torque, m.inflow_velocity,
-                                   m.inflow_velocity_variance, m.status)
+                                   m.inflow_velocity_variance, m.status, m.thrust,
+                                   m.thrust_variance)
         if self.bag is not None:
             self.bag.append((self._airflow_topic[rotor], time.time_ns(),
                              serialize_message(m)))
@@ -172,6 +260,37 @@ class Recorder(Node):
     @property
     def last_wind_stamp(self) -> int | None:
         return self.wind.stamps[-1] if len(self.wind) else None
+
+    @staticmethod
+    def last_stamp(columns: Columns | None) -> int | None:
+        """The stamp [ns] of the last row of ``columns`` (None: no row, or not recorded)."""
+        return columns.stamps[-1] if columns is not None and len(columns) else None
+
+    @property
+    def last_truth_stamp(self) -> int | None:
+        """The newest stamp [ns] of every recorded rotor's thrust truth (the oldest of
+        them: all rotors' truth up to it arrived)."""
+        if not self.thrust_truth:
+            return None
+        stamps = [self.last_stamp(c) for c in self.thrust_truth.values()]
+        return None if None in stamps else min(stamps)
+
+    def truth_table(self) -> tuple[list[str], list[np.ndarray]]:
+        """The columns of truth.csv (module docstring): rows by stamp, NaN where missing."""
+        groups = [([f"true_thrust_{i}"], self.thrust_truth[r])
+                  for i, r in enumerate(self.rotors, start=1)]
+        groups += [(cols, self.truth[name]) for name, _, cols in TRUTH_TOPICS]
+        stamps = np.unique(np.concatenate([np.asarray(c.stamps, dtype=np.int64)
+                                           for _, c in groups]))
+        header, columns = ["time"], [np.array([seconds_from_ns(int(s)) for s in stamps])]
+        for names, c in groups:
+            rows = np.searchsorted(stamps, np.asarray(c.stamps, dtype=np.int64))
+            for name, values in zip(names, c.values, strict=True):
+                column = np.full(len(stamps), np.nan)
+                column[rows] = np.asarray(values, dtype=float)
+                header.append(name)
+                columns.append(column)
+        return header, columns
 
     def write_bag(self, path: Path) -> int:
         """The recorded messages as a bag (``.mcap`` or ``.db3``); returns their number."""
@@ -192,19 +311,29 @@ class Recorder(Node):
         if self.world is not None:
             files["world"] = directory / "wind_world.csv"
             _write_columns(files["world"], WORLD_COLUMNS, self.world)
+        if self.wrench is not None:
+            files["wrench"] = directory / "wrench.csv"
+            _write_columns(files["wrench"], WRENCH_COLUMNS, self.wrench, ("propulsion_status",))
+            files["wind_force"] = directory / "wind_force.csv"
+            _write_columns(files["wind_force"], FORCE_COLUMNS, self.force,
+                           ("wind_force_status",))
+        if self.truth is not None:
+            files["truth"] = directory / "truth.csv"
+            write_table(files["truth"], *self.truth_table())
         if self.record_airflow:
             files["airflow"] = directory / "airflow.csv"
-            est = [{s: (*row[:3], int(row[3])) for s, *row in self.airflow[r].rows()}
+            est = [{s: (*row[:3], int(row[3]), *row[4:]) for s, *row in self.airflow[r].rows()}
                    for r in self.rotors]
             stamps = sorted(set().union(*(e.keys() for e in est)))
             with files["airflow"].open("w", newline="") as f:
                 w = csv.writer(f)
                 w.writerow(["time"] + [f"{c}_{i}" for i in range(1, len(self.rotors) + 1)
                                        for c in ("counter_torque", "inflow_velocity",
-                                                 "inflow_velocity_variance", "status")])
+                                                 "inflow_velocity_variance", "status",
+                                                 "thrust", "thrust_variance")])
                 for s in stamps:
                     row = [repr(seconds_from_ns(s))]
                     for e in est:
-                        row += ["" if x == "" else repr(x) for x in e.get(s, ("", "", "", ""))]
+                        row += ["" if x == "" else repr(x) for x in e.get(s, ("",) * 6)]
                     w.writerow(row)
         return files
