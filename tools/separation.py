@@ -153,6 +153,19 @@ windvec's error is {bad_lo:.2f}-{bad_hi:.2f} N (about a third of the hover model
 covariance says so (2 sigma "unobs.": 1e6 N^2, or hundreds of newtons). The windvec
 error is at most a fifth of the hover model's at {n_pass} of {n_all} points: at every
 point where the wind is OK.
+
+**Online, through the node graph.** The simulator's wall-contact mode (`wall.*`
+parameters, `propeller_sim/wall.py`: the allocation above, one implementation for both)
+publishes the true contact force on `contact_force_truth` with the truth of the fusion's
+outputs (`propulsion_wrench_truth`, `wind/force_truth`, each rotor's thrust in
+`<rotor>/airflow_truth`). `test/test_separation_graph.py` runs
+`config/scenarios/hexarotor_wall.yaml` (the point 5 m/s from -90 deg of the table, 3 s at
+twice real time) through `wind_stack --mode single --record-wrench` and scores the
+recorded `propulsion_wrench/estimate` and `wind/force/estimate` against the recorded
+truth over 1.5-3 s at the truth's stamps (every 10 ms): windvec's contact force is within
+0.0010 N of the truth (0.0012 of the hover model's 0.83 N error), as offline, and the
+four rotors whose V_p is OK give their thrust within 1.6 % of the truth at every stamp
+(rotors 1 and 4, at 5900 rpm, are SATURATED).
 """
 
 
