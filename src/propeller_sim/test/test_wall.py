@@ -2,8 +2,8 @@
 it, and the simulator node's truth topics (propeller_sim.truth_topics) in that mode.
 
 The vehicle is a tilted-rotor hexarotor (fully actuated; the geometry of the repository's
-config/vehicles/hexarotor.yaml, written out here: package tests read no files outside
-their package), with the paper's rotor 1 motors and the APC 9x7.5E table."""
+hexarotor vehicle file, written out here: package tests read no files outside their
+package), with the paper's rotor 1 motors and the APC 9x7.5E table."""
 
 import math
 from pathlib import Path
