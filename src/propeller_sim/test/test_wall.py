@@ -181,3 +181,52 @@ def test_the_node_publishes_the_truth_of_the_vehicle_outputs(graph, probe, tmp_p
         assert got["contact_force_truth"][k].header.frame_id == "base_link"
     # the wall pushes back (on the left: -y) harder than the hover model believes (-2 N)
     assert vec(got["contact_force_truth"][-1].wrench.force)[1] < -2.2
+
+
+class _Publisher:
+    def __init__(self, topic):
+        self.topic_name, self.messages = topic, []
+
+    def publish(self, msg):
+        self.messages.append(msg)
+
+
+class _Node:
+    """What TruthTopics needs of a node: publishers (kept, by topic)."""
+
+    def __init__(self):
+        self.pubs = {}
+
+    def create_publisher(self, kind, topic, qos):
+        self.pubs[topic] = _Publisher(topic)
+        return self.pubs[topic]
+
+
+def test_in_the_motion_mode_the_wind_over_the_ground_is_in_the_odometry_frame():
+    from propeller_sim.simulator import Simulator
+    from propeller_sim.truth_topics import TruthTopics
+
+    values = hexarotor_values(**{
+        "duration": 0.05, "wind.speed.times": [0.0], "wind.speed.values": [10.0],
+        "wind.angle.times": [0.0], "wind.angle.values": [math.pi],    # from world -x
+        "wind.elevation.times": [0.0], "wind.elevation.values": [0.0],
+        "vehicle.motion": True, "vehicle.velocity": [3.0, 0.0, 0.0],
+        "vehicle.angular_velocity": [0.0, 0.0, 0.35]})
+    config, settings = sim_config(values)
+    node = _Node()
+    topics = TruthTopics(node, {"body_frame": "base_link", **values}, config, settings, None)
+    assert "contact_force_truth" not in node.pubs             # not the wall mode
+    sim = Simulator(config)
+    for k in range(50):
+        sample = sim.step()
+        topics.publish(sample, k * 1_000_000)
+    world = node.pubs["wind/world_truth"].messages
+    assert len(world) == 50 and all(m.header.frame_id == "odom" for m in world)
+    lin = world[-1].twist.twist.linear
+    np.testing.assert_allclose([lin.x, lin.y, lin.z], [10.0, 0.0, 0.0], atol=1e-12)
+    # the drag is that of the air relative to the turning, moving body (7 m/s)
+    drag = node.pubs["wind/force_truth"].messages[-1].wrench.force
+    air = np.asarray(sample.wind_velocity)
+    assert np.linalg.norm(air) == pytest.approx(7.0, rel=1e-9)
+    np.testing.assert_allclose([drag.x, drag.y, drag.z],
+                               0.5 * 1.2 * np.array(DRAG) * 7.0 * air, rtol=1e-12)
