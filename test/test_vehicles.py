@@ -42,10 +42,11 @@ SETTLED = 3.0    # [s]: 2 s after the wind step at 1 s
 ACCURACY = 0.03  # |v_hat - v| / |v|
 
 
-def params(vehicle: str, scenario: str, tmp_path: Path, **fusion) -> list[str]:
+def params(vehicle: str, scenario: str, tmp_path: Path, sim: dict | None = None,
+           **fusion) -> list[str]:
     short = tmp_path / "short.yaml"
     short.write_text(yaml.safe_dump({"/**/propeller_sim": {"ros__parameters": {
-        "duration": DURATION}}, "/**/fusion": {"ros__parameters": fusion}}))
+        "duration": DURATION, **(sim or {})}}, "/**/fusion": {"ros__parameters": fusion}}))
     return [str(VEHICLES / f"{vehicle}.yaml"), str(SCENARIOS / f"{vehicle}_{scenario}.yaml"),
             str(short)]
 
@@ -166,21 +167,25 @@ COMPARED = ("wind_speed", "airflow_angle", "wind_speed_variance", "airflow_angle
             "velocity_x", "velocity_y", "velocity_z", "azimuth", "elevation",
             "azimuth_variance", "elevation_variance")
 COVARIANCE = {"xx": 0, "xy": 1, "xz": 2, "yy": 4, "yz": 5, "zz": 8}
-GRAPH = [("hexarotor", "f1", "multi", "10.00, 30.0, 45.0"),
-         ("octorotor", "f3", "single", "10.00, 0.0, 0.0")]
+GRAPH = [("hexarotor", "f1", "multi", "10.00, 30.0, 45.0", 1),
+         ("octorotor", "f3", "single", "10.00, 0.0, 0.0", 1),
+         ("octorotor", "f3", "grouped", "10.00, 0.0, 0.0", 10)]
 
 
-@pytest.mark.parametrize("vehicle,scenario,mode,truth", GRAPH, ids=[g[0] for g in GRAPH])
-def test_graph_wind_equals_wind_replay(vehicle, scenario, mode, truth, ros_domain_id,
+@pytest.mark.parametrize("vehicle,scenario,mode,truth,batch", GRAPH,
+                         ids=[f"{g[0]}_{g[2]}_batch{g[4]}" for g in GRAPH])
+def test_graph_wind_equals_wind_replay(vehicle, scenario, mode, truth, batch, ros_domain_id,
                                        tmp_path):
     """wind_stack (every rotor fused; one process per node for the hexarotor, composed
-    in one process for the octorotor) gives wind_replay's numbers on the simulator's
+    in one process for the octorotor, and the octorotor's observers in one process with
+    the motor samples in 10 ms batches) gives wind_replay's numbers on the simulator's
     log, its truth's angle is the estimate's, and its report has the 3D figure."""
     # One process per node is ten processes at 1 kHz, more than a shared two-core
     # machine keeps up with in real time: at half of it, and with a fusion that waits
     # for a late rotor for 5 s (instead of 0.25 s) before it reports STALE and buffers
     # 10 s of samples (instead of 1 s) meanwhile.
-    files = params(vehicle, scenario, tmp_path, stale_timeout=5.0, max_pending=10000)
+    files = params(vehicle, scenario, tmp_path, {"batch_size": batch}, stale_timeout=5.0,
+                   max_pending=10000)
     out = tmp_path / "run"
     code, stack = run_stack(ros_domain_id, files, out, "--mode", mode, "--rate-factor",
                             "0.5" if mode == "multi" else "1.0")

@@ -153,6 +153,7 @@ class Recorder(Node):
         #: With ``bag``: (topic index, arrival wall time [ns], CDR bytes) per message.
         self.bag = [] if bag else None
         self.bag_topics: list[tuple[str, str]] = []  # (relative name, type)
+        self._optional_topics: set[int] = set()
         self.motor_samples = {r: 0 for r in rotors}
         self.subs = [self.create_subscription(
             RotorAirflow, f"{r}/airflow", lambda m, _r=r: self.on_airflow(_r, m), qos)
@@ -194,13 +195,13 @@ class Recorder(Node):
                 MotorState, f"{r}/motor_state",
                 lambda raw, _r=r: self.on_motor_state(_r, motor[_r], raw), qos, raw=True)
                 for r in rotors]
-            batch = {r: self._bag_topic(f"{r}/motor_state/batch", MotorStateBatch)
+            batch = {r: self._bag_topic(f"{r}/motor_state/batch", MotorStateBatch, True)
                      for r in rotors}
             self.subs += [self.create_subscription(
                 MotorStateBatch, f"{r}/motor_state/batch",
                 lambda m, _r=r: self.on_motor_batch(_r, batch[_r], m), qos) for r in rotors]
             self._airflow_batch_topic = {
-                r: self._bag_topic(f"{r}/airflow/batch", RotorAirflowBatch)
+                r: self._bag_topic(f"{r}/airflow/batch", RotorAirflowBatch, True)
                 for r in rotors if airflow}
 
     def _subscribe(self, name: str, kind, callback, qos) -> None:
@@ -252,9 +253,13 @@ class Recorder(Node):
                 if kv.key == MATCHED:
                     self.matched[status.hardware_id] = int(kv.value)
 
-    def _bag_topic(self, name: str, msg_type) -> int:
+    def _bag_topic(self, name: str, msg_type, optional: bool = False) -> int:
+        """The index of a topic of the bag; ``optional``: in the bag only if a message
+        came (the batch forms: a run has either the per-sample or the batch topics)."""
         self.bag_topics.append((name, msg_type.__module__.split(".")[0] + "/msg/"
                                 + msg_type.__name__))
+        if optional:
+            self._optional_topics.add(len(self.bag_topics) - 1)
         return len(self.bag_topics) - 1
 
     def on_motor_state(self, rotor: str, topic: int, raw: bytes) -> None:
@@ -337,9 +342,11 @@ class Recorder(Node):
         from wind_vector_estimator.io.bag import BagWriter, topic_name
 
         names = [(topic_name(self.get_namespace(), n), t) for n, t in self.bag_topics]
+        used = {k for k, _, _ in self.bag}
         with BagWriter(path) as bag:
-            for topic, msg_type in names:
-                bag.connection(topic, msg_type)  # every topic, even one without messages
+            for k, (topic, msg_type) in enumerate(names):
+                if k in used or k not in self._optional_topics:
+                    bag.connection(topic, msg_type)  # even one without messages
             for k, ns, raw in self.bag:
                 bag.write_raw(names[k][0], names[k][1], ns, raw)
         return len(self.bag)

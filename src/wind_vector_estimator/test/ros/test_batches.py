@@ -1,0 +1,124 @@
+"""The observer and fusion nodes take batches as they take single samples, and the
+fusion's output_period publishes one estimate per period of stamp time."""
+
+from array import array
+
+import numpy as np
+import pytest
+import rclpy
+
+from wind_msgs.msg import MotorState, MotorStateBatch
+from wind_vector_estimator.ros.conversions import batch_estimates, set_stamp, stamp_ns
+
+N = 400
+
+
+@pytest.fixture
+def ros(ros_domain_id, paper_params, tmp_path):
+    overlay = tmp_path / "period.yaml"
+    overlay.write_text("/**:\n  ros__parameters:\n    output_period: 0.01\n")
+    rclpy.init(domain_id=ros_domain_id, args=["test", "--ros-args", "--params-file",
+                                              str(paper_params), "--params-file",
+                                              str(overlay)])
+    yield
+    rclpy.try_shutdown()
+
+
+def samples(rotor: int):
+    """N samples of a rotor spinning up at 1 kHz (current, speed, encoder angle)."""
+    k = np.arange(N)
+    omega = 500.0 + 0.5 * k + 3.0 * rotor
+    return 0.4 + 0.001 * k, omega, np.cumsum(omega) * 1e-3
+
+
+def per_sample_messages(rotor: int):
+    current, omega, angle = samples(rotor)
+    for k in range(N):
+        m = MotorState(sequence=k, current=float(current[k]),
+                       angular_velocity=float(omega[k]), angle=float(angle[k]))
+        set_stamp(m.header, k * 1_000_000)
+        yield m
+
+
+def batch_messages(rotor: int, size: int):
+    current, omega, angle = samples(rotor)
+    for k in range(0, N, size):
+        m = MotorStateBatch(sequence=k)
+        set_stamp(m.header, k * 1_000_000)
+        m.stamp_offset = array("q", [j * 1_000_000 for j in range(size)])
+        m.current = array("d", current[k:k + size])
+        m.angular_velocity = array("d", omega[k:k + size])
+        m.angle = array("d", angle[k:k + size])
+        yield m
+
+
+class Captured:
+    """Stands in for a publisher: keeps what would be published."""
+
+    def __init__(self):
+        self.messages = []
+
+    def publish(self, msg):
+        self.messages.append(msg)
+
+    def get_subscription_count(self):
+        return 0
+
+
+def stack(ros):
+    from wind_vector_estimator.ros.nodes.fusion import FusionNode
+    from wind_vector_estimator.ros.nodes.observer import ObserverNode
+
+    observers = {r: ObserverNode(direct=True, namespace=f"/{r}") for r in ("rotor1", "rotor2")}
+    fusion = FusionNode(direct=True, namespace="/")
+    fusion.pub = Captured()
+    airflow = {r: [] for r in observers}
+    for r, o in observers.items():
+        o.outlet.connect(lambda m, _r=r: (airflow[_r].append(m), fusion.on_airflow(_r, m)))
+        o.batch_outlet.connect(lambda m, _r=r: (airflow[_r].append(m),
+                                                fusion.on_airflow_batch(_r, m)))
+    return observers, fusion, airflow
+
+
+def test_batches_give_the_numbers_of_single_samples_and_the_period_decimates(ros):
+    observers, fusion, airflow = stack(ros)
+    for r, i in (("rotor1", 1), ("rotor2", 2)):
+        for m in per_sample_messages(i):
+            observers[r].on_sample(m)
+    single_airflow = {r: [(stamp_ns(m.header), m.inflow_velocity, m.inflow_velocity_variance,
+                           m.status, m.thrust) for m in ms] for r, ms in airflow.items()}
+    single_wind = [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
+                   for m in fusion.pub.messages]
+    for n in list(observers.values()) + [fusion]:
+        n.destroy_node()
+
+    observers, fusion, airflow = stack(ros)
+    for r, i in (("rotor1", 1), ("rotor2", 2)):
+        for m in batch_messages(i, 10):
+            observers[r].on_batch(m)
+    assert all(len(ms) == N // 10 for ms in airflow.values())  # one message per batch
+    batch_airflow = {r: [(ns, e.inflow_velocity, e.inflow_velocity_variance, e.status,
+                          loads[0]) for m in ms for ns, e, loads in batch_estimates(m)]
+                     for r, ms in airflow.items()}
+    batch_wind = [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
+                  for m in fusion.pub.messages]
+    assert batch_airflow == single_airflow   # the same core, sample by sample: equal
+    assert batch_wind == single_wind
+    # output_period 10 ms: the estimates at 0, 10, 20, ... ms, all N stamps fused
+    assert [w[0] for w in batch_wind] == [k * 10_000_000 for k in range(N // 10)]
+    assert sum(fusion.counts.values()) == N
+    for n in list(observers.values()) + [fusion]:
+        n.destroy_node()
+
+
+def test_a_malformed_batch_is_dropped_and_counted_not_a_crash(ros):
+    observers, fusion, airflow = stack(ros)
+    bad = next(batch_messages(1, 10))
+    bad.angle = array("d", [0.0])
+    observers["rotor1"].on_batch(bad)
+    assert airflow["rotor1"] == [] and observers["rotor1"].malformed == 1
+    assert "10 stamp offsets but 1 angle" in observers["rotor1"].last_error
+    level, _, values = observers["rotor1"].report()
+    assert values["malformed batches"] == "1"
+    for n in list(observers.values()) + [fusion]:
+        n.destroy_node()
