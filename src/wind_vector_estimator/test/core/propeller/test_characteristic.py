@@ -162,3 +162,20 @@ def test_below_the_lowest_speed_the_lowest_curve_alone_sets_the_branch():
     Jv, outv = cq.invert(np.array([0.0129, 0.0129]), np.array([2500.0, 3500.0]))
     assert (Jv[0], outv[0]) == (J, outcome)
     assert outv[1] == Inversion.FLAT and Jv[1] == 0.3
+
+
+def test_newton_that_jumps_across_the_root_falls_back_to_bisection(apce_9x75):
+    """Defect (found by the round-trip property test): at 5592 rpm, between the 5012 and
+    6012 rpm curves, Newton from the table's guess jumped from side to side of the root
+    at J = 0.333 with the bracket shrinking a few percent per step, ran out of
+    iterations at J = 0.348 and reported it solved (V_p 0.33 m/s off, status OK).
+    About 1 in 40 000 random points of the map did this."""
+    cq = apce_9x75[0]
+    rpm = 5592.0
+    lo, hi = cq.branch(rpm)
+    J = lo + 0.33531738490677815 * (hi - lo)
+    c = cq.evaluate_scalar(J, rpm)[0]
+    J_hat, outcome = cq.invert_scalar(c, rpm)
+    assert outcome == Inversion.SOLVED and abs(J_hat - J) < 1e-12
+    J_vec, outcomes = cq.invert(np.array([c, c]), np.array([rpm, rpm]))
+    assert np.all(outcomes == Inversion.SOLVED) and np.all(np.abs(J_vec - J) < 1e-12)

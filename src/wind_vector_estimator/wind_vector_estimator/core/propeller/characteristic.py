@@ -257,6 +257,7 @@ class CoefficientMap:
         self.rpm_levels = np.array([c.rpm for c in curves]) if self.speed_dependent else None
         self._levels = self.rpm_levels.tolist() if self.speed_dependent else []
         self._bracket_memo: tuple[float, tuple[int, int, float]] = (math.nan, (0, 0, 0.0))
+        self._edges_memo: tuple[float, tuple] = (math.nan, ())
         # Row k: (J_min, branch_lo, branch_hi, J_max, margin) of the pair (curve k, k+1);
         # a value above the top by less than the margin (ABOVE_MARGIN scatters) is FLAT.
         pairs = [(c, c) for c in curves] if len(curves) == 1 else list(
@@ -667,11 +668,18 @@ class CoefficientMap:
         (start in, root out) with the bracket [``b_lo``, ``b_hi``] of the root of
         coefficient(J, rpm) = c. Converged elements leave the working set (it is compacted
         when it halves), so the late iterations cost only the slow elements; each
-        element's arithmetic is that of the plain loop over all elements."""
+        element's arithmetic is that of the plain loop over all elements.
+
+        A Newton step is taken only while the steps at least halve the residual; else the
+        step bisects (near an inflection Newton can jump from side to side of the root
+        with the bracket shrinking by a few percent per step: it then ran out of
+        iterations on a wrong J, reported as solved)."""
         iterations = 0
+        before = np.full(len(J), np.inf)  # |residual| of the last step
         while len(work) and iterations < INVERSE_MAX_ITERATIONS:
             groups, t = self._bracket(rpm[work])
             Jw, cw, lo_w, hi_w = J[work], c[work], b_lo[work], b_hi[work]
+            width_w = before[work]  # |residual| of the last step
             evaluate = self._tracked_evaluator(groups, t, Jw)
             active = np.ones(len(work), dtype=bool)
             while iterations < INVERSE_MAX_ITERATIONS:
@@ -683,7 +691,10 @@ class CoefficientMap:
                 np.copyto(hi_w, Jw, where=active & (f < 0.0))
                 with np.errstate(divide="ignore", invalid="ignore"):
                     newton = Jw - f / fp
-                inside = (fp < 0.0) & (newton > lo_w) & (newton < hi_w)
+                residual = np.abs(f)
+                inside = (fp < 0.0) & (newton > lo_w) & (newton < hi_w) & \
+                    (residual <= 0.5 * width_w)
+                np.copyto(width_w, residual, where=active)
                 J_new = np.where(inside, newton, 0.5 * (lo_w + hi_w))
                 np.copyto(J_new, Jw, where=f == 0.0)
                 done = np.abs(J_new - Jw) <= INVERSE_TOLERANCE
@@ -692,18 +703,23 @@ class CoefficientMap:
                 left = int(np.count_nonzero(active))
                 if left == 0 or 2 * left < len(work):
                     break
-            J[work], b_lo[work], b_hi[work] = Jw, lo_w, hi_w
+            J[work], b_lo[work], b_hi[work], before[work] = Jw, lo_w, hi_w, width_w
             work = work[active]
 
     def invert_scalar(self, value: float, rpm: float = 0.0) -> tuple[float, int]:
         """One-point :meth:`invert` in plain floats (same arithmetic)."""
         self._require_invertible()
-        i, j, t = self._bracket_scalar(rpm)
+        memo_rpm, edges = self._edges_memo
+        if rpm != memo_rpm:  # the branch's edges at this rpm (the same for every sample)
+            i, j, t = self._bracket_scalar(rpm)
+            jmin, lo, hi, jmax, margin = self._limit_row(i, t)
+            c_lo = self.evaluate_scalar(lo, rpm)[0]
+            c_hi = self.evaluate_scalar(hi, rpm)[0]
+            edges = (i, j, t, jmin, lo, hi, jmax, margin, c_lo, c_hi,
+                     EDGE_TOLERANCE * max(abs(c_lo), abs(c_hi)))
+            self._edges_memo = (rpm, edges)
+        i, j, t, jmin, lo, hi, jmax, margin, c_lo, c_hi, tol = edges
         ci, cj = self.curves[i], self.curves[j]
-        jmin, lo, hi, jmax, margin = self._limit_row(i, t)
-        c_lo = self.evaluate_scalar(lo, rpm)[0]
-        c_hi = self.evaluate_scalar(hi, rpm)[0]
-        tol = EDGE_TOLERANCE * max(abs(c_lo), abs(c_hi))
         if value < c_hi - tol:
             return jmax, Inversion.BELOW
         if value > c_lo + tol:
@@ -715,8 +731,15 @@ class CoefficientMap:
             g = g + t * (cj.guess_scalar(value) - g)
         J = min(max(g, lo), hi)
         b_lo, b_hi = lo, hi
+        before = math.inf  # |residual| of the last step (see _solve)
+        first, second = ci.cubic.evaluate_scalar, cj.cubic.evaluate_scalar
+        blend = i != j and t != 0.0
         for _ in range(INVERSE_MAX_ITERATIONS):
-            f, fp = self.evaluate_scalar(J, rpm)
+            f, fp = first(J)  # evaluate_scalar(J, rpm), its bracket known
+            if blend:
+                f1, fp1 = second(J)
+                f = f + t * (f1 - f)
+                fp = fp + t * (fp1 - fp)
             f = f - value
             if f > 0.0:
                 b_lo = J
@@ -725,7 +748,10 @@ class CoefficientMap:
             else:
                 break
             newton = J - f / fp if fp != 0.0 else math.nan
-            J_new = newton if (fp < 0.0 and b_lo < newton < b_hi) else 0.5 * (b_lo + b_hi)
+            residual = abs(f)
+            J_new = newton if (fp < 0.0 and b_lo < newton < b_hi and residual <= 0.5 * before) \
+                else 0.5 * (b_lo + b_hi)
+            before = residual
             done = abs(J_new - J) <= INVERSE_TOLERANCE
             J = J_new
             if done:
