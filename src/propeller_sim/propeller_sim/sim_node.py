@@ -3,7 +3,9 @@
 Publishes, at the sample period (paced by ``rate_factor``; samples are never
 dropped or reordered, a late timer publishes the backlog):
 
-* ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle;
+* ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle; with
+  ``batch_size`` N > 1 instead ``<rotor>/motor_state/batch`` (wind_msgs/MotorStateBatch),
+  N consecutive samples per message, published when the N-th is due;
 * ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
 * ``wind_truth`` (wind_msgs/WindEstimate): the truth in the estimate's definitions
   (:mod:`propeller_sim.truth`): speed, angle (in the plane of the first two rotors of
@@ -12,6 +14,10 @@ dropped or reordered, a late timer publishes the backlog):
   variances, rotors_used 0;
   (both every ``truth_period`` of simulated time, 10 ms by default: each message
   costs CPU in every process, and the full-rate truth is in ``log_file``)
+* with them, the truth of the fusion's vehicle outputs (:mod:`propeller_sim.truth_topics`):
+  ``wind/world_truth``, ``propulsion_wrench_truth``, ``wind/force_truth`` and, in the
+  wall-contact mode (``wall.enabled``, :mod:`propeller_sim.wall`), ``contact_force_truth``;
+  ``<rotor>/airflow_truth`` carries the rotor's true thrust;
 * ``/clock`` (rosgraph_msgs/Clock) every ``clock_period`` of simulated time;
 * in the vehicle motion mode (``vehicle.motion``), ``odom`` (nav_msgs/Odometry, REP-105:
   pose in ``odometry.frame_id``, twist in ``body_frame``) every 1 / ``odometry.rate`` of
@@ -40,12 +46,14 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
+from propeller_sim.motor_batch import MotorBatcher
 from propeller_sim.odometry import OdometryReading
 from propeller_sim.params import odometry_schedule, sim_config, sim_parameters
 from propeller_sim.sample_log import SampleLog, sample_stamp_ns
 from propeller_sim.simulator import Sample, Simulator
 from propeller_sim.truth import TruthDefinitions
-from wind_msgs.msg import MotorState, RotorAirflow, WindEstimate
+from propeller_sim.truth_topics import TruthTopics
+from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, WindEstimate
 from wind_vector_estimator.config.schema import RIG
 from wind_vector_estimator.core.timebase import seconds_from_ns
 from wind_vector_estimator.ros.conversions import set_stamp
@@ -74,7 +82,11 @@ class PropellerSimNode(Node):
             else None
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=self.settings["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
+        batch = values["batch_size"]
+        self.batcher = MotorBatcher(self.names, batch) if batch > 1 else None
         self.motor_pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
+                           if batch == 1 else
+                           self.create_publisher(MotorStateBatch, f"{n}/motor_state/batch", qos)
                            for n in self.names]
         # In composed mode the stack connects these to the observers (see wiring.Outlet).
         self.motor_outlets = {n: Outlet(p) for n, p in zip(self.names, self.motor_pubs,
@@ -84,6 +96,7 @@ class PropellerSimNode(Node):
             self.truth_pubs = [self.create_publisher(RotorAirflow, f"{n}/airflow_truth", qos)
                                for n in self.names]
             self.wind_pub = self.create_publisher(WindEstimate, "wind_truth", qos)
+            self.truth_topics = TruthTopics(self, values, self.config, self.settings, qos)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10)
         if self.moving:
             self.odometry = odometry_schedule(self.settings, self.config.period)
@@ -135,12 +148,17 @@ class PropellerSimNode(Node):
             self.log.append(seconds_from_ns(ns), sample, truth, time.time(), odom)
         if odom is not None:
             self.odom_outlet.emit(self.odometry_msg(odom, ns))
-        for name, r in zip(self.names, sample.rotors, strict=True):
-            msg = MotorState(sequence=sample.index, current=r.current,
-                             angular_velocity=r.angular_velocity, angle=r.angle)
-            set_stamp(msg.header, ns)
-            msg.header.frame_id = name
-            self.motor_outlets[name].emit(msg)
+        if self.batcher is not None:
+            if self.batcher.add(ns, sample.index, sample.rotors) or \
+                    sample.index + 1 >= self.total:
+                self.flush_batch()
+        else:
+            for name, r in zip(self.names, sample.rotors, strict=True):
+                msg = MotorState(sequence=sample.index, current=r.current,
+                                 angular_velocity=r.angular_velocity, angle=r.angle)
+                set_stamp(msg.header, ns)
+                msg.header.frame_id = name
+                self.motor_outlets[name].emit(msg)
         if publish_truth:
             for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
                 n = r.true_angular_velocity / (2 * math.pi)
@@ -151,6 +169,9 @@ class PropellerSimNode(Node):
                                    angular_velocity=r.true_angular_velocity,
                                    inflow_velocity=r.true_inflow,
                                    advance_ratio=r.true_advance_ratio,
+                                   thrust=r.true_thrust, thrust_available=True,
+                                   thrust_coefficient=r.true_thrust / (
+                                       p.air_density * n * n * p.diameter ** 4) if n else 0.0,
                                    torque_coefficient=coef)
                 set_stamp(msg.header, ns)
                 msg.header.frame_id = name
@@ -162,10 +183,19 @@ class PropellerSimNode(Node):
             set_stamp(wind.header, ns)
             wind.header.frame_id = self.node_settings["body_frame"]
             self.wind_pub.publish(wind)
+            self.truth_topics.publish(sample, ns)
         if sample.index % self.clock_every == 0:
             clock = Clock()
             clock.clock.sec, clock.clock.nanosec = divmod(ns, 1_000_000_000)
             self.clock_pub.publish(clock)
+
+    def flush_batch(self) -> None:
+        """Publish the pending samples, one MotorStateBatch per rotor."""
+        rows = len(self.batcher)
+        if self.log is not None:  # they all go out now
+            self.log.set_wall_time(rows, time.time())
+        for name, msg in self.batcher.flush().items():
+            self.motor_outlets[name].emit(msg)
 
     def read_odometry(self, sample: Sample) -> OdometryReading | None:
         if not self.moving:
@@ -195,7 +225,7 @@ class PropellerSimNode(Node):
     def on_finished(self) -> None:
         """After the last sample: wait until the subscribers have everything."""
         pubs = list(self.motor_pubs) + (list(self.truth_pubs) + [self.wind_pub]
-                                        if self.truth else []) + \
+                                        + self.truth_topics.publishers if self.truth else []) + \
             ([self.odom_pub] if self.moving else [])
         if self.log is not None:
             self.log.write(self.settings["log_file"])

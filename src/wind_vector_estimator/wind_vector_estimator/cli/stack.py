@@ -1,14 +1,21 @@
 """wind_stack: compose simulator + observers + fusion from one params YAML and run it.
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
-               [--mode multi|single] [--namespace NS] [--output DIR] [--rate-factor X]
+               [--mode multi|grouped|single] [--namespace NS] [--output DIR]
+               [--rate-factor X]
                [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
+               [--record-airflow] [--record-wrench]
 
-``--mode multi`` (default) runs one process per node; ``single`` composes every node in
+``--mode multi`` (default) runs one process per node; ``grouped`` runs the observers of
+the vehicle as one process (one node per rotor, one executor, one DDS participant) and
+the fusion (and wind_world) each as another, which an 8-rotor vehicle at 1 kHz needs on
+a small computer (docs/benchmarks.md); ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
 (simulator -> observers -> fusion by function call; rclpy has no intra-process
 transport), still publishing every topic that has subscribers. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
+``--sim-process`` (single mode) runs the simulator in its own process instead, so the
+composed estimator takes the motor samples over DDS as it would from a real driver.
 ``--no-sim`` runs only the estimator (observers + fusion) for real motor drivers, until
 Ctrl-C. ``--world-wind`` adds the ``wind_world`` node (the wind over the ground from
 ``wind`` and ``odom``, on ``wind/world``; the simulator publishes ``odom`` in its
@@ -19,10 +26,16 @@ With the simulator, the estimator nodes start first; the simulator starts once t
 the scenario's last sample has arrived (non-zero if a node failed or samples were
 lost). ``--output DIR`` writes the simulator's log ``motor_log.csv`` (every sample and
 its truth; wind_replay's input format), the recorded estimates ``airflow.csv`` and
-``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs. ``--bag RUN.mcap`` (or
+``wind.csv``, ``fig7.png``, ``results.md`` and the nodes' logs. ``--record-wrench`` also
+records the fusion's ``propulsion_wrench/estimate`` and ``wind/force/estimate`` (``wrench.csv``,
+``wind_force.csv``) and the simulator's truth of them (``truth.csv``: each rotor's thrust,
+the propulsion wrench, the wind force, the contact force in the wall mode, the wind over
+the ground; :mod:`propeller_sim.truth_topics`); the run then also waits for the last
+sample's wrench and force and the last truth stamp. ``--bag RUN.mcap`` (or
 ``.db3``) writes a ROS 2 bag of what the recorder receives: every ``<rotor>/motor_state``
 sample (the recorder subscribes them for this), ``wind`` and, with
-``--record-airflow``, ``<rotor>/airflow`` (``wind_replay --input RUN.mcap`` replays it).
+``--record-airflow``, ``<rotor>/airflow``, with ``--record-wrench`` its topics
+(``wind_replay --input RUN.mcap`` replays it).
 """
 
 from __future__ import annotations
@@ -34,13 +47,18 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from wind_vector_estimator.config.build import (
+    drag_config,
     pipeline_config,
     rig_values,
+    rotor_geometry,
     rotor_setup,
     world_wind_config,
 )
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
+from wind_vector_estimator.config.schema import FUSION_NODE
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.ros.runtime.components import component, stack_nodes
 from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
@@ -69,12 +87,20 @@ class Configuration:
         for r in self.rotors:
             rotor_setup(merged(blocks, namespaced(ns, f"{r}/observer")), r)
         self.fused = pipeline_config(fusion_values).rotors
+        self.output_period = float(fusion_values.get(
+            "output_period", FUSION_NODE["output_period"].default))
+        # what the fusion publishes besides the wind (as fusion.py decides it)
+        self.wrench = set(self.fused) == set(self.rotors) and \
+            rotor_geometry(fusion_values, self.fused) is not None
+        self.force = drag_config(fusion_values) is not None
         self.samples = self.period = self.rate_factor = None
+        self.truth_every = 0
         if with_sim:
             facts = component(SIMULATOR).check_parameters(
                 merged(blocks, namespaced(ns, SIMULATOR)))
             self.samples, self.period = facts["samples"], facts["period"]
             self.rate_factor = facts["rate_factor"]
+            self.truth_every = facts["truth_every"]
 
 
 def check_configuration(files: list[str], ns: str, with_sim: bool):
@@ -87,7 +113,7 @@ class Run:
     """State shared by both modes: what to wait for and what was seen."""
 
     def __init__(self, rotors, samples, period, timeout, fused, record_airflow, world=False,
-                 bag=False):
+                 bag=False, output_period: float = 0.0, vehicle=None):
         self.rotors = rotors
         self.world = world
         self.fused = fused
@@ -98,14 +124,44 @@ class Run:
         self.motor_readers = 1 + bool(bag)
         self.samples = samples
         self.last_ns = None if samples is None else (samples - 1) * int(round(period * 1e9))
+        # with the fusion's output_period, the estimates it publishes: the first stamp at
+        # or after each multiple of the period (the last one at or after the last multiple)
+        self.expected = samples
+        out_ns = int(round(output_period * 1e9))
+        if samples is not None and out_ns > 0:
+            stamps = np.arange(samples, dtype=np.int64) * int(round(period * 1e9))
+            self.expected = int(np.unique(stamps // out_ns).size)
+            self.last_ns = int(stamps[-1] // out_ns * out_ns)
         self.deadline = time.monotonic() + timeout
+        # --record-wrench: (fusion publishes the wrench, the force, truth every n samples)
+        self.vehicle = vehicle
+        self.recorder_options = {"vehicle": vehicle is not None,
+                                 "truth": vehicle is not None and samples is not None}
+        self.last_truth_ns = None
+        if vehicle is not None and vehicle[2] and samples:
+            every = vehicle[2]
+            self.last_truth_ns = (samples - 1) // every * every * int(round(period * 1e9))
 
     def complete(self, recorder) -> bool:
         """The last sample's wind estimate arrived (and, for a bag, every sample)."""
         return self.last_ns is not None and recorder.last_wind_stamp is not None and \
             recorder.last_wind_stamp >= self.last_ns and (
                 not self.bag or all(recorder.motor_samples[r] >= self.samples
-                                    for r in self.rotors))
+                                    for r in self.rotors)) and self.vehicle_complete(recorder)
+
+    def vehicle_complete(self, recorder) -> bool:
+        """--record-wrench: the last sample's wrench and force, and the last truth, came."""
+        if self.vehicle is None:
+            return True
+        wrench, force, _ = self.vehicle
+
+        def reached(stamp, last):
+            return stamp is not None and stamp >= last
+
+        return (not wrench or reached(recorder.last_stamp(recorder.wrench), self.last_ns)) \
+            and (not force or reached(recorder.last_stamp(recorder.force), self.last_ns)) \
+            and (self.last_truth_ns is None
+                 or reached(recorder.last_truth_stamp, self.last_truth_ns))
 
     def estimator_ready(self, recorder, ns: str) -> bool:
         """The estimator nodes subscribe to the simulator's topics, and every node process
@@ -141,10 +197,35 @@ def spin_until(executor, condition, deadline: float, poll=None) -> bool:
     return False
 
 
+def simulator_process(files, ns, run: Run, rate_factor, record: Path | None, log_dir: Path,
+                      env: dict[str, str]) -> NodeProcess:
+    """Start the simulator as its own process, waiting for the estimator's subscribers."""
+    extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
+             "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
+    if run.world:
+        extra += ["-p", "odometry.wait_for_subscribers:=1"]
+    if rate_factor is not None:
+        extra += ["-p", f"rate_factor:={float(rate_factor)}"]
+    if record is not None:
+        extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
+    cmd = [sys.executable, "-m", COMPONENTS_MODULE, SIMULATOR, "--ros-args", "-r",
+           f"__ns:={ns or '/'}", *ros_args(files)[1:], *extra]
+    return NodeProcess(SIMULATOR, cmd, env, log_dir).start()
+
+
+def node_env() -> dict[str, str]:
+    env = dict(os.environ)
+    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+    env["PYTHONUNBUFFERED"] = "1"
+    return env
+
+
 def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
-               airflow: bool):
+               airflow: bool, sim_process: bool = False, log_dir: Path | None = None):
     """Every node in this process, wired directly (simulator -> observers -> fusion by
-    function call, see :mod:`wiring`); topics are still published while subscribed."""
+    function call, see :mod:`wiring`); topics are still published while subscribed.
+    ``sim_process``: the estimator's nodes here, the simulator in its own process
+    (the motor samples come over DDS, as from a real driver)."""
     import rclpy
     from rclpy.parameter import Parameter
 
@@ -154,20 +235,23 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     from wind_vector_estimator.ros.runtime.executor import make_executor
 
     rclpy.init(args=ros_args(files))
-    observers = {r: ObserverNode(direct=with_sim, namespace=namespaced(ns, r))
+    direct = with_sim and not sim_process  # simulator -> observers by function call
+    observers = {r: ObserverNode(direct=direct, namespace=namespaced(ns, r))
                  for r in run.rotors}
     fusion = FusionNode(direct=with_sim, namespace=ns or "/")
     executor = make_executor(fusion.get_logger())
     if with_sim:
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
+            observers[r].batch_outlet.connect(
+                lambda msg, _r=r: fusion.on_airflow_batch(_r, msg))
     nodes = [*observers.values(), fusion]
-    world = component("wind_world").node_class()(direct_odometry=with_sim, namespace=ns or "/") \
+    world = component("wind_world").node_class()(direct_odometry=direct, namespace=ns or "/") \
         if run.world else None
     if world is not None:
         nodes.append(world)
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
-                        namespace=ns or "/")
+                        namespace=ns or "/", **run.recorder_options)
     for n in nodes + [recorder]:
         executor.add_node(n)
 
@@ -175,8 +259,11 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if world is not None and not (fusion.pub.get_subscription_count() > 1
                                       and world.pub.get_subscription_count() > 0):
             return False
+        vehicle = [p[1] for p in (fusion.wrench_pubs, fusion.force_pubs) if p is not None] \
+            if run.vehicle is not None else []
         return fusion.pub.get_subscription_count() > 0 and all(
-            not airflow or o.pub.get_subscription_count() > 0 for o in observers.values())
+            not airflow or o.pub.get_subscription_count() > 0 for o in observers.values()) \
+            and all(p.get_subscription_count() > 0 for p in vehicle)
 
     ok = True
     try:
@@ -186,6 +273,16 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         if not spin_until(executor, recorder_connected, run.deadline):
             print("wind_stack: the recorder did not connect", file=sys.stderr)
             return recorder, {}, False
+        if sim_process:
+            enter_steady_state()
+            proc = simulator_process(files, ns, run, rate_factor, record, log_dir, node_env())
+            try:
+                ok = spin_until(executor, lambda: run.complete(recorder), run.deadline,
+                                lambda: proc.returncode not in (None, 0))
+                spin_until(executor, lambda: not proc.is_running(), time.monotonic() + 30.0)
+            finally:
+                proc.stop()
+            return recorder, {"single process": 0, SIMULATOR: proc.returncode}, ok
         # the observers are wired directly; a bag's recorder subscribes motor_state
         overrides = [Parameter("wait_for_subscribers", value=int(run.bag)),
                      Parameter("truth_angle_rotors", value=list(fusion.config.rotors))]
@@ -196,7 +293,8 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         sim = component(SIMULATOR).node_class()(namespace=ns or "/",
                                                 parameter_overrides=overrides)
         for name, outlet in sim.motor_outlets.items():
-            outlet.connect(observers[name].on_sample)
+            outlet.connect(observers[name].on_batch if sim.batcher is not None
+                           else observers[name].on_sample)
         if world is not None and getattr(sim, "odom_outlet", None) is not None:
             sim.odom_outlet.connect(world.on_odometry)
         executor.add_node(sim)
@@ -218,15 +316,13 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
 
 
 def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | None,
-              airflow: bool, log_dir: Path):
+              airflow: bool, log_dir: Path, grouped: bool = False):
     import rclpy
 
     from wind_vector_estimator.ros.nodes.recorder import Recorder
     from wind_vector_estimator.ros.runtime.executor import make_executor
 
-    env = dict(os.environ)
-    env.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-    env["PYTHONUNBUFFERED"] = "1"
+    env = node_env()
     params = ros_args(files)[1:]
     python = sys.executable
     procs: list[NodeProcess] = []
@@ -238,14 +334,19 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
         procs.append(proc.start())
         return proc
 
-    for r in run.rotors:
-        start(f"observer_{r}", "observer", namespaced(ns, r))
+    if grouped:  # one process, one node per rotor
+        cmd = [python, "-m", COMPONENTS_MODULE, "observer", "--rotors", ",".join(run.rotors),
+               "--namespace", ns, "--ros-args", *params]
+        procs.append(NodeProcess("observers", cmd, env, log_dir).start())
+    else:
+        for r in run.rotors:
+            start(f"observer_{r}", "observer", namespaced(ns, r))
     start("fusion", "fusion", ns or "/")
     if run.world:
         start("wind_world", "wind_world", ns or "/")
     rclpy.init(args=ros_args(files))
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
-                        namespace=ns or "/")
+                        namespace=ns or "/", **run.recorder_options)
     executor = make_executor(recorder.get_logger())
     executor.add_node(recorder)
 
@@ -262,16 +363,9 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
                           failed):
             print("wind_stack: the estimator nodes did not start or connect", file=sys.stderr)
             return recorder, _stop(procs), False
-        extra = ["-p", f"wait_for_subscribers:={run.motor_readers}",
-                 "-p", f"truth_angle_rotors:=[{','.join(run.fused)}]"]
-        if run.world:
-            extra += ["-p", "odometry.wait_for_subscribers:=1"]
-        if rate_factor is not None:
-            extra += ["-p", f"rate_factor:={float(rate_factor)}"]
-        if record is not None:
-            extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
         enter_steady_state()
-        sim = start(SIMULATOR, SIMULATOR, ns or "/", extra)
+        sim = simulator_process(files, ns, run, rate_factor, record, log_dir, env)
+        procs.append(sim)
         ok = spin_until(executor, lambda: run.complete(recorder), run.deadline, failed)
         # The simulator ends by itself after the last sample (log written, all acked).
         spin_until(executor, lambda: not sim.is_running(), time.monotonic() + 30.0)
@@ -293,15 +387,24 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
-    parser.add_argument("--mode", choices=("multi", "single"), default="multi",
-                        help="one process per node (default) or all nodes in this process")
+    parser.add_argument("--mode", choices=("multi", "grouped", "single"), default="multi",
+                        help="one process per node (default), the observers in one process "
+                        "and the fusion in another, or all nodes in this process")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph")
     parser.add_argument("--output", help="record the run here; write fig7.png and results.md")
     parser.add_argument("--record-airflow", action="store_true",
                         help="with --output: also record every rotor's airflow estimate "
                         "(airflow.csv, the V_p panels of fig7.png; costs CPU at 1 kHz)")
+    parser.add_argument("--record-wrench", action="store_true",
+                        help="with --output or --bag: also record the fusion's "
+                        "propulsion_wrench/estimate and wind/force/estimate (wrench.csv, "
+                        "wind_force.csv) and the simulator's truth topics (truth.csv)")
     parser.add_argument("--rate-factor", type=float, help="override the simulator's "
                         "rate_factor (simulated seconds per wall-clock second)")
+    parser.add_argument("--sim-process", action="store_true",
+                        help="with --mode single: run the simulator in its own process "
+                        "(the composed estimator gets the motor samples over DDS, as from "
+                        "a real driver)")
     parser.add_argument("--no-sim", action="store_true",
                         help="estimator only (real motor drivers), until Ctrl-C")
     parser.add_argument("--timeout", type=float, help="give up after this many seconds")
@@ -324,8 +427,9 @@ def main(argv: list[str] | None = None) -> int:
     rotors, fused, samples, period = config.rotors, config.fused, config.samples, config.period
     timeout = args.timeout or (1e9 if not with_sim else
                                samples * period / (args.rate_factor or config.rate_factor) + 60.0)
+    vehicle = (config.wrench, config.force, config.truth_every) if args.record_wrench else None
     run = Run(rotors, samples, period, timeout, fused, args.record_airflow, args.world_wind,
-              bool(args.bag))
+              bool(args.bag), config.output_period, vehicle)
     out = Path(args.output) if args.output else None
     log_dir = (out / "logs") if out else Path(tempfile.mkdtemp(prefix="wind_stack-"))
     start = time.monotonic()
@@ -333,11 +437,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.mode == "single":
             recorder, codes, complete = run_single(args.params_file, ns, run, with_sim,
-                                                   args.rate_factor, out, args.record_airflow)
+                                                   args.rate_factor, out, args.record_airflow,
+                                                   args.sim_process, log_dir)
         else:
             recorder, codes, complete = run_multi(args.params_file, ns, run, with_sim,
                                                   args.rate_factor, out, args.record_airflow,
-                                                  log_dir)
+                                                  log_dir, grouped=args.mode == "grouped")
         winds = len(recorder.wind)
         if out is not None:
             recorder.write(out)
@@ -350,7 +455,7 @@ def main(argv: list[str] | None = None) -> int:
     elapsed = time.monotonic() - start
     bad = {name: code for name, code in codes.items() if code != 0}
     print(f"wind_stack: {args.mode} mode, {elapsed:.1f} s; wind estimates {winds}"
-          + (f" of {samples}" if samples else ""))
+          + (f" of {run.expected}" if samples else ""))
     for name, code in bad.items():
         proc_log = log_dir / f"{name}.stderr"
         tail = proc_log.read_text()[-2000:] if proc_log.exists() else ""
@@ -360,11 +465,13 @@ def main(argv: list[str] | None = None) -> int:
         fig, md, _ = write_report(out, title="windvec: " + ", ".join(args.params_file))
         print(md.read_text())
         print(f"wind_stack: results in {out.resolve()} (fig7.png, results.md, motor_log.csv, "
-              f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, logs/)")
+              f"{'airflow.csv, ' if args.record_airflow else ''}wind.csv, "
+              f"{'wrench.csv, wind_force.csv, truth.csv, ' if args.record_wrench else ''}"
+              "logs/)")
     if bad:
         return next(iter(bad.values())) or 1
-    if with_sim and samples and winds < samples:
-        print(f"wind_stack: {samples - winds} of {samples} wind estimates were lost "
+    if with_sim and samples and winds < run.expected:
+        print(f"wind_stack: {run.expected - winds} of {run.expected} wind estimates were lost "
               "(the machine did not keep up, or a node matched its readers late)",
               file=sys.stderr)
         return EXIT_INCOMPLETE
