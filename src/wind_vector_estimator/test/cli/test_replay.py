@@ -242,3 +242,24 @@ def test_a_binary_log_gives_the_numbers_of_its_csv_and_binary_output_its_csv(
     assert list(binary) == list(text)
     for k in text:
         assert np.array_equal(binary[k].view(np.int64), text[k].view(np.int64)), k
+
+
+def test_the_wind_force_in_parts_on_threads_is_one_call():
+    from wind_vector_estimator.cli.replay import _in_parts
+    from wind_vector_estimator.core.vehicle.drag import DragConfig
+    from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
+
+    rng = np.random.default_rng(2)
+    n = 2500
+    cov = rng.normal(size=(n, 3, 3)) * 0.3
+    cov = cov @ np.swapaxes(cov, 1, 2)
+    cov[::3] += 1e6 * np.diag([0.0, 0.0, 1.0])  # unobserved: the point set's branch
+    wind = {"status": np.zeros(n, np.uint8), "velocity": rng.normal(0.0, 4.0, (n, 3)),
+            "velocity_covariance": cov.reshape(n, 9)}
+    wind["velocity"][100:120] = wind["velocity"][99]  # held rows, repeated
+    wind["velocity_covariance"][100:120] = wind["velocity_covariance"][99]
+    vehicle = VehicleOutputs(None, DragConfig((0.02, 0.03, 0.05)))
+    whole = vehicle.force_batch(wind)
+    parts = _in_parts(vehicle.force_batch, wind, rows=700)
+    for a, b in zip(whole, parts, strict=True):
+        assert np.array_equal(a, b)

@@ -69,7 +69,9 @@ ground in the odom frame, as the wind_world node publishes it
 from __future__ import annotations
 
 import argparse
+import os
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -155,8 +157,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     columns, stamps, sequence, frames, bad, note = read_input(
         input_path, names, need_angle, need_voltage, ns)
     t = columns["time"]
-    rotor_out = {}
-    for i, setup in enumerate(setups, start=1):
+    def rotor(i: int) -> dict[str, np.ndarray]:
+        setup = setups[i - 1]
         # No angle column: no encoder angle (NaN), so "auto" uses the speed measurement.
         out = setup.estimator().process_batch(
             t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
@@ -164,7 +166,12 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         out.update(ThrustModel(setup.thrust).loads_batch(
             out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
             out["status"]))
-        rotor_out[setup.name] = out
+        return out
+
+    # The rotors are independent: one thread per core (numpy releases the GIL in the
+    # long array operations), the same numbers as one after the other.
+    with ThreadPoolExecutor(max(1, min(len(setups), os.cpu_count() or 1))) as pool:
+        rotor_out = dict(zip(names, pool.map(rotor, range(1, len(setups) + 1)), strict=True))
     wind = WindPipeline(config).run_batch(stamps, [rotor_out[r] for r in config.rotors])
     # the wind over the ground, into a CSV output: from --odometry, or a CSV log's odom_
     # columns (a bag output carries the nodes' topics without it)
@@ -235,12 +242,24 @@ def _vehicle_columns(fusion_values, config, names, rotor_out, wind):
         header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"]
         cols += [*w.T, status, *(cov[:, k, k] for k in range(6))]
     if vehicle.drag is not None:
-        _, f, fcov = vehicle.force_batch(wind)
+        _, f, fcov = _in_parts(vehicle.force_batch, wind)
         flat = fcov.reshape(len(f), 9)
         header += [f"wind_force_{c}" for c in "xyz"]
         header += [f"wind_force_covariance_{c}" for c in COVARIANCE_COLUMNS]
         cols += [*f.T, *(flat[:, k] for k in COVARIANCE_INDEX)]
     return header, cols
+
+
+def _in_parts(function, wind: dict[str, np.ndarray], rows: int = 20_000):
+    """``function`` (a row-by-row batch function of the wind arrays, returning a tuple of
+    arrays) over parts of ``wind`` on a thread per core, the parts' results joined: the
+    numbers of one call."""
+    n = len(wind["status"])
+    starts = list(range(0, n, rows)) or [0]
+    parts = [{k: v[a:a + rows] for k, v in wind.items()} for a in starts]
+    with ThreadPoolExecutor(max(1, min(len(parts), os.cpu_count() or 1))) as pool:
+        results = list(pool.map(function, parts))
+    return tuple(np.concatenate(r) for r in zip(*results, strict=True))
 
 
 def main(argv: list[str] | None = None) -> int:
