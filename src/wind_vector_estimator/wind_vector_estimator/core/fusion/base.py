@@ -124,6 +124,19 @@ def direction(velocity, covariance) -> tuple[float, float, float, float]:
 
 def direction_batch(velocity: np.ndarray, covariance: np.ndarray):
     """:func:`direction` over arrays: velocity (N, 3), covariance (N, 9)."""
+    az, el, flat, g_az, g_el = direction_gradients(velocity)
+    C = np.asarray(covariance, dtype=float).reshape(-1, 3, 3)
+    out = []
+    for g in (g_az, g_el):
+        var = np.einsum("ni,nij,nj->n", g, C, g)
+        out.append(np.where(flat, UNOBSERVED_VARIANCE, np.minimum(var, UNOBSERVED_VARIANCE)))
+    return az, el, out[0], out[1]
+
+
+def direction_gradients(velocity: np.ndarray):
+    """(azimuth, elevation, flat, g_az, g_el) of :func:`direction` over arrays: the angles,
+    where the air has no horizontal direction (``flat``: the variances are the unobserved
+    one there), and the angles' gradients (N, 3) in the air velocity q = -velocity."""
     q = -np.asarray(velocity, dtype=float)
     qx, qy, qz = q[:, 0], q[:, 1], q[:, 2]
     h2 = qx * qx + qy * qy
@@ -135,14 +148,9 @@ def direction_batch(velocity: np.ndarray, covariance: np.ndarray):
     az = np.where(flat, 0.0, np.arctan2(qy, qx))
     el = np.where(flat, np.where(r2 > 1e-12, np.copysign(0.5 * np.pi, qz), 0.0),
                   np.arctan2(qz, np.sqrt(h2)))
-    C = np.asarray(covariance, dtype=float).reshape(-1, 3, 3)
     g_az = np.stack((-qy / h2s, qx / h2s, np.zeros_like(qx)), axis=1)
     g_el = np.stack((-qx * qz / (h * r2s), -qy * qz / (h * r2s), h / r2s), axis=1)
-    out = []
-    for g in (g_az, g_el):
-        var = np.einsum("ni,nij,nj->n", g, C, g)
-        out.append(np.where(flat, UNOBSERVED_VARIANCE, np.minimum(var, UNOBSERVED_VARIANCE)))
-    return az, el, out[0], out[1]
+    return az, el, flat, g_az, g_el
 
 
 def first_order(coefficient: np.ndarray, drive: np.ndarray, start) -> np.ndarray:

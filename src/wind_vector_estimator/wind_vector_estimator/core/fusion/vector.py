@@ -65,7 +65,7 @@ from wind_vector_estimator.core.fusion.base import (
     EMPTY_SAMPLE,
     WindSample,
     direction,
-    direction_batch,
+    direction_gradients,
     first_order,
     hold_batch,
     last_sample,
@@ -176,6 +176,14 @@ def with_unobserved(cov_q: np.ndarray, unobserved: np.ndarray) -> np.ndarray:
     U = unobserved.T @ unobserved
     P = np.eye(3) - U
     return P @ cov_q @ P + UNOBSERVED_VARIANCE * U
+
+
+def _project(C: np.ndarray, P: np.ndarray) -> np.ndarray:
+    """P C P of stacked symmetric C (n, 3, 3) and a symmetric P (3, 3), as two products
+    of (3n, 3) by (3, 3) (one BLAS call each, not one per matrix)."""
+    n = len(C)
+    CP = (C.reshape(3 * n, 3) @ P).reshape(n, 3, 3)
+    return (np.swapaxes(CP, 1, 2).reshape(3 * n, 3) @ P).reshape(n, 3, 3).swapaxes(1, 2)
 
 
 class VectorFusion:
@@ -445,39 +453,43 @@ class VectorFusion:
         return out
 
     def _outputs_batch(self, q, cov_q, masks) -> dict[str, np.ndarray]:
-        """:meth:`_publish` over arrays (observed and unobserved parts apart, as there)."""
+        """:meth:`_publish` over arrays (observed and unobserved parts apart, as there).
+
+        The unobserved part of a row is 1e6 U, U constant for the rotors used (the mask):
+        its quadratic forms are taken per mask."""
         n = len(q)
         q = q.copy()  # the published estimate (the state stays as it is)
         rank = np.zeros(n, dtype=int)
-        hidden = np.zeros((n, 3, 3))
-        for mask in np.unique(masks):
+        hidden = []  # (rows, U) of the masks with unobserved directions
+        single = n > 0 and bool((masks == masks[0]).all())
+        for mask in (masks[:1] if single else np.unique(masks)):
             r, unobserved = self._observed(int(mask))
-            sel = masks == mask
+            sel = slice(None) if single else masks == mask
             rank[sel] = r
             if r < 3:
                 U = unobserved.T @ unobserved
                 P = np.eye(3) - U
-                cov_q[sel] = P @ cov_q[sel] @ P
-                hidden[sel] = UNOBSERVED_VARIANCE * U
+                cov_q[sel] = _project(cov_q[sel], P)
                 q[sel] = q[sel] - q[sel] @ U
+                hidden.append((sel, U))
 
-        some = rank < 3  # rows with an unobserved part (hidden is 0 elsewhere)
-        part = some if not some.all() else slice(None)
+        observed = cov_q[:, sym.UPPER[0], sym.UPPER[1]]  # (n, 6)
 
-        def quadratic(g, C):
-            return np.einsum("ni,nij,nj->n", g, C, g)
+        def quadratic(g, C):  # g' C g of the observed part C = Cov q
+            return sym.quadratic(observed, g)
 
-        def with_hidden(g):  # g' Cov q g + g' hidden g, the second where there is one
-            total = quadratic(g, cov_q)
-            if some.any():
-                total[part] += quadratic(g[part], hidden[part])
+        def hidden_quadratic(g):  # g' (1e6 U) g, 0 on rows without an unobserved part
+            total = np.zeros(len(g))
+            for sel, U in hidden:
+                gs = g[sel]
+                total[sel] = np.sum((gs @ (UNOBSERVED_VARIANCE * U)) * gs, axis=1)
             return total
 
         speed = np.linalg.norm(q, axis=1)
         safe = np.where(speed > 0.0, speed, 1.0)
         u = q / safe[:, None]
-        var_v = np.where(speed > 0.0, np.minimum(with_hidden(u), UNOBSERVED_VARIANCE),
-                         UNOBSERVED_VARIANCE)
+        var_v = np.where(speed > 0.0, np.minimum(quadratic(u, cov_q) + hidden_quadratic(u),
+                                                 UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
         if self._plane is None:
             alpha, var_a = np.zeros(n), np.full(n, UNOBSERVED_VARIANCE)
         else:
@@ -487,18 +499,22 @@ class VectorFusion:
             g = (-y[:, None] * b + x[:, None] * p) / np.where(r2 < 1e-12, 1.0, r2)[:, None]
             alpha = np.where(r2 < 1e-12, 0.0, np.arctan2(y, x))
             var_a = np.where(r2 < 1e-12, UNOBSERVED_VARIANCE, np.minimum(
-                with_hidden(g), UNOBSERVED_VARIANCE))
+                quadratic(g, cov_q) + hidden_quadratic(g), UNOBSERVED_VARIANCE))
+        published = cov_q.reshape(n, 9).copy()
+        for sel, U in hidden:
+            published[sel] += UNOBSERVED_VARIANCE * U.ravel()
         out = {"speed": speed, "angle": alpha, "velocity": -q,
-               "velocity_covariance": (cov_q + hidden).reshape(n, 9),
+               "velocity_covariance": published,
                "speed_variance": var_v, "angle_variance": var_a,
                "rotors_used": masks.astype(np.uint32)}
-        (out["azimuth"], out["elevation"], var_az, var_el) = direction_batch(
-            -q, cov_q.reshape(n, 9))
-        if some.any():
-            _, _, hid_az, hid_el = direction_batch(-q[part], hidden[part].reshape(-1, 9))
-            var_az[part] = np.minimum(var_az[part] + hid_az, UNOBSERVED_VARIANCE)
-            var_el[part] = np.minimum(var_el[part] + hid_el, UNOBSERVED_VARIANCE)
-        out["azimuth_variance"], out["elevation_variance"] = var_az, var_el
+        az, el, flat, g_az, g_el = direction_gradients(-q)
+        out["azimuth"], out["elevation"] = az, el
+        for name, g in (("azimuth_variance", g_az), ("elevation_variance", g_el)):
+            var = np.minimum(quadratic(g, cov_q), UNOBSERVED_VARIANCE)
+            if hidden:  # as direction() of the unobserved part, added and capped
+                var = np.minimum(var + np.minimum(hidden_quadratic(g), UNOBSERVED_VARIANCE),
+                                 UNOBSERVED_VARIANCE)
+            out[name] = np.where(flat, UNOBSERVED_VARIANCE, var)
         partial = rank < self.geometry_rank
         calm = ~partial & (speed <= self.config.dead_zone)
         status = np.where(partial, WindStatus.PARTIAL,
