@@ -78,3 +78,26 @@ def test_the_two_branches_agree_at_the_switch():
     g0 = (np.linalg.norm(v) * v)[None]
     p = drag._over_points(v[None], S[None], g0)[0]
     np.testing.assert_allclose(np.diag(a), np.diag(p), rtol=0.05)
+
+
+def test_the_pairwise_sum_over_the_points_is_the_plain_mean():
+    """Eq. D3 is summed over the antithetic pairs (drag._over_points): the plain mean over
+    all the points, to rounding (relative to sqrt(C_ii C_jj)), also with an unobserved
+    direction."""
+    from wind_vector_estimator.core.vehicle.drag import _Z, _over_points
+
+    rng = np.random.default_rng(9)
+    m = 300
+    vel = rng.normal(size=(m, 3)) * 3.0
+    root = rng.normal(size=(m, 3, 3))
+    S = root @ np.swapaxes(root, 1, 2) * 10.0 ** rng.uniform(-2, 2, (m, 1, 1))
+    S[::3] += 1e6 * np.diag([0.0, 0.0, 1.0])
+    g0 = np.linalg.norm(vel, axis=1)[:, None] * vel
+    vals, vecs = np.linalg.eigh(S)
+    half = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]
+    pts = vel[:, None, :] + _Z @ np.swapaxes(half, 1, 2)
+    d = np.linalg.norm(pts, axis=2)[:, :, None] * pts - g0[:, None, :]
+    want = np.swapaxes(d, 1, 2) @ d / len(_Z)
+    got = _over_points(vel, S, g0)
+    sd = np.sqrt(np.einsum("mii->mi", want))
+    assert np.all(np.abs(got - want) <= 1e-10 * sd[:, :, None] * sd[:, None, :])

@@ -62,7 +62,8 @@ def _standard_points(m: int = POINTS) -> np.ndarray:
 
 
 _Z = _standard_points()
-_ZT = np.ascontiguousarray(_Z.T)
+#: The first half of the points (the second is its negative), component-major (3, M/2).
+_HALF = np.ascontiguousarray(_Z[:POINTS // 2].T)
 
 
 @dataclass(frozen=True)
@@ -144,12 +145,36 @@ def _second_order(vel: np.ndarray, S: np.ndarray) -> np.ndarray:
 
 
 def _over_points(vel: np.ndarray, S: np.ndarray, g0: np.ndarray) -> np.ndarray:
-    """Eq. D3 without K, rows (m, 3), (m, 3, 3) and g(v_hat) (m, 3). The points are held
-    component-major, (m, 3, points), so that every step runs along the points."""
+    """Eq. D3 without K, rows (m, 3), (m, 3, 3) and g(v_hat) (m, 3).
+
+    The points come in pairs v +- w_s (w_s = S^(1/2) z_s, the set is antithetic), so with
+    s_+- = |v +- w_s| the sum over the M points of (g(v_s) - g0)(...)' is, per row::
+
+        A2 v v' - A1 (v g0' + g0 v') + M g0 g0' + (v B2' + B2 v') - (g0 B1' + B1 g0') + C
+        A2 = sum (s+^2 + s-^2),  A1 = sum (s+ + s-),  B2 = sum (s+^2 - s-^2) w,
+        B1 = sum (s+ - s-) w,    C = sum (s+^2 + s-^2) w w'
+
+    over the M/2 pairs: one set of M/2 vectors w per row instead of M points (the same
+    mean to rounding: the terms cancel by at most |v|^2 / tr S < 25 here)."""
     vals, vecs = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
     root = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]     # S^(1/2) (one root)
-    pts = root @ _ZT                                             # (m, 3, s)
-    pts += vel[:, :, None]
-    pts *= np.sqrt(np.einsum("mks,mks->ms", pts, pts))[:, None, :]
-    pts -= g0[:, :, None]                                        # g(v_s) - g(v_hat)
-    return pts @ np.swapaxes(pts, 1, 2) / _ZT.shape[1]
+    w = root @ _HALF                                             # (m, 3, M/2)
+    vw = np.einsum("mk,mks->ms", vel, w)
+    base = np.sum(vel * vel, axis=1)[:, None] + np.einsum("mks,mks->ms", w, w)
+    plus2 = base + 2.0 * vw                                      # s+^2
+    minus2 = np.maximum(base - 2.0 * vw, 0.0)                    # s-^2
+    plus, minus = np.sqrt(plus2), np.sqrt(minus2)
+    A2 = np.sum(plus2 + minus2, axis=1)[:, None, None]
+    A1 = np.sum(plus + minus, axis=1)[:, None, None]
+    B2 = np.einsum("ms,mks->mk", plus2 - minus2, w)
+    B1 = np.einsum("ms,mks->mk", plus - minus, w)
+    C = (w * (plus2 + minus2)[:, None, :]) @ np.swapaxes(w, 1, 2)
+
+    def outer(a, b):
+        return a[:, :, None] * b[:, None, :]
+
+    vg = outer(vel, g0)
+    total = (A2 * outer(vel, vel) - A1 * (vg + np.swapaxes(vg, 1, 2))
+             + 2 * w.shape[2] * outer(g0, g0) + outer(vel, B2) + outer(B2, vel)
+             - outer(g0, B1) - outer(B1, g0) + C)
+    return total / (2 * w.shape[2])
