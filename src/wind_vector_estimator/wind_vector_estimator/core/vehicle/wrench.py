@@ -127,6 +127,7 @@ class PropulsionWrench:
     def __init__(self, geometry: RotorGeometry):
         self.geometry = geometry
         self.G = geometry.matrix()
+        self._outer = np.einsum("ik,jk->kij", self.G, self.G).reshape(self.G.shape[1], 36)
 
     def compute(self, thrust, thrust_variance, counter_torque, counter_torque_variance
                 ) -> tuple[np.ndarray, np.ndarray]:
@@ -136,7 +137,8 @@ class PropulsionWrench:
                               np.atleast_2d(counter_torque_variance)], axis=-1)
         G = self.G
         w = x @ G.T
-        cov = np.einsum("ik,mk,jk->mij", G, var, G)
+        # G diag(var) G' = sum_k var_k g_k g_k': one product with the columns' outer products
+        cov = (var @ self._outer).reshape(var.shape[:-1] + (6, 6))
         return w, capped(cov)
 
     def compute_one(self, thrust: Sequence[float], thrust_variance: Sequence[float],
