@@ -12,8 +12,9 @@ the per-sample core (what the nodes run per message), and wind_replay end to end
 (CSV in and out), for 2 and 8 rotors; then wind_replay as a user runs it on the
 simulator's logs of the paper and the octorotor (tools/replay_benchmark.py, with the
 reference of the code before pyarrow I/O). Online: wind_stack with the simulator at
-1 kHz in real time, one process per node and all composed in one process, 2 and 8
-rotors: samples published against wind estimates published (drops), STALE estimates,
+1 kHz in real time (RUNS: modes, batch sizes, output periods), 2 rotors (the paper)
+and 8 (the octorotor vehicle): estimates the fusion publishes against those expected
+from its output_period (drops), STALE estimates,
 latency from the wall time a sample was published by the simulator to the arrival of
 the wind estimate of that stamp at the recorder (one hop more than the publication:
 conservative), CPU per process, peak resident memory; then the highest sample rate
@@ -41,6 +42,11 @@ import yaml
 ROOT = Path(__file__).resolve().parents[1]
 PAPER = ROOT / "config" / "paper.yaml"
 EIGHT = ROOT / "config" / "bench" / "eight_rotors.yaml"
+#: The 8-rotor vehicle of the online rows: every rotor fused, the wrench and the wind force.
+OCTOROTOR = [str(ROOT / "config" / "vehicles" / "octorotor.yaml"),
+             str(ROOT / "config" / "scenarios" / "octorotor_f4.yaml")]
+#: Issue 15's targets for 8 rotors at 1 kHz: (estimator CPU [% of one core], p99 [ms]).
+TARGETS = {"composed": (50.0, 5.0), "grouped": (100.0, 20.0)}
 TICKS = os.sysconf("SC_CLK_TCK")
 os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
@@ -178,6 +184,11 @@ def peak_rss_mb(pid: int) -> float | None:
     return None
 
 
+def online_files(rotors: int) -> list[str]:
+    """The params of the online runs: the paper's rig, or the octorotor vehicle."""
+    return OCTOROTOR if rotors == 8 else params_files(rotors)
+
+
 def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
            domain: int, batch: int = 1, output_period: float = 0.0) -> dict:
     """One wind_stack run. ``mode``: multi, grouped, single (everything in one process,
@@ -191,7 +202,7 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
         "/**/propeller_sim": {"ros__parameters": {"duration": float(seconds),
                                                   "batch_size": int(batch)}},
         "/**/fusion": {"ros__parameters": {"output_period": float(output_period)}}}))
-    files = params_files(rotors) + [str(overlay)]
+    files = online_files(rotors) + [str(overlay)]
     env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE="LOCALHOST")
     flags = ["--mode", "single", "--sim-process"] if mode == "composed" else ["--mode", mode]
     cmd = ["wind_stack", *sum((["--params-file", f] for f in files), []), *flags,
@@ -281,8 +292,27 @@ def machine() -> str:
             f"Python {platform.python_version()}; rclpy {version('ros-rclpy')} (Fast DDS)")
 
 
-def estimator_cpu(cpu: dict[str, float]) -> float:
+def estimator_cpu(o: dict) -> float | None:
+    """The estimator's CPU [% of one core]: its node processes summed (multi, grouped);
+    composed, the process of the estimator's nodes (with the recorder that measures the
+    latency: conservative); None where the simulator shares the process (single)."""
+    cpu = o["cpu"]
+    if o["mode"] == "composed":
+        return cpu.get("wind_stack")
+    if o["mode"] == "single":
+        return None
     return sum(v for k, v in cpu.items() if k.startswith("observer") or k == "fusion")
+
+
+def target_text(o: dict) -> str:
+    """Whether the run meets issue 15's target for its mode (8 rotors)."""
+    if o["rotors"] != 8 or o["mode"] not in TARGETS or "error" in o:
+        return ""
+    cpu_max, p99_max = TARGETS[o["mode"]]
+    est = estimator_cpu(o)
+    ok = o["drops"] == 0 and o["stale"] == 0 and est is not None and est < cpu_max and \
+        o["latency_p99_ms"] < p99_max
+    return f"{'met' if ok else 'NOT met'} (< {cpu_max:g} %, p99 < {p99_max:g} ms)"
 
 
 def report(args, offline_results, online_results, sweeps) -> str:
@@ -302,32 +332,47 @@ def report(args, offline_results, online_results, sweeps) -> str:
                      f"{o['per_sample_us']:.0f} us | {o['per_sample_x_real_time']:.1f} | "
                      f"{o['replay_x_real_time']:.0f} |")
     lines += ["", "## Online: the graph at 1 kHz, real time", "",
-              "| rotors | mode | duration | samples | estimates | drops | STALE | latency p50 "
-              "/ p99 / max | CPU per process (% of one core) | estimator nodes CPU | peak "
-              "RSS per process |", "|---|---|---|---|---|---|---|---|---|---|---|"]
+              "2 rotors: config/paper.yaml. 8 rotors: config/vehicles/octorotor.yaml + "
+              "config/scenarios/octorotor_f4.yaml (every rotor fused, propulsion wrench and "
+              "wind force at every published stamp). Modes: multi (one process per node), "
+              "grouped (the observers in one process, the fusion in another), composed (the "
+              "estimator's nodes and the recorder in one process, the simulator in its own: "
+              "`wind_stack --mode single --sim-process`, as with a real driver), single "
+              "(everything in one process, the simulator wired directly). batch: samples per "
+              "motor message (the simulator's batch_size: 1 = MotorState per sample, 10 = "
+              "one MotorStateBatch per 10 ms); output: the fusion's output_period (0: every "
+              "estimate is published). Latency: from the wall time the sample's message was "
+              "published to the arrival of its wind estimate at the recorder. Estimator CPU: "
+              "see estimator_cpu() in tools/benchmark.py.", "",
+              "| rotors | mode | batch | output | duration | samples | estimates (expected) "
+              "| drops | STALE | latency p50 / p99 / max | CPU per process (% of one core) | "
+              "estimator CPU | target | peak RSS per process |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for o in online_results:
+        head = (f"| {o['rotors']} | {o['mode']} | {o.get('batch', 1)} | "
+                f"{1e3 * o.get('output_period', 0.0):g} ms | {o['seconds']:g} s |")
         if "error" in o:
-            lines.append(f"| {o['rotors']} | {o['mode']} | {o['seconds']:g} s | failed "
-                         f"(exit {o['exit']}) | | | | | | | |")
+            lines.append(f"{head} failed (exit {o['exit']}) | | | | | | | | |")
             continue
         cpu = ", ".join(f"{k} {v:.0f}" for k, v in sorted(o["cpu"].items()))
         rss = ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(o["rss_mb"].items()))
-        est = f"{estimator_cpu(o['cpu']):.0f} %" if o["mode"] == "multi" else \
-            "(one process)"
-        lines.append(f"| {o['rotors']} | {o['mode']} | {o['seconds']:g} s | {o['samples']} | "
-                     f"{o['estimates']} | {o['drops']} | {o['stale']} | "
+        est = estimator_cpu(o)
+        lines.append(f"{head} {o['samples']} | {o['estimates']} ({o['expected']}) | "
+                     f"{o['drops']} | {o['stale']} | "
                      f"{o['latency_p50_ms']:.2f} / {o['latency_p99_ms']:.2f} / "
-                     f"{o['latency_max_ms']:.1f} ms | {cpu} | {est} | {rss} |")
+                     f"{o['latency_max_ms']:.1f} ms | {cpu} | "
+                     f"{'(shares the simulator)' if est is None else f'{est:.0f} %'} | "
+                     f"{target_text(o)} | {rss} |")
     lines += ["", "## Highest sample rate without drops", "",
               "Short runs at rate_factor x 1 kHz (simulated seconds per wall second); "
               "'held' means no drop and no STALE estimate.", "",
-              "| rotors | mode | rates tried (drops, STALE) | highest held |",
-              "|---|---|---|---|"]
-    for (rotors, mode), runs in sweeps.items():
+              "| rotors | mode | batch | output | rates tried (drops, STALE) | highest held |",
+              "|---|---|---|---|---|---|"]
+    for (rotors, mode, batch, output), runs in sweeps.items():
         tried = ", ".join(f"{o['rate']:g}x ({o.get('drops', '-')}, {o.get('stale', '-')})"
                           for o in runs)
         held = [o["rate"] for o in runs if o.get("drops") == 0 and o.get("stale") == 0]
-        lines.append(f"| {rotors} | {mode} | {tried} | "
+        lines.append(f"| {rotors} | {mode} | {batch} | {1e3 * output:g} ms | {tried} | "
                      f"{f'{max(held):g} kHz' if held else 'none'} |")
     return "\n".join(lines) + "\n"
 
@@ -364,6 +409,17 @@ def replace_section(text: str, heading: str, section: list[str]) -> str:
     return "\n".join(lines) + "\n"
 
 
+#: The online runs: (rotors, mode, batch size, output period [s]). The 8-rotor rows: today's
+#: per-sample form (multi), the levers one at a time (composed), and the shipped settings
+#: for the targets (grouped and composed, 10-sample batches, 100 Hz output).
+RUNS = [(2, "multi", 1, 0.0), (2, "single", 1, 0.0),
+        (8, "multi", 1, 0.0), (8, "composed", 1, 0.0), (8, "composed", 10, 0.0),
+        (8, "composed", 10, 0.01), (8, "grouped", 10, 0.01), (8, "single", 10, 0.01)]
+#: Rates (x real time) tried beyond the real-time run, per configuration.
+SWEEPS = {(2, "multi", 1, 0.0): (1.5, 2.0, 3.0), (2, "single", 1, 0.0): (1.5, 2.0, 3.0),
+          (8, "composed", 10, 0.01): (1.5, 2.0), (8, "grouped", 10, 0.01): (1.5, 2.0)}
+
+
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
     parser.add_argument("--quick", action="store_true", help="short runs (smoke test)")
@@ -387,21 +443,20 @@ def main() -> int:
     offline_results = {r: offline(r, 40.0 if args.quick else 200.0, work) for r in (2, 8)}
     print("offline done", flush=True)
     online_results = []
-    for rotors, seconds in ((2, long_run), (8, short_run)):
-        for mode in ("multi", "single"):
-            online_results.append(online(rotors, mode, seconds, 1.0, work, domain))
-            print(f"online {rotors} rotors {mode} done", flush=True)
+    for rotors, mode, batch, output in RUNS:
+        seconds = long_run if rotors == 2 else short_run
+        online_results.append(online(rotors, mode, seconds, 1.0, work, domain, batch, output))
+        print(f"online {rotors} rotors {mode} batch {batch} output {output:g} done", flush=True)
     sweeps = {}
-    rates = {2: (1.5, 2.0, 3.0), 8: (0.25, 0.5)}
-    for rotors in (2, 8):
-        for mode in ("multi", "single"):
-            base = [o for o in online_results if o["rotors"] == rotors and o["mode"] == mode]
-            runs = list(base)
-            for rate in rates[rotors]:
-                runs.append(online(rotors, mode, 6.0 * rate if rate >= 1 else 3.0, rate,
-                                   work, domain))
-            sweeps[(rotors, mode)] = sorted(runs, key=lambda o: o["rate"])
-            print(f"sweep {rotors} rotors {mode} done", flush=True)
+    for key, rates in SWEEPS.items():
+        rotors, mode, batch, output = key
+        runs = [o for o in online_results if (o["rotors"], o["mode"], o["batch"],
+                                              o["output_period"]) == key]
+        for rate in rates:
+            runs.append(online(rotors, mode, 6.0 * rate if rate >= 1 else 3.0, rate,
+                               work, domain, batch, output))
+        sweeps[key] = sorted(runs, key=lambda o: o["rate"])
+        print(f"sweep {key} done", flush=True)
     text = replace_section(report(args, offline_results, online_results, sweeps),
                            REPLAY_HEADING, replay_section(args.quick))
     Path(args.output).parent.mkdir(parents=True, exist_ok=True)

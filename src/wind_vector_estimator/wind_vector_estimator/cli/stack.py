@@ -244,7 +244,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
         for r in fusion.config.rotors:
             observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
             observers[r].batch_outlet.connect(
-                lambda msg, _r=r: fusion.on_airflow_batch(_r, msg))
+                lambda numbers, _r=r: fusion.on_estimates(_r, numbers), payload=True)
     nodes = [*observers.values(), fusion]
     world = component("wind_world").node_class()(direct_odometry=direct, namespace=ns or "/") \
         if run.world else None

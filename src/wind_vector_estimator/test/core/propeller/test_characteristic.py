@@ -179,3 +179,15 @@ def test_newton_that_jumps_across_the_root_falls_back_to_bisection(apce_9x75):
     assert outcome == Inversion.SOLVED and abs(J_hat - J) < 1e-12
     J_vec, outcomes = cq.invert(np.array([c, c]), np.array([rpm, rpm]))
     assert np.all(outcomes == Inversion.SOLVED) and np.all(np.abs(J_vec - J) < 1e-12)
+
+
+@given(st.floats(0.0, 1.0), st.floats(1000.0, 8000.0))
+@settings(max_examples=200, deadline=None)
+def test_value_slope_and_rpm_slope_at_once_are_the_single_calls_numbers(apce_9x75, frac, rpm):
+    """evaluate_rpm_slope_scalar evaluates the two curves once for what evaluate_scalar
+    and rpm_slope_scalar give (inside and outside the table's speeds): bit for bit."""
+    cq = apce_9x75[0]
+    lo, hi = cq.domain(rpm)
+    J = lo + frac * (hi - lo)
+    assert cq.evaluate_rpm_slope_scalar(J, rpm) == (*cq.evaluate_scalar(J, rpm),
+                                                    cq.rpm_slope_scalar(J, rpm))

@@ -45,6 +45,8 @@ from wind_vector_estimator.core.propeller.hermite import MonotoneCubic, SegmentT
 INVERSE_TOLERANCE = 1e-13
 #: Newton iterations are capped (bisection fallback guarantees progress).
 INVERSE_MAX_ITERATIONS = 60
+#: Points per knot interval of the inverse's starting guess (see Curve).
+GUESS_POINTS = 16
 #: A value this close (relative) to a branch end counts as on the branch (rounding).
 EDGE_TOLERANCE = 1e-12
 #: Above the table's top by more than this many scatters: ABOVE (else FLAT, noise).
@@ -118,9 +120,21 @@ class Curve:
             self._xs = fit.nodes.tolist()
         self.branch = (float(J[start]), float(J[stop - 1]))
         self.domain = (float(J[0]), float(J[-1]))
-        # Branch knots in increasing coefficient order for the piecewise-linear guess.
-        self._guess_c = c[start:stop][::-1].copy()
-        self._guess_j = J[start:stop][::-1].copy()
+        # The piecewise-linear guess of the inverse: the cubic at GUESS_POINTS points per
+        # interval of the branch's knots, in increasing coefficient order (strictly: a
+        # flat stretch keeps its first point). Close to the root, Newton needs two or
+        # three steps from it instead of about eight from the knots alone.
+        knots = J[start:stop]
+        if len(knots) >= 2:
+            frac = np.arange((len(knots) - 1) * GUESS_POINTS + 1) / GUESS_POINTS
+            dense = np.interp(frac, np.arange(len(knots)), knots)
+            values = self.cubic(dense)
+            keep = np.concatenate(([True], np.diff(values) < 0.0))
+            dense, values = dense[keep], values[keep]
+        else:
+            dense, values = knots, c[start:stop]
+        self._guess_c = values[::-1].copy()
+        self._guess_j = dense[::-1].copy()
         self._guess_cs = self._guess_c.tolist()
         self._guess_js = self._guess_j.tolist()
 
@@ -269,6 +283,15 @@ class CoefficientMap:
         self._own = np.array([(c.domain[0], c.branch[0], c.branch[1], c.domain[1],
                                ABOVE_MARGIN * c.scatter) for c in curves])
         self._own_list = self._own.tolist()
+        # The curves' values at the branch ends (columns 1, 2 of the rows above), for the
+        # scalar inversion's edges: (own curve k at its own end, curve k and curve k + 1
+        # at the pair's end); blended as evaluate_scalar blends (the same numbers).
+        self._edge_values = [
+            tuple((self.curves[k].cubic.evaluate_scalar(self._own_list[k][m])[0],
+                   self.curves[k].cubic.evaluate_scalar(self._limits_list[k][m])[0],
+                   self.curves[min(k + 1, len(curves) - 1)].cubic.evaluate_scalar(
+                       self._limits_list[k][m])[0]) for m in (1, 2))
+            for k in range(len(self._limits_list))]
         for k, (_jmin, lo, hi, _jmax, _margin) in enumerate(self._limits_list):
             if invertible and hi <= lo:
                 a, b = pairs[k]
@@ -565,6 +588,22 @@ class CoefficientMap:
         return (b.cubic.evaluate_scalar(advance_ratio)[0] -
                 a.cubic.evaluate_scalar(advance_ratio)[0]) / (b.rpm - a.rpm)
 
+    def evaluate_rpm_slope_scalar(self, advance_ratio: float, rpm: float = 0.0
+                                  ) -> tuple[float, float, float]:
+        """(:meth:`evaluate_scalar`, :meth:`rpm_slope_scalar`) at one point: the two
+        curves are evaluated once for both (the same numbers as the two calls)."""
+        i, j, t = self._bracket_scalar(rpm)
+        v0, s0 = self.curves[i].cubic.evaluate_scalar(advance_ratio)
+        inside = len(self.curves) > 1 and self._levels[0] <= rpm <= self._levels[-1]
+        if not inside and not (i != j and t != 0.0):
+            return v0, s0, 0.0
+        v1, s1 = self.curves[j].cubic.evaluate_scalar(advance_ratio)
+        d_rpm = (v1 - v0) / (self.curves[j].rpm - self.curves[i].rpm) if inside else 0.0
+        if i != j and t != 0.0:
+            v0 = v0 + t * (v1 - v0)
+            s0 = s0 + t * (s1 - s0)
+        return v0, s0, d_rpm
+
     def rpm_slope(self, advance_ratio, rpm=0.0) -> np.ndarray:
         """:meth:`rpm_slope_scalar`, vectorised."""
         J, rpm = np.broadcast_arrays(np.asarray(advance_ratio, dtype=float),
@@ -713,8 +752,12 @@ class CoefficientMap:
         if rpm != memo_rpm:  # the branch's edges at this rpm (the same for every sample)
             i, j, t = self._bracket_scalar(rpm)
             jmin, lo, hi, jmax, margin = self._limit_row(i, t)
-            c_lo = self.evaluate_scalar(lo, rpm)[0]
-            c_hi = self.evaluate_scalar(hi, rpm)[0]
+            # = evaluate_scalar(lo, rpm)[0], evaluate_scalar(hi, rpm)[0]
+            (own_lo, u_lo, v_lo), (own_hi, u_hi, v_hi) = self._edge_values[i]
+            if i != j and t != 0.0:
+                c_lo, c_hi = u_lo + t * (v_lo - u_lo), u_hi + t * (v_hi - u_hi)
+            else:
+                c_lo, c_hi = (own_lo, own_hi) if t == 0.0 else (u_lo, u_hi)
             edges = (i, j, t, jmin, lo, hi, jmax, margin, c_lo, c_hi,
                      EDGE_TOLERANCE * max(abs(c_lo), abs(c_hi)))
             self._edges_memo = (rpm, edges)

@@ -148,12 +148,11 @@ class InflowModel:
         c = counter_torque / dyn
         rpm = 60.0 * n
         J, outcome = self.cq.invert_scalar(c, rpm)
-        slope = self.cq.evaluate_scalar(J, rpm)[1]
+        _, slope, rpm_slope = self.cq.evaluate_rpm_slope_scalar(J, rpm)
         nD = n * self._D
         s = -SLOPE_FLOOR if -SLOPE_FLOOR < slope < SLOPE_FLOOR else slope
         h_q = nD / (s * dyn)
-        h_w = self._D * (J - (2.0 * c + 60.0 * n * self.cq.rpm_slope_scalar(J, rpm)) / s) \
-            / TWO_PI
+        h_w = self._D * (J - (2.0 * c + 60.0 * n * rpm_slope) / s) / TWO_PI
         noise = min(h_w * h_w * self._c_ww + 2.0 * h_w * h_q * self._c_wq
                     + h_q * h_q * self._c_qq, UNOBSERVED_VARIANCE)
         mu = max(min(nD * self._std_cq / s, 1e3), -1e3)

@@ -143,7 +143,6 @@ class FusionNode(Node):
     def on_airflow_batch(self, rotor: str, msg: RotorAirflowBatch, info=None) -> None:
         """A batch of one rotor's estimates: each sample as :meth:`on_airflow` takes a
         RotorAirflow (all with the batch's arrival time)."""
-        now = arrival(info)
         try:
             samples = list(batch_estimates(msg))
         except MalformedBatchError as exc:
@@ -151,7 +150,14 @@ class FusionNode(Node):
             self.core.last_error = f"{rotor}: batch {msg.sequence} dropped: {exc}"
             self.get_logger().error(self.core.last_error, throttle_duration_sec=5.0)
             return
-        available = msg.thrust_available
+        self.on_estimates(rotor, (samples, msg.thrust_available), arrival(info))
+
+    def on_estimates(self, rotor: str, payload, now: float | None = None) -> None:
+        """A batch of one rotor's estimates as numbers (composed mode: the observer's
+        payload, no message): ([(stamp [ns], RotorEstimate, (thrust, thrust_variance,
+        counter_torque_variance))], thrust_available)."""
+        samples, available = payload
+        now = arrival(None) if now is None else now
         for ns, est, (thrust, thrust_variance, torque_variance) in samples:
             self._take(rotor, ns, est, thrust, thrust_variance, torque_variance, available,
                        now)

@@ -105,8 +105,13 @@ class ObserverNode(Node):
             estimates.append(est)
             loads.append(loads_of(est.angular_velocity, est.advance_ratio,
                                   est.inflow_velocity_variance, est.status))
-        self.batch_outlet.emit(airflow_batch_msg(msg.header, msg.sequence, msg.stamp_offset,
-                                                 estimates, loads))
+        # composed, the fusion takes the numbers (payload); a message is built for the topic
+        # (and message sinks) only
+        payload = ([(s[0], e, (f.thrust, f.thrust_variance, f.counter_torque_variance))
+                    for s, e, f in zip(samples, estimates, loads, strict=True)],
+                   self.thrust.cf is not None)
+        self.batch_outlet.emit_lazy(payload, lambda: airflow_batch_msg(
+            msg.header, msg.sequence, msg.stamp_offset, estimates, loads))
 
     def report(self):
         """(level, message, key/values) for /diagnostics."""

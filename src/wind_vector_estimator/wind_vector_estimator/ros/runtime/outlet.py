@@ -25,19 +25,36 @@ class Outlet:
         self.publisher = publisher
         self.optional = optional
         self.sinks: list[Callable] = []
+        self.payload_sinks: list[Callable] = []
         self.recheck = recheck
         self._subscribed = False
         self._next_check = 0.0
 
-    def connect(self, sink: Callable) -> None:
-        """Deliver every message to ``sink`` too (and publish only while subscribed)."""
-        self.sinks.append(sink)
+    def connect(self, sink: Callable, payload: bool = False) -> None:
+        """Deliver every message to ``sink`` too (and publish only while subscribed).
+        ``payload``: deliver the numbers of :meth:`emit_lazy` instead of the message
+        (a composed node then never builds a message nobody reads)."""
+        (self.payload_sinks if payload else self.sinks).append(sink)
 
     def emit(self, msg) -> None:
         for sink in self.sinks:
             sink(msg)
         if (not self.sinks and not self.optional) or self.has_subscribers():
             self.publisher.publish(msg)
+
+    def emit_lazy(self, payload, build: Callable) -> None:
+        """``payload`` to the payload sinks; the message ``build()`` makes (only if
+        needed) to the message sinks and the topic, as :meth:`emit`."""
+        for sink in self.payload_sinks:
+            sink(payload)
+        connected = self.sinks or self.payload_sinks
+        publish = (not connected and not self.optional) or self.has_subscribers()
+        if self.sinks or publish:
+            msg = build()
+            for sink in self.sinks:
+                sink(msg)
+            if publish:
+                self.publisher.publish(msg)
 
     def has_subscribers(self) -> bool:
         """Whether the topic has DDS subscribers (checked at most every ``recheck`` s)."""
