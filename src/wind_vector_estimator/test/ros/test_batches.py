@@ -65,7 +65,7 @@ class Captured:
         return 0
 
 
-def stack(ros):
+def stack(ros, payload: bool = False):
     from wind_vector_estimator.ros.nodes.fusion import FusionNode
     from wind_vector_estimator.ros.nodes.observer import ObserverNode
 
@@ -75,8 +75,12 @@ def stack(ros):
     airflow = {r: [] for r in observers}
     for r, o in observers.items():
         o.outlet.connect(lambda m, _r=r: (airflow[_r].append(m), fusion.on_airflow(_r, m)))
-        o.batch_outlet.connect(lambda m, _r=r: (airflow[_r].append(m),
-                                                fusion.on_airflow_batch(_r, m)))
+        if payload:
+            o.batch_outlet.connect(lambda numbers, _r=r: fusion.on_estimates(_r, numbers),
+                                   payload=True)
+        else:
+            o.batch_outlet.connect(lambda m, _r=r: (airflow[_r].append(m),
+                                                    fusion.on_airflow_batch(_r, m)))
     return observers, fusion, airflow
 
 
@@ -107,6 +111,17 @@ def test_batches_give_the_numbers_of_single_samples_and_the_period_decimates(ros
     # output_period 10 ms: the estimates at 0, 10, 20, ... ms, all N stamps fused
     assert [w[0] for w in batch_wind] == [k * 10_000_000 for k in range(N // 10)]
     assert sum(fusion.counts.values()) == N
+    for n in list(observers.values()) + [fusion]:
+        n.destroy_node()
+
+    # composed: the observers hand the fusion their numbers, no message is built
+    observers, fusion, airflow = stack(ros, payload=True)
+    for r, i in (("rotor1", 1), ("rotor2", 2)):
+        for m in batch_messages(i, 10):
+            observers[r].on_batch(m)
+    assert all(ms == [] for ms in airflow.values())
+    assert [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
+            for m in fusion.pub.messages] == single_wind
     for n in list(observers.values()) + [fusion]:
         n.destroy_node()
 
