@@ -82,7 +82,10 @@ class SamplePairer:
         """Rotors behind by more than the timeout in stamps and silent for it (at ``now``)."""
         if self.first_stamp is None:
             return ()
-        top = max(s for s in self.newest.values() if s is not None)
+        stamps = [self.first_stamp if s is None else s for s in self.newest.values()]
+        top = max(stamps)
+        if top - min(stamps) <= self.stale_timeout_ns:  # nobody behind: the usual case
+            return ()
         timeout_s = self.stale_timeout_ns * 1e-9
         stale = []
         for r in self.rotors:
