@@ -28,3 +28,33 @@ def test_player_publishes_every_good_row_in_order_and_exits(graph, probe, tmp_pa
     assert msgs[0].angle == 0.0 and msgs[1].angle == 0.4 and msgs[1].current == 0.32
     assert "1 rows with bad cells skipped" in player.stderr()
     player.assert_clean_exit()
+
+
+def test_player_batches_rows_with_their_stamps(graph, probe, tmp_path):
+    """batch_size 8: 8 rows per MotorStateBatch, each sample with its own stamp, the last
+    batch shorter; the samples are the per-row messages' numbers."""
+    from wind_msgs.msg import MotorStateBatch
+    from wind_vector_estimator.ros.conversions import batch_samples
+
+    log = tmp_path / "log.csv"
+    rows = ["time,current_1,omega_1,current_2,omega_2,voltage_2"]
+    rows += [f"{1 + k * 0.001},{0.3 + k * 1e-3},262.0,0.32,{261.0 + k},15.0" for k in range(20)]
+    log.write_text("\n".join(rows) + "\n")
+    for r in ("rotor1", "rotor2"):
+        probe.subscribe(f"{r}/motor_state/batch", MotorStateBatch)
+    player = graph.start("player", "wind_player", params_file=ROOT / "config" / "paper.yaml",
+                         ros_args=("-p", f"input:={log}", "-p", "batch_size:=8",
+                                   "-p", "wait_for_subscribers:=1"))
+    assert player.wait(timeout=30) == 0, player.stderr()
+    msgs = probe.wait_for("rotor2/motor_state/batch", 3, timeout=10)
+    assert [len(m.stamp_offset) for m in msgs] == [8, 8, 4]
+    assert [m.sequence for m in msgs] == [0, 8, 16]
+    samples = [s for m in msgs for s in batch_samples(m)]
+    assert [s[0] for s in samples] == [round((1 + k * 0.001) * 1e9) for k in range(20)]
+    assert [s[3] for s in samples] == [261.0 + k for k in range(20)]
+    assert all(s[5] == 15.0 for s in samples)
+    rotor1 = [s for m in probe.wait_for("rotor1/motor_state/batch", 3, timeout=10)
+              for s in batch_samples(m)]
+    assert [s[2] for s in rotor1] == [0.3 + k * 1e-3 for k in range(20)]
+    assert all(s[4] != s[4] and s[5] != s[5] for s in rotor1)  # no angle, no voltage: NaN
+    player.assert_clean_exit()

@@ -46,7 +46,6 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rosgraph_msgs.msg import Clock
 
-from propeller_sim.motor_batch import MotorBatcher
 from propeller_sim.odometry import OdometryReading
 from propeller_sim.params import odometry_schedule, sim_config, sim_parameters
 from propeller_sim.sample_log import SampleLog, sample_stamp_ns
@@ -56,6 +55,7 @@ from propeller_sim.truth_topics import TruthTopics
 from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, WindEstimate
 from wind_vector_estimator.config.schema import RIG
 from wind_vector_estimator.core.timebase import seconds_from_ns
+from wind_vector_estimator.ros.batching import MotorBatcher
 from wind_vector_estimator.ros.conversions import set_stamp
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.outlet import Outlet
@@ -149,7 +149,8 @@ class PropellerSimNode(Node):
         if odom is not None:
             self.odom_outlet.emit(self.odometry_msg(odom, ns))
         if self.batcher is not None:
-            if self.batcher.add(ns, sample.index, sample.rotors) or \
+            if self.batcher.add(ns, sample.index, [(r.current, r.angular_velocity, r.angle)
+                                                   for r in sample.rotors]) or \
                     sample.index + 1 >= self.total:
                 self.flush_batch()
         else:

@@ -287,6 +287,10 @@ PLAYER_NODE = spec_table(
               "the first row", "-", Interval(0, 1000)),
     ParamSpec("max_burst", 200, "most rows published per timer callback when behind",
               "rows", Interval(1, 100_000)),
+    ParamSpec("batch_size", 1, "rows per motor message: 1 publishes a wind_msgs/MotorState "
+              "per row on <rotor>/motor_state; N > 1 N consecutive rows as one "
+              "wind_msgs/MotorStateBatch on <rotor>/motor_state/batch (the last may be "
+              "shorter)", "rows", Interval(1, 10_000)),
     _qos_depth(),
 )
 

@@ -5,8 +5,9 @@
 Reads a log in wind_replay's input format (``time``, ``current_i``, ``omega_i``,
 optionally ``angle_i`` and ``voltage_i``; rotor i is the i-th of ``rotor_names``; CSV or
 CSV.gz) and publishes each row
-as one MotorState per rotor, stamped with the row's time, paced by ``rate_factor``
-(samples are never dropped or reordered). Rows with a bad cell are skipped and
+as one MotorState per rotor (with ``batch_size`` N > 1: N rows as one MotorStateBatch per
+rotor on ``<rotor>/motor_state/batch``), stamped with the row's time, paced by
+``rate_factor`` (samples are never dropped or reordered). Rows with a bad cell are skipped and
 counted. Exits 0 after the last row once subscribers acknowledged everything.
 """
 
@@ -21,11 +22,12 @@ from rclpy.duration import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from wind_msgs.msg import MotorState
+from wind_msgs.msg import MotorState, MotorStateBatch
 from wind_vector_estimator.config.build import rig_values
 from wind_vector_estimator.config.schema import player_parameters
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
+from wind_vector_estimator.ros.batching import MotorBatcher
 from wind_vector_estimator.ros.conversions import set_stamp
 from wind_vector_estimator.ros.parameters import declare
 from wind_vector_estimator.ros.runtime.pacing import Pacer
@@ -49,7 +51,10 @@ class PlayerNode(Node):
         self.settings = values
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=values["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
-        self.pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos)
+        batch = values["batch_size"]
+        self.batcher = MotorBatcher(self.names, batch, voltage=True) if batch > 1 else None
+        self.pubs = [self.create_publisher(MotorState, f"{n}/motor_state", qos) if batch == 1
+                     else self.create_publisher(MotorStateBatch, f"{n}/motor_state/batch", qos)
                      for n in self.names]
         self.pacer = Pacer(values["rate_factor"], times=[r[0] for r in self.rows] or [0.0],
                            max_burst=values["max_burst"])
@@ -87,14 +92,23 @@ class PlayerNode(Node):
                                       len(self.rows))):
             t, values, angles, volts = self.rows[self.published]
             ns = int(round(t * 1e9))
+            self.published += 1
+            if self.batcher is not None:
+                rows = [(values[2 * i], values[2 * i + 1], angles[i], volts[i])
+                        for i in range(len(self.names))]
+                if self.batcher.add(ns, self.published - 1, rows) or \
+                        self.published >= len(self.rows):
+                    batch = self.batcher.flush()
+                    for name, pub in zip(self.names, self.pubs, strict=True):
+                        pub.publish(batch[name])
+                continue
             for i, (name, pub) in enumerate(zip(self.names, self.pubs, strict=True)):
-                msg = MotorState(sequence=self.published, current=values[2 * i],
+                msg = MotorState(sequence=self.published - 1, current=values[2 * i],
                                  angular_velocity=values[2 * i + 1], angle=angles[i],
                                  voltage=volts[i])
                 set_stamp(msg.header, ns)
                 msg.header.frame_id = name
                 pub.publish(msg)
-            self.published += 1
         if self.published >= len(self.rows):
             self.timer.cancel()
             self.finished = True

@@ -1,15 +1,13 @@
 """MotorBatcher: N consecutive samples per rotor in one MotorStateBatch."""
 
-from types import SimpleNamespace
-
 import pytest
 
-from propeller_sim.motor_batch import MotorBatcher
+from wind_vector_estimator.ros.batching import MotorBatcher
 from wind_vector_estimator.ros.conversions import batch_samples
 
 
 def rotor(k: int, i: int):
-    return SimpleNamespace(current=0.1 * k + i, angular_velocity=900.0 + k, angle=0.9 * k)
+    return (0.1 * k + i, 900.0 + k, 0.9 * k)
 
 
 def test_batches_carry_each_sample_with_its_stamp_and_sequence():
@@ -32,3 +30,11 @@ def test_batches_carry_each_sample_with_its_stamp_and_sequence():
 def test_a_batch_size_below_one_is_refused():
     with pytest.raises(ValueError, match="batch_size must be >= 1"):
         MotorBatcher(["rotor1"], 0)
+
+
+def test_voltages_go_with_their_samples():
+    b = MotorBatcher(["rotor1"], 2, voltage=True)
+    b.add(0, 0, [(1.0, 900.0, 0.0, 15.5)])
+    b.add(1_000_000, 1, [(1.1, 901.0, 0.9, 0.0)])
+    samples = batch_samples(b.flush()["rotor1"])
+    assert samples[0][5] == 15.5 and samples[1][5] != samples[1][5]  # 0: unknown, NaN
