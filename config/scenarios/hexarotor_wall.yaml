@@ -9,7 +9,9 @@
 # propulsion_wrench and wind/force; the hover model believes C = -P d = (0, -2, 0) N.
 # Offline (docs/separation.md) this point gives C = (0.00, -2.42, +0.71) N, the hover
 # model 0.83 N off, windvec 0.001 N; the four slow rotors' V_p is OK (their thrust within
-# 2 % of the truth), the two fast ones are SATURATED.
+# 2 % of the truth), the two fast ones are SATURATED. The map predicts FULL at these
+# speeds (wind_observability --point 5,-90,45,5899,1730,1730,5899,1995,1995: rotors 2, 3,
+# 5, 6 usable, 2-sigma 0.08 m/s in the worst direction).
 #
 #   wind_stack --params-file config/vehicles/hexarotor.yaml \
 #              --params-file config/scenarios/hexarotor_wall.yaml --mode single \

@@ -13,7 +13,7 @@ uint64 sequence
 # Stamp of sample k minus header.stamp [ns] (copied from the MotorStateBatch).
 int64[] stamp_offset
 
-# RotorAirflow.status of each sample (STATUS_* constants of RotorAirflow).
+# RotorAirflow.status of each sample (STATUS_* constants of RotorAirflow) [-].
 uint8[] status
 
 # Q_hat [N m].
@@ -55,7 +55,7 @@ float64[] thrust_variance
 # C_F at (J, rpm) [-].
 float64[] thrust_coefficient
 
-# False: the rotor's propeller table has no thrust coefficient (thrust is not estimated).
+# False: the rotor's propeller table has no thrust coefficient (thrust is not estimated) [-].
 bool thrust_available
 
 # Var Q_hat [N^2 m^2].
