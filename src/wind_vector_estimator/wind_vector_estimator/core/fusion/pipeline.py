@@ -193,8 +193,13 @@ class WindPipeline:
 
     def _run_segment(self, seg: slice, late: np.ndarray, estimates) -> dict[str, np.ndarray]:
         before = self.method.last
-        keep = slice(None) if not late.any() else ~late  # a view unless rows are dropped
-        rows = [checked_batch({k: a[seg][keep] for k, a in e.items()}) for e in estimates]
+        if not late.any() and seg.start == 0 and seg.stop == len(late) == len(
+                estimates[0]["status"]):  # the whole arrays: no copies, no new dicts
+            rows = [checked_batch(e) for e in estimates]
+        else:  # the estimate's fields (not the loads the arrays may carry too)
+            keep = slice(None) if not late.any() else ~late
+            rows = [checked_batch({k: e[k][seg][keep] for k in RotorEstimate._fields})
+                    for e in estimates]
         fused = self.method.update_batch(rows)
         if self.notch is not None:
             self._notch_batch(fused, rows)
