@@ -2,9 +2,9 @@
 equal wind_replay's on the same samples (the hexarotor at F1, one second).
 
 The estimator runs as ``wind_stack --no-sim --mode single`` (observers and fusion in one
-process, on topics); ``wind_player`` plays the simulator's samples into it; a probe
-records ``propulsion_wrench``, ``propulsion_wrench/estimate``, ``wind/force/estimate``
-and ``rotor1/airflow``.
+process, wired directly; the motor samples on topics); ``wind_player`` plays the
+simulator's samples into it; a probe records ``propulsion_wrench``,
+``propulsion_wrench/estimate``, ``wind/force/estimate`` and ``rotor1/airflow``.
 """
 
 from __future__ import annotations

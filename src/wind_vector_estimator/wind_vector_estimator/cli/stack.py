@@ -238,21 +238,25 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     direct = with_sim and not sim_process  # simulator -> observers by function call
     observers = {r: ObserverNode(direct=direct, namespace=namespaced(ns, r))
                  for r in run.rotors}
-    fusion = FusionNode(direct=with_sim, namespace=ns or "/")
+    # observers -> fusion by function call, also for real drivers (--no-sim)
+    fusion = FusionNode(direct=True, namespace=ns or "/")
     executor = make_executor(fusion.get_logger())
-    if with_sim:
-        for r in fusion.config.rotors:
-            observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
-            observers[r].batch_outlet.connect(
-                lambda numbers, _r=r: fusion.on_estimates(_r, numbers), payload=True)
+    for r in fusion.config.rotors:
+        observers[r].outlet.connect(lambda msg, _r=r: fusion.on_airflow(_r, msg))
+        observers[r].batch_outlet.connect(
+            lambda numbers, _r=r: fusion.on_estimates(_r, numbers), payload=True)
     nodes = [*observers.values(), fusion]
     world = component("wind_world").node_class()(direct_odometry=direct, namespace=ns or "/") \
         if run.world else None
     if world is not None:
         nodes.append(world)
+    # estimator only (real drivers) with nothing to record: no recorder, whose wind
+    # subscription would make the fusion publish to it at the sample rate
     recorder = Recorder(run.rotors, airflow=airflow, world=run.world, bag=run.bag,
-                        namespace=ns or "/", **run.recorder_options)
-    for n in nodes + [recorder]:
+                        namespace=ns or "/", **run.recorder_options) \
+        if with_sim or record is not None or run.bag else None
+    recorded = [recorder] if recorder is not None else []
+    for n in nodes + recorded:
         executor.add_node(n)
 
     def recorder_connected() -> bool:
@@ -308,7 +312,7 @@ def run_single(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | 
     except KeyboardInterrupt:
         ok = False
     finally:
-        for n in nodes + [recorder]:
+        for n in nodes + recorded:
             executor.remove_node(n)
             if n is not recorder:
                 n.destroy_node()
@@ -443,13 +447,14 @@ def main(argv: list[str] | None = None) -> int:
             recorder, codes, complete = run_multi(args.params_file, ns, run, with_sim,
                                                   args.rate_factor, out, args.record_airflow,
                                                   log_dir, grouped=args.mode == "grouped")
-        winds = len(recorder.wind)
+        winds = len(recorder.wind) if recorder is not None else 0
         if out is not None:
             recorder.write(out)
         if args.bag:
             messages = recorder.write_bag(Path(args.bag))
             print(f"wind_stack: {messages} messages -> {args.bag}")
-        recorder.destroy_node()
+        if recorder is not None:
+            recorder.destroy_node()
     finally:
         shutdown()
     elapsed = time.monotonic() - start
