@@ -125,6 +125,7 @@ class Simulator:
         self._gust_now = 0.0
         self.motion = MotionIntegrator(config.motion) if config.motion is not None else None
         self._relative: dict[float, tuple[float, float, float]] = {}
+        self._inflow: dict[tuple[int, float], float] = {}
         self._boundary: dict[int, np.ndarray] = {}
         self.index = 0
         for i, r in enumerate(config.rotors):
@@ -149,7 +150,9 @@ class Simulator:
         """(speed [m/s] with the gust, azimuth [rad], elevation [rad]) at t of the airflow
         relative to the body (body frame)."""
         if self.motion is None:
-            return self.scheduled_wind(t)
+            if t not in self._relative:  # the same times for every rotor's RK stages
+                self._relative[t] = self.scheduled_wind(t)
+            return self._relative[t]
         if t not in self._relative:
             va = self.air_velocity(t)
             speed = math.sqrt(float(va @ va))
@@ -184,7 +187,14 @@ class Simulator:
         return -speed * np.asarray(airflow_direction(az, el))
 
     def inflow(self, rotor: int, t: float) -> float:
-        """V_p of ``rotor`` at t [m/s] (eq. 18 with the plant's w, psi)."""
+        """V_p of ``rotor`` at t [m/s] (eq. 18 with the plant's w, psi); each (rotor, t)
+        once per step (an RK stage's end is the next one's start)."""
+        key = (rotor, t)
+        if key not in self._inflow:
+            self._inflow[key] = self._inflow_at(rotor, t)
+        return self._inflow[key]
+
+    def _inflow_at(self, rotor: int, t: float) -> float:
         speed, az, el = self.wind(t)
         if speed == 0.0:
             return 0.0
@@ -199,6 +209,7 @@ class Simulator:
         t = self.index * T
         self._gust_now = self.gust.sample(t, cfg.scenario.speed(t))
         self._relative.clear()
+        self._inflow.clear()
         self._boundary.clear()  # (the gust of this step)
         rotors = []
         for i, (plant, enc, sensor, loop) in enumerate(zip(
