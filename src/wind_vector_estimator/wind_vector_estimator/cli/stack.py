@@ -1,15 +1,16 @@
 """wind_stack: compose simulator + observers + fusion from one params YAML and run it.
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
-               [--mode multi|grouped|single] [--namespace NS] [--output DIR]
+               [--mode grouped|multi|single] [--namespace NS] [--output DIR]
                [--rate-factor X]
                [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
                [--record-airflow] [--record-wrench]
 
-``--mode multi`` (default) runs one process per node; ``grouped`` runs the observers of
-the vehicle as one process (one node per rotor, one executor, one DDS participant) and
-the fusion (and wind_world) each as another, which an 8-rotor vehicle at 1 kHz needs on
-a small computer (docs/benchmarks.md); ``single`` composes every node in
+``--mode grouped`` (default) runs the observers of the vehicle as one process (one node
+per rotor, one executor, one DDS participant) and the fusion (and wind_world) each as
+another: what an 8-rotor vehicle at 1 kHz needs on a small computer, and cheaper than one
+process per observer for 2 rotors too (docs/benchmarks.md); ``multi`` runs one process
+per node; ``single`` composes every node in
 this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
 (simulator -> observers -> fusion by function call; rclpy has no intra-process
 transport), still publishing every topic that has subscribers. ``--namespace``
@@ -391,9 +392,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; later files override)")
-    parser.add_argument("--mode", choices=("multi", "grouped", "single"), default="multi",
-                        help="one process per node (default), the observers in one process "
-                        "and the fusion in another, or all nodes in this process")
+    parser.add_argument("--mode", choices=("grouped", "multi", "single"), default="grouped",
+                        help="the observers in one process and the fusion in another "
+                        "(default), one process per node, or all nodes in this process")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph")
     parser.add_argument("--output", help="record the run here; write fig7.png and results.md")
     parser.add_argument("--record-airflow", action="store_true",
