@@ -1,7 +1,8 @@
 """The paper's scenario through the real node graph (launch_testing style, without launch).
 
-One run of ``wind_stack --params-file config/paper.yaml`` (one process per node, real
-time, 1 kHz) is shared by the tests of this module; its outputs are checked against
+One run of ``wind_stack --params-file config/paper.yaml`` (the default mode: the two
+observers in one process, the fusion and the simulator in their own; real time, 1 kHz)
+is shared by the tests of this module; its outputs are checked against
 the simulator's truth, against ``wind_replay`` on the same samples, and for losses.
 """
 
@@ -63,8 +64,8 @@ def test_stack_and_every_node_exit_0_without_errors(paper_run):
     assert code == 0, stack.stdout()[-3000:] + stack.stderr()[-3000:]
     stack.assert_clean_exit()
     logs = sorted((out / "logs").glob("*.stderr"))
-    assert {p.stem for p in logs} == {"observer_rotor1", "observer_rotor2", "fusion",
-                                      "propeller_sim"}
+    # the default mode (grouped): the observers in one process, the fusion, the simulator
+    assert {p.stem for p in logs} == {"observers", "fusion", "propeller_sim"}
     for log in logs:
         text = log.read_text()
         assert "Traceback" not in text and "[ERROR]" not in text, f"{log.name}:\n{text[-2000:]}"
