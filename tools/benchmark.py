@@ -412,11 +412,12 @@ def replace_section(text: str, heading: str, section: list[str]) -> str:
 #: The online runs: (rotors, mode, batch size, output period [s]). The 8-rotor rows: today's
 #: per-sample form (multi), the levers one at a time (composed), and the shipped settings
 #: for the targets (grouped and composed, 10-sample batches, 100 Hz output).
-RUNS = [(2, "multi", 1, 0.0), (2, "single", 1, 0.0),
+RUNS = [(2, "grouped", 1, 0.0), (2, "multi", 1, 0.0), (2, "single", 1, 0.0),
         (8, "multi", 1, 0.0), (8, "composed", 1, 0.0), (8, "composed", 10, 0.0),
-        (8, "composed", 10, 0.01), (8, "grouped", 10, 0.01), (8, "single", 10, 0.01)]
+        (8, "composed", 10, 0.01), (8, "composed", 5, 0.01), (8, "grouped", 10, 0.01),
+        (8, "single", 10, 0.01)]
 #: Rates (x real time) tried beyond the real-time run, per configuration.
-SWEEPS = {(2, "multi", 1, 0.0): (1.5, 2.0, 3.0), (2, "single", 1, 0.0): (1.5, 2.0, 3.0),
+SWEEPS = {(2, "grouped", 1, 0.0): (1.5, 2.0, 3.0), (2, "single", 1, 0.0): (1.5, 2.0, 3.0),
           (8, "composed", 10, 0.01): (1.5, 2.0), (8, "grouped", 10, 0.01): (1.5, 2.0)}
 
 
