@@ -3,7 +3,7 @@
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
                [--mode grouped|multi|single] [--namespace NS] [--output DIR]
                [--rate-factor X]
-               [--no-sim] [--timeout S] [--world-wind] [--bag RUN.mcap]
+               [--no-sim | --sim-process] [--timeout S] [--world-wind] [--bag RUN.mcap]
                [--record-airflow] [--record-wrench]
 
 ``--mode grouped`` (default) runs the observers of the vehicle as one process (one node
