@@ -154,3 +154,48 @@ def test_params_file_errors(tmp_path):
     bad.write_text("/**:\n  ros__parameters:\n    a:\n")
     with pytest.raises(ConfigError, match="has no value"):
         load_params_file(bad, "/fusion")
+
+
+def test_a_key_seen_first_is_applied_first_as_rcl_does(tmp_path, ros_domain_id):
+    """Defect: a later file's ``/**`` overrode an earlier ``/**/propeller_sim`` in
+    merged() (later block wins), while rcl keeps one entry per key in the order the keys
+    first appear, a later block of a key updating its entry: wind_stack validated a 3 s
+    scenario and the simulator node ran 6 s. merged() now gives what rcl gives a node."""
+    import rclpy
+    from rclpy.node import Node
+
+    from wind_vector_estimator.config.loading import merged, read_params_files
+
+    def file(name, text):
+        path = tmp_path / name
+        path.write_text(text)
+        return path
+
+    def block(key, value):
+        return f"{key}:\n  ros__parameters:\n    duration: {value}\n"
+
+    sim, anyone, sim_again, exact = (file("a.yaml", block("/**/propeller_sim", 6.0)),
+                                     file("b.yaml", block("/**", 3.0)),
+                                     file("c.yaml", block("/**/propeller_sim", 9.0)),
+                                     file("d.yaml", block("/propeller_sim", 7.0)))
+    both = file("e.yaml", "/**:\n  ros__parameters:\n    other: 1.0\n" +
+                block("/**/propeller_sim", 6.0))
+
+    def rcl(files):
+        context = rclpy.Context()
+        args = ["--ros-args"] + [a for f in files for a in ("--params-file", str(f))]
+        rclpy.init(args=args, context=context)
+        try:
+            node = Node("propeller_sim", context=context, start_parameter_services=False,
+                        enable_rosout=False)
+            value = node.declare_parameter("duration", 0.0).value
+            node.destroy_node()
+        finally:
+            rclpy.try_shutdown(context=context)
+        return value
+
+    cases = [[sim, anyone], [anyone, sim], [sim, anyone, sim_again], [exact, anyone],
+             [anyone, exact, anyone], [both, anyone]]
+    got = [merged(read_params_files(files), "/propeller_sim")["duration"] for files in cases]
+    assert got == [rcl(files) for files in cases]
+    assert got == [3.0, 6.0, 3.0, 3.0, 7.0, 6.0]  # the last: the overlay does not win

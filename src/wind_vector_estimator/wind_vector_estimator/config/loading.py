@@ -191,11 +191,21 @@ def read_params_files(paths: str | Path | Iterable[str | Path]) -> list[Block]:
 
 
 def merged(blocks: Iterable[Block], node: str) -> dict[str, Any]:
-    """The parameter values the node ``node`` (e.g. "/rotor1/observer") gets."""
-    values: dict[str, Any] = {}
+    """The parameter values the node ``node`` (e.g. "/rotor1/observer") gets, as rcl
+    resolves them: rcl keeps one entry per node-name key, in the order the keys first
+    appear (over all files), a later block of the same key updating that entry; a node
+    gets the matching entries applied in that order. So a later file's ``/**`` does not
+    override an earlier ``/**/propeller_sim`` (measured with rclpy 7.1: the first key
+    seen is applied first)."""
+    entries: dict[str, dict[str, Any]] = {}  # insertion order: the keys' first appearance
+    matching: dict[str, bool] = {}
     for block in blocks:
-        if block.matches(node):
-            values.update(block.values)
+        entries.setdefault(block.key, {}).update(block.values)
+        matching.setdefault(block.key, block.matches(node))
+    values: dict[str, Any] = {}
+    for key, entry in entries.items():
+        if matching[key]:
+            values.update(entry)
     return values
 
 
