@@ -10,6 +10,7 @@ path (wind_replay) must give the per-sample numbers.
 import math
 
 import numpy as np
+import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
@@ -20,7 +21,7 @@ from wind_vector_estimator.core.fusion.vector import VectorConfig
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate, RotorEstimator
 from wind_vector_estimator.core.rotor.inflow import InflowConfig
 from wind_vector_estimator.core.rotor.observer import MotorParameters, ObserverConfig
-from wind_vector_estimator.core.status import RotorStatus
+from wind_vector_estimator.core.status import RotorStatus, WindStatus
 
 MOTOR = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
 S = math.radians(51.3)
@@ -100,3 +101,31 @@ def test_fusion_core_never_raises_stays_finite_and_publishes_in_stamp_order(seq,
     # strictly in stamp order within a run (a restart begins a new run)
     for (run_a, a), (run_b, b) in zip(published, published[1:], strict=False):
         assert run_b > run_a or b > a
+
+
+@pytest.mark.parametrize("paper", [True, False])
+@pytest.mark.parametrize("vp", [3.097402908460788e153, 3e152, -1e200, 1.5e3])
+def test_an_absurd_inflow_is_flagged_not_a_crash(paper, vp):
+    """Defect (found by the fuzz test above): a finite but absurd V_p (3e153 m/s, status
+    OK, variance 0) passed the input check, and the paper RLS's P underflowed to 0 (1 / P:
+    ZeroDivisionError) or its angle came out NaN. |V_p| above 1e3 m/s is an invalid
+    input now."""
+    geometry = TwoRotorGeometry((math.cos(S / 2), -math.sin(S / 2), 0.0),
+                                (math.cos(S / 2), math.sin(S / 2), 0.0))
+    method = PaperRlsConfig(geometry) if paper else \
+        VectorConfig((geometry.axis_1, geometry.axis_2), ("rotor1", "rotor2"))
+    core = WindPipeline(PipelineConfig(("rotor1", "rotor2"), method, None, 0.05, 50, 0.5))
+    zero = RotorEstimate(RotorStatus.OK, *([0.0] * 10))
+    absurd = zero._replace(inflow_velocity=vp)
+    out = []
+    for rotor, stamp, est in (("rotor1", 0, zero), ("rotor2", 0, zero), ("rotor1", 1, absurd),
+                              ("rotor2", 1, zero)):
+        out += core.on_estimate(rotor, stamp * 1_000_000, est, 0.0)
+    assert out, "something is published"
+    for _, sample in out:
+        assert all(math.isfinite(x) for x in (sample.speed, sample.angle, *sample.velocity,
+                                              *sample.velocity_covariance))
+    # the absurd stamp: rotor 1 not used (the RLS needs both: INVALID; the vector fusion
+    # has rotor 2 alone: PARTIAL)
+    flagged = dict(out)[1_000_000]
+    assert flagged.status != WindStatus.OK and not flagged.rotors_used & 1

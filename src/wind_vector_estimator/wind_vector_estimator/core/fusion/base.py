@@ -57,15 +57,26 @@ _BAD_NUMBERS = {"inflow_velocity": 0.0, "inflow_velocity_variance": UNOBSERVED_V
                 "angular_velocity": 0.0}
 
 
+#: Largest |V_p| and |model error| [m/s] an estimate may carry (an observer's are below
+#: n D J ~ 100 m/s and capped at 1e3): beyond, the fusion's products overflow.
+MAX_INFLOW_VELOCITY = 1e3
+#: Largest |omega| [rad/s] (about 1e6 rpm) an estimate may carry.
+MAX_ANGULAR_VELOCITY = 1e5
+
+
 def _good(vp, var, noise, mu, rho, omega):
-    return (np.isfinite(vp) & np.isfinite(var) & (var >= 0.0) & np.isfinite(noise)
-            & (noise >= 0.0) & np.isfinite(mu) & (np.abs(rho) < 1.0) & np.isfinite(omega))
+    # "not a > b" and "a <= b" also refuse NaN; the bounds keep products finite
+    return ((np.abs(vp) <= MAX_INFLOW_VELOCITY) & (var >= 0.0)
+            & (var <= UNOBSERVED_VARIANCE) & (noise >= 0.0) & (noise <= UNOBSERVED_VARIANCE)
+            & (np.abs(mu) <= MAX_INFLOW_VELOCITY) & (np.abs(rho) < 1.0)
+            & (np.abs(omega) <= MAX_ANGULAR_VELOCITY))
 
 
 def checked(estimate):
     """``estimate`` (a RotorEstimate), or INVALID_INPUT with neutral numbers if any number
-    the fusion reads is not finite or out of its range (a variance below 0, a
-    correlation of magnitude 1 or more)."""
+    the fusion reads is not finite or out of its range (a variance below 0 or above the
+    unobserved 1e6, a correlation of magnitude 1 or more, |V_p| or |model error| above
+    1e3 m/s, |omega| above 1e5 rad/s)."""
     e = estimate
     if _good(e.inflow_velocity, e.inflow_velocity_variance, e.inflow_velocity_noise_variance,
              e.inflow_velocity_model_error, e.inflow_velocity_correlation, e.angular_velocity):
