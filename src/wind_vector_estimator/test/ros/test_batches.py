@@ -137,3 +137,14 @@ def test_a_malformed_batch_is_dropped_and_counted_not_a_crash(ros):
     assert values["malformed batches"] == "1"
     for n in list(observers.values()) + [fusion]:
         n.destroy_node()
+
+
+def test_the_output_period_starts_again_when_the_stamps_go_back(ros):
+    """After a restart (stamps jump back) the first estimate of the new run is published,
+    not held back until the old run's next multiple of the period."""
+    observers, fusion, _ = stack(ros)
+    ms = 1_000_000
+    assert [fusion._due(k * ms) for k in (0, 5, 10, 19, 20, 900, 0, 3, 10)] == \
+        [True, False, True, False, True, True, True, False, True]
+    for n in list(observers.values()) + [fusion]:
+        n.destroy_node()

@@ -172,7 +172,6 @@ class FusionNode(Node):
         for stamp, sample in self.core.on_estimate(rotor, ns, est, now):
             self.publish(sample, stamp)
         if self.core.restarts != restarts:
-            self._next_output = None
             self.get_logger().warning("stamps jumped back: the fusion restarted")
 
     def _due(self, ns: int) -> bool:
@@ -180,6 +179,8 @@ class FusionNode(Node):
         period = self.output_period_ns
         if period <= 0:
             return True
+        if self._next_output is not None and ns < self._next_output - period:
+            self._next_output = None  # stamps went back (a restart): a new run
         if self._next_output is not None and ns < self._next_output:
             return False
         self._next_output = (ns // period + 1) * period
