@@ -195,6 +195,8 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
     the simulator wired directly) or composed (the estimator in one process, the
     simulator in its own: ``--mode single --sim-process``). ``batch``: the simulator's
     batch_size; ``output_period``: the fusion's."""
+    from wind_vector_estimator.core.fusion.output_period import published as published_mask
+
     tag = f"{rotors}r_{mode}_{rate:g}x_{int(seconds)}s_b{batch}_o{output_period:g}"
     out = work / tag
     overlay = work / f"{tag}.yaml"
@@ -241,8 +243,7 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
                                                      strict=True) if t in published])
     # the stamps the fusion publishes: the first at or after each multiple of the period
     stamps = np.round(pub["time"] * 1e9).astype(np.int64)
-    out_ns = int(round(output_period * 1e9))
-    expected = len(np.unique(stamps // out_ns)) if out_ns > 0 else len(stamps)
+    expected = int(np.count_nonzero(published_mask(stamps, round(output_period * 1e9))))
     result.update(samples=len(pub["time"]), estimates=len(est["time"]), expected=expected,
                   drops=expected - len(set(est["time"].tolist())),
                   stale=int(np.sum(est["status"] == 3)),

@@ -144,7 +144,7 @@ def test_the_output_period_starts_again_when_the_stamps_go_back(ros):
     not held back until the old run's next multiple of the period."""
     observers, fusion, _ = stack(ros)
     ms = 1_000_000
-    assert [fusion._due(k * ms) for k in (0, 5, 10, 19, 20, 900, 0, 3, 10)] == \
+    assert [fusion.output.due(k * ms) for k in (0, 5, 10, 19, 20, 900, 0, 3, 10)] == \
         [True, False, True, False, True, True, True, False, True]
     for n in list(observers.values()) + [fusion]:
         n.destroy_node()

@@ -60,6 +60,7 @@ from wind_vector_estimator.config.build import (
 )
 from wind_vector_estimator.config.loading import check_keys, merged, read_params_files
 from wind_vector_estimator.config.schema import FUSION_NODE
+from wind_vector_estimator.core.fusion.output_period import published
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.ros.runtime.components import component, stack_nodes
 from wind_vector_estimator.ros.runtime.gc_tuning import enter_steady_state
@@ -128,11 +129,10 @@ class Run:
         # with the fusion's output_period, the estimates it publishes: the first stamp at
         # or after each multiple of the period (the last one at or after the last multiple)
         self.expected = samples
-        out_ns = int(round(output_period * 1e9))
-        if samples is not None and out_ns > 0:
+        if samples is not None and output_period > 0:
             stamps = np.arange(samples, dtype=np.int64) * int(round(period * 1e9))
-            self.expected = int(np.unique(stamps // out_ns).size)
-            self.last_ns = int(stamps[-1] // out_ns * out_ns)
+            out = stamps[published(stamps, round(output_period * 1e9))]
+            self.expected, self.last_ns = len(out), int(out[-1])
         self.deadline = time.monotonic() + timeout
         # --record-wrench: (fusion publishes the wrench, the force, truth every n samples)
         self.vehicle = vehicle

@@ -54,6 +54,7 @@ from wind_vector_estimator.config.build import (
     rotor_geometry,
 )
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
+from wind_vector_estimator.core.fusion.output_period import OutputPeriod
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
@@ -110,8 +111,7 @@ class FusionNode(Node):
         self.force_pubs = (self.create_publisher(WrenchStamped, "wind/force", qos),
                            self.create_publisher(ForceEstimate, "wind/force/estimate", qos)) \
             if self.vehicle.drag is not None else None
-        self.output_period_ns = int(round(node["output_period"] * 1e9))
-        self._next_output: int | None = None
+        self.output = OutputPeriod(round(node["output_period"] * 1e9))
         self.subs = [] if direct else [self.create_subscription(
             RotorAirflow, f"{name}/airflow",
             lambda msg, info, _n=name: self.on_airflow(_n, msg, info), qos)
@@ -174,21 +174,9 @@ class FusionNode(Node):
         if self.core.restarts != restarts:
             self.get_logger().warning("stamps jumped back: the fusion restarted")
 
-    def _due(self, ns: int) -> bool:
-        """Whether the estimate of stamp ``ns`` is published (``output_period``)."""
-        period = self.output_period_ns
-        if period <= 0:
-            return True
-        if self._next_output is not None and ns < self._next_output - period:
-            self._next_output = None  # stamps went back (a restart): a new run
-        if self._next_output is not None and ns < self._next_output:
-            return False
-        self._next_output = (ns // period + 1) * period
-        return True
-
     def publish(self, sample, ns: int) -> None:
         self.counts[WindStatus(sample.status)] += 1
-        if not self._due(ns):
+        if not self.output.due(ns):
             return
         self.pub.publish(wind_msg(sample, ns, self.frame))
         if self.wrench_pubs is not None:
