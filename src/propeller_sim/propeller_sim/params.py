@@ -40,6 +40,7 @@ from wind_vector_estimator.config.schema import (
     RIG,
     ROTOR,
     ParamSpec,
+    batch_size_spec,
     rotor_specs,
     spec_table,
     with_defaults,
@@ -181,11 +182,7 @@ SIM_NODE = spec_table(
               "s", Interval(0.0, 3600.0)),
     ParamSpec("max_burst", 200, "most samples published per timer callback when behind",
               "samples", Interval(1, 100_000)),
-    ParamSpec("batch_size", 1, "samples per motor message: 1 publishes each sample as a "
-              "wind_msgs/MotorState on <rotor>/motor_state; N > 1 publishes N consecutive "
-              "samples as one wind_msgs/MotorStateBatch on <rotor>/motor_state/batch when "
-              "the N-th is due (the last of a run may be shorter), as a driver sending "
-              "10 ms batches does", "samples", Interval(1, 10_000)),
+    batch_size_spec("samples"),
     ParamSpec("odometry.wait_for_subscribers", 0, "in the vehicle motion mode, subscribers "
               "odom needs before the first sample (wind_stack --world-wind sets 1)", "-",
               Interval(0, 1000)),

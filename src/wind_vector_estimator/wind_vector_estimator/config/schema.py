@@ -106,6 +106,17 @@ def _qos_depth() -> ParamSpec:
                      Interval(10, 1_000_000))
 
 
+def batch_size_spec(what: str) -> ParamSpec:
+    """``batch_size`` of a motor-sample publisher (the simulator: ``samples``; the log
+    player: ``rows``)."""
+    return ParamSpec("batch_size", 1, f"{what} per motor message: 1 publishes a "
+                     f"wind_msgs/MotorState each on <rotor>/motor_state; N > 1 publishes N "
+                     f"consecutive {what} as one wind_msgs/MotorStateBatch on "
+                     "<rotor>/motor_state/batch when the N-th is due (the last may be "
+                     "shorter), as a driver sending 10 ms batches does", what,
+                     Interval(1, 10_000))
+
+
 #: Rig-wide parameters (every node).
 RIG = spec_table(
     ParamSpec.of(ObserverConfig, "sample_period", 0.001, "motor sample period T"),
@@ -287,10 +298,7 @@ PLAYER_NODE = spec_table(
               "the first row", "-", Interval(0, 1000)),
     ParamSpec("max_burst", 200, "most rows published per timer callback when behind",
               "rows", Interval(1, 100_000)),
-    ParamSpec("batch_size", 1, "rows per motor message: 1 publishes a wind_msgs/MotorState "
-              "per row on <rotor>/motor_state; N > 1 N consecutive rows as one "
-              "wind_msgs/MotorStateBatch on <rotor>/motor_state/batch (the last may be "
-              "shorter)", "rows", Interval(1, 10_000)),
+    batch_size_spec("rows"),
     _qos_depth(),
 )
 

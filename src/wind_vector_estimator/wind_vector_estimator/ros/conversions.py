@@ -31,11 +31,15 @@ def set_stamp(header, ns: int) -> None:
     header.stamp.sec, header.stamp.nanosec = divmod(ns, NS_PER_S)
 
 
+def bus_voltage(value: float) -> float:
+    """A message's bus voltage [V] as the estimator takes it: 0 is unknown (NaN)."""
+    return value if value != 0.0 else math.nan
+
+
 def motor_sample(msg) -> tuple[float, float, float, float]:
     """(current [A], angular velocity [rad/s], angle [rad], bus voltage [V]) of a
     MotorState, as RotorEstimator.process takes them (a voltage of 0 is unknown: NaN)."""
-    voltage = msg.voltage if msg.voltage != 0.0 else math.nan
-    return msg.current, msg.angular_velocity, msg.angle, voltage
+    return msg.current, msg.angular_velocity, msg.angle, bus_voltage(msg.voltage)
 
 
 class MalformedBatchError(ValueError):
@@ -60,7 +64,7 @@ def batch_samples(msg) -> list[tuple[int, float, float, float, float, float]]:
     base = stamp_ns(msg.header)
     nan = math.nan
     angles = angle if len(angle) else [nan] * n
-    volts = [v if v != 0.0 else nan for v in voltage] if len(voltage) else [nan] * n
+    volts = [bus_voltage(v) for v in voltage] if len(voltage) else [nan] * n
     return [(base + off, seconds_from_ns(base + off), c, w, a, v) for off, c, w, a, v in
             zip(msg.stamp_offset, msg.current, msg.angular_velocity, angles, volts,
                 strict=True)]
