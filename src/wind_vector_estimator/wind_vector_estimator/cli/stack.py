@@ -76,6 +76,16 @@ def namespaced(ns: str, name: str) -> str:
     return f"{ns}/{name}" if ns else f"/{name}"
 
 
+def component_command(files: list[str], component_name: str, remap_ns: str | None,
+                      options=(), extra=()) -> list[str]:
+    """The command that runs a registered component as a process: in ``remap_ns``
+    (``__ns`` remap; None: the nodes name their own namespaces), with the component
+    runner's ``options`` (e.g. --rotors) and ``extra`` ROS arguments."""
+    remap = ["-r", f"__ns:={remap_ns}"] if remap_ns is not None else []
+    return [sys.executable, "-m", COMPONENTS_MODULE, component_name, *options, "--ros-args",
+            *remap, *ros_args(files)[1:], *extra]
+
+
 class Configuration:
     """The validated configuration of a run (everything checked before a node starts)."""
 
@@ -209,9 +219,8 @@ def simulator_process(files, ns, run: Run, rate_factor, record: Path | None, log
         extra += ["-p", f"rate_factor:={float(rate_factor)}"]
     if record is not None:
         extra += ["-p", f"log_file:={(record / 'motor_log.csv').resolve()}"]
-    cmd = [sys.executable, "-m", COMPONENTS_MODULE, SIMULATOR, "--ros-args", "-r",
-           f"__ns:={ns or '/'}", *ros_args(files)[1:], *extra]
-    return NodeProcess(SIMULATOR, cmd, env, log_dir).start()
+    return NodeProcess(SIMULATOR, component_command(files, SIMULATOR, ns or "/", extra=extra),
+                       env, log_dir).start()
 
 
 def node_env() -> dict[str, str]:
@@ -328,21 +337,17 @@ def run_multi(files, ns, run: Run, with_sim: bool, rate_factor, record: Path | N
     from wind_vector_estimator.ros.runtime.executor import make_executor
 
     env = node_env()
-    params = ros_args(files)[1:]
-    python = sys.executable
     procs: list[NodeProcess] = []
 
-    def start(name, component_name, remap_ns, extra=()):
-        cmd = [python, "-m", COMPONENTS_MODULE, component_name, "--ros-args", "-r",
-               f"__ns:={remap_ns}", *params, *extra]
+    def start(name, component_name, remap_ns, options=()):
+        cmd = component_command(files, component_name, remap_ns, options)
         proc = NodeProcess(name, cmd, env, log_dir)
         procs.append(proc.start())
         return proc
 
-    if grouped:  # one process, one node per rotor
-        cmd = [python, "-m", COMPONENTS_MODULE, "observer", "--rotors", ",".join(run.rotors),
-               "--namespace", ns, "--ros-args", *params]
-        procs.append(NodeProcess("observers", cmd, env, log_dir).start())
+    if grouped:  # one process, one node per rotor (each names its namespace)
+        start("observers", "observer", None,
+              ("--rotors", ",".join(run.rotors), "--namespace", ns))
     else:
         for r in run.rotors:
             start(f"observer_{r}", "observer", namespaced(ns, r))
@@ -391,7 +396,7 @@ def _stop(procs: list[NodeProcess]) -> dict[str, int]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
     parser.add_argument("--params-file", action="append", required=True,
-                        help="ROS 2 params YAML (repeatable; later files override)")
+                        help="ROS 2 params YAML (repeatable; resolved as rcl does)")
     parser.add_argument("--mode", choices=("grouped", "multi", "single"), default="grouped",
                         help="the observers in one process and the fusion in another "
                         "(default), one process per node, or all nodes in this process")
