@@ -1,8 +1,9 @@
 """The layers of the packages and what their package.xml files declare.
 
-* ``wind_vector_estimator.core`` imports nothing outside core (numpy, scipy and the
-  standard library); ``config`` only core and PyYAML; ``io`` only core, numpy,
-  pyarrow (CSV) and rosbags (bags; wind_msgs' definitions through the ament index).
+* ``wind_vector_estimator.core`` imports nothing outside core (numpy, scipy, numba for
+  the compiled kernels of core.compiled, and the standard library); ``config`` only
+  core and PyYAML; ``io`` only core, numpy, pyarrow (CSV) and rosbags (bags; wind_msgs'
+  definitions through the ament index).
 * Nothing in the estimator package imports ``propeller_sim`` (which depends on it):
   the simulator is composed by name (entry points), so there is no package cycle.
 * Every ROS package or system dependency a package's code imports is declared in its
@@ -30,7 +31,7 @@ STDLIB = set(sys.stdlib_module_names)
 ROSDEP = {"numpy": "python3-numpy", "scipy": "python3-scipy", "yaml": "python3-yaml",
           "matplotlib": "python3-matplotlib", "pytest": "python3-pytest",
           "hypothesis": "python3-hypothesis", "pyarrow": "python3-pyarrow",
-          "rosbags": "python3-rosbags"}
+          "rosbags": "python3-rosbags", "numba": "python3-numba"}
 #: Declared dependencies that are not Python imports.
 NOT_IMPORTED = {"rosidl_default_runtime"}
 
@@ -59,7 +60,7 @@ def full_imports(path: Path) -> set[str]:
 
 
 @pytest.mark.parametrize("layer,allowed", [
-    ("core", {"numpy", "scipy"}),
+    ("core", {"numpy", "scipy", "numba"}),
     ("config", {"numpy", "scipy", "yaml", "ament_index_python"}),
     ("io", {"numpy", "pyarrow", "rosbags", "ament_index_python"}),
 ])

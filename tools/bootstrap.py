@@ -2,7 +2,8 @@
 """Bootstrap the windvec workspace: virtual environment, requirements, colcon build.
 
 Idempotent and fast when nothing changed: each step records a content hash of its
-inputs and is skipped when the hash is unchanged.
+inputs and is skipped when the hash is unchanged. After a build, the core's numba
+kernels are compiled once into their on-disk cache (``warm_kernels``).
 
 Two ways to get ROS 2 Jazzy:
 
@@ -205,8 +206,25 @@ def colcon_build(mode: str, venv_python: Path, req_stamp: str, force: bool) -> N
                       "--cmake-args", f"-DPython3_EXECUTABLE={venv_python}",
                       "-DBUILD_TESTING=OFF"],
         env=build_env(mode))
-    BUILD_STAMP.write_text(stamp + "\n")
     log(f"colcon build took {time.monotonic() - start:.1f} s")
+    warm_kernels(venv_python, mode)
+    BUILD_STAMP.write_text(stamp + "\n")
+
+
+def warm_kernels(venv_python: Path, mode: str) -> None:
+    """Compile the core's numba kernels into their on-disk cache (``__pycache__`` beside
+    the installed modules), so nodes, wind_replay and tests load them instead of each
+    compiling them (several seconds) on first use."""
+    site = sorted((INSTALL / "wind_vector_estimator" / "lib").glob("python3*/site-packages"))
+    if not site:
+        fail("the built wind_vector_estimator package is not under install/")
+    env = build_env(mode)
+    env["PYTHONPATH"] = str(site[-1]) + (os.pathsep + env["PYTHONPATH"]
+                                         if env.get("PYTHONPATH") else "")
+    start = time.monotonic()
+    run([str(venv_python), "-c",
+         "from wind_vector_estimator.core.compiled.warmup import warm; warm()"], env=env)
+    log(f"numba kernels compiled into their cache in {time.monotonic() - start:.1f} s")
 
 
 def main() -> None:

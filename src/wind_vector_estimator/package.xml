@@ -16,6 +16,8 @@
   <exec_depend>ament_index_python</exec_depend>
   <exec_depend>python3-numpy</exec_depend>
   <exec_depend>python3-scipy</exec_depend>
+  <!-- compiled kernels of the core (core/compiled: C_Q inversion, observer recursion) -->
+  <exec_depend>python3-numba</exec_depend>
   <exec_depend>python3-yaml</exec_depend>
   <exec_depend>python3-matplotlib</exec_depend>
   <!-- CSV in/out of wind_replay and ROS 2 bags without rosbag2 (requirements-system.txt) -->

@@ -97,12 +97,11 @@ def test_batch_and_per_sample_paths_are_identical(table1_motor, measurement):
     w2, q2 = batch.run_batch(current[20000:], omega[20000:], angle[20000:])  # continues
     q = np.concatenate([q1, q2])
     w = np.concatenate([w1, w2])
-    # The same recursions, summed in blocks (core/recursion.py): equal to rounding
-    # (1e-12 asked; the difference is about 1e-15).
-    np.testing.assert_allclose(q, ref[:, 1], rtol=1e-12, atol=1e-15)
-    np.testing.assert_allclose(w, ref[:, 0], rtol=1e-12)
-    np.testing.assert_allclose(batch.s, scalar.s, rtol=1e-12, atol=1e-12)
-    # a batch of at most 16 samples is the plain loop: bit for bit
+    # The compiled recursion performs update()'s operations in its order: bit for bit,
+    # over a batch of any length and across calls.
+    assert np.array_equal(q, ref[:, 1]) and np.array_equal(w, ref[:, 0])
+    assert batch.s == scalar.s and batch.last_input == scalar.last_input
+    # and a short batch continuing the per-sample path's state
     small = CounterTorqueObserver(cfg)
     small.s, small.last_angle, small.last_input = list(scalar.s), scalar.last_angle, \
         scalar.last_input

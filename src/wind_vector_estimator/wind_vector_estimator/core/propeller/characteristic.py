@@ -38,6 +38,11 @@ from pathlib import Path
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import (
+    invert_kernel,
+    kernel_array,
+    pack,
+)
 from wind_vector_estimator.core.propeller import smoothing as sm
 from wind_vector_estimator.core.propeller.hermite import MonotoneCubic, SegmentTracker
 
@@ -304,6 +309,8 @@ class CoefficientMap:
                     f"{b.rpm:g} rpm do not overlap in advance ratio ({a.branch} and "
                     f"{b.branch}; common J {max(a.domain[0], b.domain[0]):g}.."
                     f"{min(a.domain[1], b.domain[1]):g}): {fix}")
+        # The curves as flat arrays for the compiled inverse and inflow (core.compiled).
+        self.packed = pack(self)
 
     def _smoothed_curves(self, groups, one_d, speed_tolerance, static_weight) -> list[Curve]:
         """Measured curves: speeds within ``speed_tolerance`` merged, points within 0.01 in
@@ -666,7 +673,9 @@ class CoefficientMap:
             raise TypeError(f"the {self.name} map was built with invertible=False")
 
     def invert(self, value, rpm=0.0) -> tuple[np.ndarray, np.ndarray]:
-        """J with coefficient(J, rpm) = value on the invertible branch, vectorised.
+        """J with coefficient(J, rpm) = value on the invertible branch, vectorised
+        (compiled: :func:`..compiled.coefficients.invert_kernel`, the arithmetic of
+        :meth:`invert_numpy` element by element).
 
         Returns
         -------
@@ -675,6 +684,19 @@ class CoefficientMap:
         outcome : ndarray of int
             :class:`Inversion` code per element.
         """
+        self._require_invertible()
+        c, rpm = np.broadcast_arrays(np.asarray(value, dtype=float),
+                                     np.asarray(rpm, dtype=float))
+        p = self.packed
+        J, outcome = invert_kernel(
+            kernel_array(c), kernel_array(rpm), p.levels, p.cubic, p.cubic_off, p.guess,
+            p.guess_off, p.own, p.pair, p.own_value, p.pair_value, INVERSE_MAX_ITERATIONS,
+            INVERSE_TOLERANCE, EDGE_TOLERANCE)
+        return J.reshape(c.shape), outcome.reshape(c.shape)
+
+    def invert_numpy(self, value, rpm=0.0) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`invert` in numpy array operations (the reference of the compiled
+        kernel, which the tests compare it with)."""
         self._require_invertible()
         c, rpm = np.broadcast_arrays(np.asarray(value, dtype=float),
                                      np.asarray(rpm, dtype=float))

@@ -34,7 +34,14 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion
+from wind_vector_estimator.core.compiled.coefficients import inflow_kernel, kernel_array
+from wind_vector_estimator.core.propeller.characteristic import (
+    EDGE_TOLERANCE,
+    INVERSE_MAX_ITERATIONS,
+    INVERSE_TOLERANCE,
+    CoefficientMap,
+    Inversion,
+)
 from wind_vector_estimator.core.rotor.observer import ErrorStatistics
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
@@ -126,6 +133,10 @@ class InflowModel:
         self._c_ww, self._c_wq, self._c_qq = float(C[0, 0]), float(C[0, 1]), float(C[1, 1])
         self._std_cq = config.torque_coefficient_std
         self.correlation = config.observer_error.correlation()
+        self._constants = np.array([
+            config.min_speed, self._scale, self._D, self._c_ww, self._c_wq, self._c_qq,
+            self._std_cq, self.correlation, config.saturation_slope, SLOPE_FLOOR,
+            SATURATION_CONFIDENCE, UNOBSERVED_VARIANCE])
 
     def _status(self, outcome: int, J: float, rpm: float, jmin: float) -> RotorStatus:
         if outcome == Inversion.ABOVE:
@@ -161,7 +172,23 @@ class InflowModel:
                       noise, mu, self.correlation)
 
     def inflow_batch(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
-        """Vectorised :meth:`inflow`: an :class:`Inflow` of arrays."""
+        """Vectorised :meth:`inflow`: an :class:`Inflow` of arrays (compiled:
+        :func:`..compiled.coefficients.inflow_kernel`, the arithmetic of
+        :meth:`inflow_numpy` element by element)."""
+        w, q = kernel_array(angular_velocity), kernel_array(counter_torque)
+        out = np.empty((8, len(w)))
+        status = np.empty(len(w), dtype=np.int64)
+        p = self.cq.packed
+        inflow_kernel(w, q, self._constants, out,
+                      status, p.levels, p.cubic, p.cubic_off, p.smooth, p.smooth_off,
+                      p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
+                      p.own_value, p.pair_value, p.smoothed, p.data_gap,
+                      INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE)
+        return Inflow(status, *out)
+
+    def inflow_numpy(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
+        """:meth:`inflow_batch` in numpy array operations (the reference of the compiled
+        kernel, which the tests compare it with)."""
         w = np.asarray(angular_velocity, dtype=float)
         q = np.asarray(counter_torque, dtype=float)
         stalled = ~(w >= self.config.min_speed)
@@ -169,7 +196,7 @@ class InflowModel:
         dyn = self._scale * n * n
         c = q / dyn
         rpm = 60.0 * n
-        J, outcome = self.cq.invert(c, rpm)
+        J, outcome = self.cq.invert_numpy(c, rpm)
         slope = self.cq.evaluate(J, rpm)[1]
         nD = n * self._D
         s = np.where((-SLOPE_FLOOR < slope) & (slope < SLOPE_FLOOR), -SLOPE_FLOOR, slope)

@@ -50,7 +50,8 @@ import numpy as np
 from scipy.linalg import expm, solve_discrete_lyapunov
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.recursion import recursion
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
+from wind_vector_estimator.core.compiled.observer import observer_kernel
 from wind_vector_estimator.core.rotor.drive import CURRENT_DRIVE, DriveConfig, DriveTorque
 
 MEASUREMENTS = ("speed", "angle")
@@ -388,19 +389,17 @@ def triangular_form(F: np.ndarray, eigenvalues) -> tuple[np.ndarray, np.ndarray]
 
 
 class CounterTorqueObserver:
-    """Per-sample observer (plain floats) and a vectorised batch path, the same numbers.
+    """Per-sample observer (plain floats) and a compiled batch path, the same numbers.
 
     Both run the prior recursion in triangular coordinates: with the scaled error
     dynamics F_s = U T U^T (U orthogonal, T upper triangular, :func:`triangular_form`)
     and r = W s, W = diag(scale) U, the coordinates evolve as
     s[k+1] = T s[k] + h_u u[k] + h_y y[k] (h_u = W^-1 Bd, h_y = W^-1 L, or
     W^-1 (L - e_1) on the angle increments in angle mode). Component i depends only on
-    components j > i, so the last one is a
-    first-order filter, and each one above it a first-order filter driven by the ones
-    below: the batch path runs them as first-order recursions
-    (:func:`..recursion.recursion`) from the last up, and :meth:`update` performs the
-    same recursions per sample, so the two paths agree to rounding (relative 1e-14; bit
-    for bit for batches of at most 16 samples, where the recursion is the plain loop).
+    components j > i (well conditioned however close the poles are). :meth:`update`
+    runs one sample in plain floats; the batch path runs the same operations in the
+    same order over the samples (:func:`..compiled.observer.observer_kernel`), so the
+    two give the same numbers bit for bit.
     """
 
     def __init__(self, config: ObserverConfig):
@@ -426,7 +425,8 @@ class CounterTorqueObserver:
         self._hu, self._hy = self._hu_arr.tolist(), self._hy_arr.tolist()
         self._Wl = self._W.tolist()
         self._open_loop = (U.T @ m.Ad_scaled @ U).tolist()  # Ad in these coordinates
-        self._M = m.M.tolist()
+        self._M_arr = np.ascontiguousarray(m.M, dtype=float)
+        self._M = self._M_arr.tolist()
         self.drive = DriveTorque(config.drive, config.motor.torque_constant,
                                  config.motor.coulomb_friction)
         self._B = config.motor.viscous_friction
@@ -553,26 +553,11 @@ class CounterTorqueObserver:
             self.last_angle = float(angle[-1])
         else:
             y = angular_velocity
-        order = len(self._diag)
-        s = np.empty((order, n + 1))
-        for i in self._order:
-            drive = self._hu_arr[i] * u + self._hy_arr[i] * y
-            for j in range(i + 1, order):
-                drive = drive + self._coupling_arr[i, j] * s[j, :n]
-            s[i, 0] = self.s[i]
-            s[i, 1:] = recursion(self._diag[i], drive, self.s[i])
-        body = s[:, :n]
-
-        def row(j):
-            value = self._W[j, 0] * body[0]
-            for i in range(1, order):
-                value = value + self._W[j, i] * body[i]
-            return value
-
-        innovation = y - row(0)
-        prior_speed = row(order - 2)
-        omega = prior_speed + self._M[-2] * innovation
-        q = row(order - 1) + self._M[-1] * innovation
-        self.s = s[:, n].tolist()
+        s = np.array(self.s, dtype=float)
+        out = np.empty((3, n))
+        observer_kernel(kernel_array(u), kernel_array(y), s, self._coupling_arr, self._hu_arr,
+                        self._hy_arr, self._W, self._M_arr, out)
+        omega, q, prior_speed = out[0], out[1], out[2]
+        self.s = s.tolist()
         self.last_input = float(u[-1])
         return omega, q, prior_speed

@@ -1,0 +1,119 @@
+"""The compiled C_Q inversion and inflow give the numpy paths' numbers (bit for bit; the
+brief asks 1e-12 relative in J), on the shipped APC 9x7.5E map, random points, points on
+the branches, and non-finite input."""
+
+import numpy as np
+import pytest
+
+from wind_vector_estimator.core.compiled.coefficients import pack
+from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion
+from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
+from wind_vector_estimator.core.rotor.observer import ErrorStatistics
+
+NON_FINITE = [np.nan, np.inf, -np.inf]
+
+
+def hand_written_two_speed():
+    """A 2-speed table used as given (smoothing none, flatness from the cubic)."""
+    J = [0.0, 0.1, 0.2, 0.3, 0.6, 0.9]
+    return CoefficientMap.from_arrays(
+        "torque_coefficient", J * 2,
+        [0.0120, 0.0121, 0.0125, 0.0124, 0.0100, 0.0050,
+         0.0118, 0.0120, 0.0123, 0.0121, 0.0098, 0.0049], rpm=[3000.0] * 6 + [6000.0] * 6)
+
+
+def one_d():
+    return CoefficientMap.from_arrays("torque_coefficient", [0.0, 0.2, 0.4, 0.6, 0.8],
+                                      [0.0130, 0.0125, 0.0115, 0.0090, 0.0058])
+
+
+def points(cq, n, seed):
+    """Random (c, rpm) over and beyond the table, values on the branches (round trips),
+    and non-finite ones."""
+    rng = np.random.default_rng(seed)
+    rpm = rng.uniform(500.0, 9000.0, n)
+    c = rng.uniform(-0.002, 0.02, n)
+    on = rpm[: n // 4]
+    lo, hi = np.array([cq.branch(float(r)) for r in on]).T
+    c_on = cq.evaluate(lo + rng.uniform(0.0, 1.0, len(on)) * (hi - lo), on)[0]
+    c_bad = np.array(NON_FINITE + [0.012, 0.012, 0.012])
+    rpm_bad = np.array([3000.0] * 3 + NON_FINITE)
+    return np.concatenate([c, c_on, c_bad]), np.concatenate([rpm, on, rpm_bad])
+
+
+@pytest.mark.parametrize("which", ["apce", "hand_written", "one_d"])
+def test_compiled_inverse_is_the_numpy_inverse(apce_9x75, which):
+    cq = {"apce": apce_9x75[0], "hand_written": hand_written_two_speed(),
+          "one_d": one_d()}[which]
+    c, rpm = points(cq, 40000, 3)
+    J, outcome = cq.invert(c, rpm)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        J_ref, outcome_ref = cq.invert_numpy(c, rpm)
+    assert np.array_equal(outcome, outcome_ref)
+    assert np.array_equal(J, J_ref, equal_nan=True)
+    # every outcome occurs, so every branch of the kernel was compared
+    assert set(outcome.tolist()) >= {Inversion.SOLVED, Inversion.ABOVE, Inversion.BELOW}
+    assert outcome.dtype == outcome_ref.dtype and J.shape == c.shape
+
+
+def test_compiled_inverse_keeps_the_input_shape_and_broadcasts(apce_9x75):
+    cq = apce_9x75[0]
+    c = np.linspace(0.004, 0.012, 12).reshape(3, 4)
+    J, outcome = cq.invert(c, 4000.0)
+    J_ref, outcome_ref = cq.invert_numpy(c, 4000.0)
+    assert J.shape == (3, 4) and np.array_equal(J, J_ref)
+    assert np.array_equal(outcome, outcome_ref)
+    assert cq.invert(0.008, 4000.0)[0].shape == ()
+
+
+def test_compiled_inverse_on_read_only_and_strided_input(apce_9x75):
+    cq = apce_9x75[0]
+    c = np.linspace(0.004, 0.012, 40)[::2]
+    frozen = c.copy()
+    frozen.flags.writeable = False
+    assert np.array_equal(cq.invert(c, 4000.0)[0], cq.invert(frozen, 4000.0)[0])
+    assert np.array_equal(cq.invert(c, 4000.0)[0], cq.invert_numpy(c, 4000.0)[0])
+
+
+@pytest.mark.parametrize("which", ["apce", "hand_written", "one_d"])
+def test_compiled_inflow_is_the_numpy_inflow(apce_9x75, which):
+    cq = {"apce": apce_9x75[0], "hand_written": hand_written_two_speed(),
+          "one_d": one_d()}[which]
+    cov = np.array([[4e-2, 1e-5], [1e-5, 3e-9]])
+    model = InflowModel(InflowConfig(cq, observer_error=ErrorStatistics(cov, 0.5 * cov, 0.995)))
+    rng = np.random.default_rng(11)
+    n = 30000
+    w = rng.uniform(-50.0, 1200.0, n)
+    q = rng.uniform(-0.01, 0.08, n)
+    w[:6] = [np.nan, np.inf, 30.0, 29.999, 0.0, -1.0]
+    q[6:9] = NON_FINITE
+    got = model.inflow_batch(w, q)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        want = model.inflow_numpy(w, q)
+    for name, a, b in zip(want._fields, want, got, strict=True):
+        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                              equal_nan=True), name
+    assert len(set(got.status.tolist())) >= 3
+
+
+def test_inflow_batch_agrees_with_the_per_sample_inflow(apce_9x75):
+    model = InflowModel(InflowConfig(apce_9x75[0]))
+    rng = np.random.default_rng(2)
+    w, q = rng.uniform(20.0, 1100.0, 500), rng.uniform(0.0, 0.06, 500)
+    got = model.inflow_batch(w, q)
+    for k in range(len(w)):
+        one = model.inflow(float(w[k]), float(q[k]))
+        assert one.status == got.status[k]
+        np.testing.assert_allclose([got[m][k] for m in range(1, 9)], list(one[1:]),
+                                   rtol=1e-13, atol=1e-15)
+
+
+def test_packed_map_holds_every_curve(apce_9x75):
+    cq = apce_9x75[0]
+    p = pack(cq)
+    assert len(p.levels) == len(cq.curves) and len(p.cubic_off) == len(cq.curves) + 1
+    for k, curve in enumerate(cq.curves):
+        assert np.array_equal(p.cubic[0, p.cubic_off[k]:p.cubic_off[k + 1]], curve.cubic.x)
+        assert np.array_equal(p.smooth[0, p.smooth_off[k]:p.smooth_off[k + 1]],
+                              curve.smooth.x)
+    assert p.smoothed and not pack(hand_written_two_speed()).smoothed

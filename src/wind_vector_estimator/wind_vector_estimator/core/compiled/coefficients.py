@@ -1,0 +1,358 @@
+"""A coefficient map's curves as flat arrays, and its inverse and the inflow, compiled.
+
+:func:`pack` copies what :class:`~..propeller.characteristic.CoefficientMap` evaluates
+into a :class:`PackedMap` once, at the map's construction: the knots and the cubics'
+coefficients of every curve (``MonotoneCubic``: on segment k, with s = J - x_k,
+C = a_k + s (b_k + s (c_k + s d_k))), the smoothing fits' curves and slope variances, the
+inverse's starting guesses, the limit rows of every curve and curve pair and the curves'
+values at those limits. :func:`invert` and :func:`inflow` then run element by element:
+
+* the bracket in rpm: i = clip(searchsorted(rpm_k, rpm) - 1, 0, K - 2),
+  t = clip((rpm - rpm_i) / (rpm_{i+1} - rpm_i), 0, 1); the blend C = C_i + t (C_{i+1} - C_i);
+* the inverse of eq. 17 as ``CoefficientMap.invert``: outcome from the branch edges,
+  piecewise-linear guess, safeguarded Newton (a Newton step only inside the bracket and
+  while it halves the residual, else bisection);
+* eqs. 16-17 and the variance of V_p as ``InflowModel.inflow_batch``.
+
+Comparisons, clips, minima and maxima follow numpy's rules (NaN propagates through
+``np.clip``, ``np.minimum``, ``np.maximum``; a NaN sorts after every number), so the
+numbers are those of the numpy paths, also for non-finite input.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numba
+import numpy as np
+
+#: Compile options of every kernel: on-disk cache, no GIL held (rotors run on threads),
+#: IEEE division (x / 0 is inf or NaN, as in numpy) and no fastmath.
+JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+
+# Inversion outcomes and rotor statuses (the values of Inversion and RotorStatus).
+_SOLVED, _FLAT, _ABOVE, _BELOW = 0, 1, 2, 3
+_OK, _SATURATED, _OUT_OF_RANGE, _STALLED, _REVERSE_FLOW = 0, 1, 2, 3, 5
+
+
+def kernel_array(x) -> np.ndarray:
+    """``x`` as a writeable, C-contiguous float64 array, flattened: the one array type
+    the kernels are compiled (and cached) for; copies only when needed."""
+    a = np.ascontiguousarray(x, dtype=float).reshape(-1)
+    return a if a.flags.writeable else a.copy()
+
+
+class PackedMap(NamedTuple):
+    """Flat arrays of a coefficient map (see the module docstring); per curve k, its
+    entries of a concatenated array are ``[off[k], off[k + 1])``."""
+
+    levels: np.ndarray    # (K,) rpm of the curves (one curve: [0])
+    cubic: np.ndarray     # (5, N) knots x and coefficients a, b, c, d of the cubics
+    cubic_off: np.ndarray
+    smooth: np.ndarray    # (7, N') the smoothing fits' cubics, + slope var, cov at nodes
+    smooth_off: np.ndarray
+    guess: np.ndarray     # (2, G) the guesses' coefficient values (increasing) and J
+    guess_off: np.ndarray
+    measured: np.ndarray  # (M,) the measured advance ratios of each curve
+    measured_off: np.ndarray
+    own: np.ndarray       # (K, 5) J_min, branch lo, branch hi, J_max, margin of curve k
+    pair: np.ndarray      # (P, 5) the same of curve pair (k, k + 1)
+    own_value: np.ndarray   # (K, 3) curve k at own[k, :3]
+    pair_value: np.ndarray  # (P, 6) curve k, then curve k + 1, at pair[k, :3]
+    smoothed: bool        # flatness from the fits (slope variances) or the cubic (0)
+    data_gap: float
+
+
+def _concatenate(rows: list[list[np.ndarray]]) -> tuple[np.ndarray, np.ndarray]:
+    """Per curve a list of equal-length arrays -> (stacked (fields, N), offsets)."""
+    lengths = [len(r[0]) for r in rows]
+    off = np.concatenate(([0], np.cumsum(lengths))).astype(np.int64)
+    return np.ascontiguousarray(np.array([np.concatenate(f) for f in zip(*rows, strict=True)],
+                                         dtype=float)), off
+
+
+def _padded(values: np.ndarray, n: int) -> np.ndarray:
+    out = np.zeros(n)
+    out[:len(values)] = values
+    return out
+
+
+def pack(cq) -> PackedMap:
+    """The :class:`PackedMap` of a ``CoefficientMap`` (its curves' numbers, copied)."""
+    curves = cq.curves
+    cubic = _concatenate([[c.cubic.x, _padded(c.cubic._a, len(c.cubic.x)),
+                           _padded(c.cubic._b, len(c.cubic.x)),
+                           _padded(c.cubic._c, len(c.cubic.x)),
+                           _padded(c.cubic._d, len(c.cubic.x))] for c in curves])
+    smooth_rows = []
+    for c in curves:
+        s, m = c.smooth, len(c.smooth.x)
+        var = c.fit.slope_variance if c.fit is not None else np.zeros(m)
+        cov = c.fit.slope_covariance if c.fit is not None else np.zeros(m - 1)
+        smooth_rows.append([s.x, _padded(s._a, m), _padded(s._b, m), _padded(s._c, m),
+                            _padded(s._d, m), _padded(var, m), _padded(cov, m)])
+    smooth = _concatenate(smooth_rows)
+    guess = _concatenate([[c._guess_c, c._guess_j] for c in curves])
+    measured = [c._measured if c.fit is not None else np.zeros(0) for c in curves]
+    measured_off = np.concatenate(([0], np.cumsum([len(m) for m in measured]))).astype(np.int64)
+    own, pair = np.array(cq._own, dtype=float), np.array(cq._limits, dtype=float)
+    own_value = np.array([[c.cubic.evaluate_scalar(own[k, m])[0] for m in range(3)]
+                          for k, c in enumerate(curves)])
+    nxt = [curves[min(k + 1, len(curves) - 1)] for k in range(len(pair))]
+    pair_value = np.array([[curves[k].cubic.evaluate_scalar(pair[k, m])[0] for m in range(3)]
+                           + [nxt[k].cubic.evaluate_scalar(pair[k, m])[0] for m in range(3)]
+                           for k in range(len(pair))])
+    levels = np.array(cq.rpm_levels, dtype=float) if cq.speed_dependent else np.zeros(1)
+    from wind_vector_estimator.core.propeller.characteristic import DATA_GAP
+    return PackedMap(levels, cubic[0], cubic[1], smooth[0], smooth[1], guess[0], guess[1],
+                     np.concatenate(measured) if measured else np.zeros(0), measured_off,
+                     own, pair, own_value, pair_value, cq.smoothing != "none", DATA_GAP)
+
+
+# ------------------------------------------------------------------ numpy's rules
+@numba.njit(**JIT)
+def _max(a, b):
+    """np.maximum: NaN in either gives NaN."""
+    return a if (a != a or a >= b) else b
+
+
+@numba.njit(**JIT)
+def _min(a, b):
+    """np.minimum: NaN in either gives NaN."""
+    return a if (a != a or a <= b) else b
+
+
+@numba.njit(**JIT)
+def _clip(x, lo, hi):
+    """np.clip(x, lo, hi) = np.minimum(np.maximum(x, lo), hi)."""
+    return _min(_max(x, lo), hi)
+
+
+@numba.njit(**JIT)
+def _search_right(x, lo, hi, value):
+    """np.searchsorted(x[lo:hi], value, side="right") (NaN sorts last)."""
+    a, b = 0, hi - lo
+    while a < b:
+        m = (a + b) >> 1
+        if value < x[lo + m]:
+            b = m
+        else:
+            a = m + 1
+    return a
+
+
+@numba.njit(**JIT)
+def _segment(x, lo, hi, value):
+    """MonotoneCubic._segment: clip(searchsorted(...) - 1, 0, n - 2), as an index of x."""
+    k = _search_right(x, lo, hi, value) - 1
+    last = hi - lo - 2
+    return lo + (0 if k < 0 else (last if k > last else k))
+
+
+@numba.njit(**JIT)
+def _cubic(table, off, curve, J):
+    """(value, slope) of curve ``curve`` of a packed cubic table at J."""
+    k = _segment(table[0], off[curve], off[curve + 1], J)
+    s = J - table[0, k]
+    a, b, c, d = table[1, k], table[2, k], table[3, k], table[4, k]
+    return a + s * (b + s * (c + s * d)), b + s * (2.0 * c + s * (3.0 * d))
+
+
+@numba.njit(**JIT)
+def _bracket(levels, rpm):
+    """(curve pair i, blend weight t) at ``rpm`` (CoefficientMap._bracket)."""
+    if len(levels) == 1:
+        return 0, 0.0
+    i = _search_right(levels, 0, len(levels), rpm) - 1
+    i = 0 if i < 0 else (len(levels) - 2 if i > len(levels) - 2 else i)
+    return i, _clip((rpm - levels[i]) / (levels[i + 1] - levels[i]), 0.0, 1.0)
+
+
+@numba.njit(**JIT)
+def _blend(table, off, i, t, J):
+    """(value, slope) of the blend of curves i and i + 1 at weight t."""
+    v, s = _cubic(table, off, i, J)
+    if t != 0.0:
+        v1, s1 = _cubic(table, off, i + 1, J)
+        v = v + t * (v1 - v)
+        s = s + t * (s1 - s)
+    return v, s
+
+
+@numba.njit(**JIT)
+def _guess(guess, off, curve, value):
+    """Curve.guess: the piecewise-linear inverse through the branch's dense points."""
+    lo, hi = off[curve], off[curve + 1]
+    k = _search_right(guess[0], lo, hi, value) - 1
+    last = hi - lo - 2
+    k = lo + (0 if k < 0 else (last if k > last else k))
+    gc, gj = guess[0], guess[1]
+    frac = _clip((value - gc[k]) / (gc[k + 1] - gc[k]), 0.0, 1.0)
+    return gj[k] + frac * (gj[k + 1] - gj[k])
+
+
+@numba.njit(**JIT)
+def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_value,
+                pair_value, max_iterations, tolerance, edge_tolerance):
+    """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t)."""
+    if t == 0.0:
+        jmin, lo, hi, jmax, margin = own[i, 0], own[i, 1], own[i, 2], own[i, 3], own[i, 4]
+        c_top0, c_lo, c_hi = own_value[i, 0], own_value[i, 1], own_value[i, 2]
+    else:
+        jmin, lo, hi, jmax, margin = (pair[i, 0], pair[i, 1], pair[i, 2], pair[i, 3],
+                                      pair[i, 4])
+        c_top0 = pair_value[i, 0] + t * (pair_value[i, 3] - pair_value[i, 0])
+        c_lo = pair_value[i, 1] + t * (pair_value[i, 4] - pair_value[i, 1])
+        c_hi = pair_value[i, 2] + t * (pair_value[i, 5] - pair_value[i, 2])
+    c_top = _max(c_top0, c_lo) + margin
+    tol = edge_tolerance * _max(abs(c_lo), abs(c_hi))
+    if c < c_hi - tol:
+        return jmax, _BELOW
+    if c > c_top + tol:
+        return jmin, _ABOVE
+    if c > c_lo + tol:
+        return lo, _FLAT
+    g = _guess(guess, guess_off, i, c)
+    if t != 0.0:
+        g = g + t * (_guess(guess, guess_off, i + 1, c) - g)
+    J = _min(_max(g, lo), hi)
+    b_lo, b_hi = lo, hi
+    before = math.inf  # |residual| of the last step
+    for _ in range(max_iterations):
+        f, fp = _blend(cubic, cubic_off, i, t, J)
+        f = f - c
+        # The blend decreases on the branch: f > 0 means the root is above J.
+        if f > 0.0:
+            b_lo = J
+        if f < 0.0:
+            b_hi = J
+        newton = J - f / fp
+        residual = abs(f)
+        inside = fp < 0.0 and newton > b_lo and newton < b_hi and residual <= 0.5 * before
+        before = residual
+        J_new = newton if inside else 0.5 * (b_lo + b_hi)
+        if f == 0.0:
+            J_new = J
+        done = abs(J_new - J) <= tolerance
+        J = J_new
+        if done:
+            break
+    return J, _SOLVED
+
+
+@numba.njit(**JIT)
+def invert_kernel(value, rpm, levels, cubic, cubic_off, guess, guess_off, own, pair,
+                  own_value, pair_value, max_iterations, tolerance, edge_tolerance):
+    """(J, outcome) arrays of CoefficientMap.invert over flat arrays ``value``, ``rpm``."""
+    n = len(value)
+    J = np.empty(n)
+    outcome = np.empty(n, dtype=np.int64)
+    for k in range(n):
+        i, t = _bracket(levels, rpm[k])
+        J[k], outcome[k] = _invert_one(value[k], i, t, cubic, cubic_off, guess, guess_off,
+                                       own, pair, own_value, pair_value, max_iterations,
+                                       tolerance, edge_tolerance)
+    return J, outcome
+
+
+@numba.njit(**JIT)
+def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap):
+    """Curve.slope_variance at J: inf where the measured points do not support it."""
+    lo, hi = smooth_off[curve], smooth_off[curve + 1]
+    x = smooth[0]
+    k = _segment(x, lo, hi, J)
+    f = _clip((J - x[k]) / (x[k + 1] - x[k]), 0.0, 1.0)
+    var, cov = smooth[5], smooth[6]
+    out = (1.0 - f) * (1.0 - f) * var[k] + 2.0 * f * (1.0 - f) * cov[k] \
+        + f * f * var[k + 1]
+    m_lo, m_hi = measured_off[curve], measured_off[curve + 1]
+    i = _search_right(measured, m_lo, m_hi, J)
+    i = m_lo + (1 if i < 1 else (m_hi - m_lo - 1 if i > m_hi - m_lo - 1 else i))
+    if J < measured[i - 1] or J > measured[i] or \
+            measured[i] - measured[i - 1] > 2.0 * data_gap:
+        return math.inf
+    return out
+
+
+@numba.njit(**JIT)
+def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_curves,
+              data_gap):
+    """CoefficientMap.flatness at one point: (slope, standard deviation of the slope)."""
+    slope = _blend(smooth, smooth_off, i, t, J)[1]
+    if not smoothed:
+        return slope, 0.0
+    if n_curves == 1:
+        return slope, math.sqrt(_slope_variance(smooth, smooth_off, measured, measured_off,
+                                                0, J, data_gap))
+    var = 0.0
+    weight = 1.0 - t
+    if weight > 0.0:  # a curve with weight 0 does not count (its variance may be inf)
+        var = var + weight * weight * _slope_variance(smooth, smooth_off, measured,
+                                                      measured_off, i, J, data_gap)
+    if t > 0.0:
+        var = var + t * t * _slope_variance(smooth, smooth_off, measured, measured_off,
+                                            i + 1, J, data_gap)
+    return slope, math.sqrt(var)
+
+
+@numba.njit(**JIT)
+def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
+                  levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
+                  measured, measured_off, own, pair, own_value, pair_value, smoothed,
+                  data_gap, max_iterations, tolerance, edge_tolerance):
+    """InflowModel.inflow_batch into ``out`` (8, n): V_p, variance, J, c, slope, noise
+    variance, model error, correlation; ``status`` (n,).
+
+    ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
+    saturation_slope, slope floor, saturation confidence, unobserved variance."""
+    min_speed, scale, D = constants[0], constants[1], constants[2]
+    c_ww, c_wq, c_qq, std_cq, rho = (constants[3], constants[4], constants[5], constants[6],
+                                     constants[7])
+    sat_slope, floor, confidence, unobserved = (constants[8], constants[9], constants[10],
+                                                constants[11])
+    two_pi = 2.0 * math.pi
+    n_curves = len(levels)
+    for k in range(len(angular_velocity)):
+        w = angular_velocity[k]
+        if not w >= min_speed:  # also NaN
+            status[k] = _STALLED
+            out[0, k], out[1, k], out[2, k], out[3, k] = 0.0, unobserved, 0.0, 0.0
+            out[4, k], out[5, k], out[6, k], out[7, k] = 0.0, unobserved, 0.0, 0.0
+            continue
+        n = w / two_pi
+        dyn = scale * n * n
+        c = counter_torque[k] / dyn
+        rpm = 60.0 * n
+        i, t = _bracket(levels, rpm)
+        J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
+                                 own_value, pair_value, max_iterations, tolerance,
+                                 edge_tolerance)
+        slope = _blend(cubic, cubic_off, i, t, J)[1]
+        rpm_slope = 0.0
+        if n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]:
+            rpm_slope = (_cubic(cubic, cubic_off, i + 1, J)[0] - _cubic(cubic, cubic_off, i,
+                                                                         J)[0]) \
+                / (levels[i + 1] - levels[i])
+        nD = n * D
+        s = -floor if (-floor < slope and slope < floor) else slope
+        h_q = nD / (s * dyn)
+        h_w = D * (J - (2.0 * c + 60.0 * n * rpm_slope) / s) / two_pi
+        noise = _min(h_w * h_w * c_ww + 2.0 * h_w * h_q * c_wq + h_q * h_q * c_qq, unobserved)
+        mu = _clip(nD * std_cq / s, -1e3, 1e3)
+        if outcome == _ABOVE:
+            jmin = own[i, 0] if t == 0.0 else pair[i, 0]
+            st = _REVERSE_FLOW if jmin <= 0.0 else _OUT_OF_RANGE
+        elif outcome == _BELOW:
+            st = _OUT_OF_RANGE
+        elif outcome == _FLAT:
+            st = _SATURATED
+        else:
+            flat_slope, flat_std = _flatness(J, i, t, smooth, smooth_off, measured,
+                                             measured_off, smoothed, n_curves, data_gap)
+            st = _SATURATED if abs(flat_slope) < _max(sat_slope, confidence * flat_std) \
+                else _OK
+        status[k] = st
+        out[0, k], out[1, k], out[2, k], out[3, k] = nD * J, _min(noise + mu * mu,
+                                                                  unobserved), J, c
+        out[4, k], out[5, k], out[6, k], out[7, k] = slope, noise, mu, rho

@@ -1,0 +1,39 @@
+"""Compile every kernel once on tiny inputs, so that its on-disk cache exists.
+
+``tools/bootstrap.py`` runs :func:`warm` after each build; every process after it (nodes,
+wind_replay, tests) loads the compiled code from the cache instead of compiling it
+(several seconds). The inputs have the types of the real calls (float64 C arrays, int64
+offsets, a bool, floats and ints), so the cached specialisations are the ones used.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+
+def warm() -> None:
+    """Call each kernel of :mod:`wind_vector_estimator.core.compiled` once."""
+    from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
+    from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
+    from wind_vector_estimator.core.rotor.observer import (
+        CounterTorqueObserver,
+        MotorParameters,
+        ObserverConfig,
+    )
+
+    J = [0.0, 0.2, 0.4, 0.6, 0.8] * 2
+    cq = CoefficientMap.from_arrays("torque_coefficient", J,
+                                    [0.013, 0.0125, 0.0115, 0.009, 0.0058,
+                                     0.0131, 0.0126, 0.0116, 0.0091, 0.0059],
+                                    rpm=[3000.0] * 5 + [5000.0] * 5)
+    cq.invert(np.array([0.012, 0.008]), np.array([3500.0, 4000.0]))
+    InflowModel(InflowConfig(cq)).inflow_batch(np.array([400.0, 10.0]), np.array([0.02, 0.0]))
+    motor = MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3)
+    for measurement in ("speed", "angle"):
+        observer = CounterTorqueObserver(ObserverConfig(motor, measurement=measurement))
+        observer.run_batch(np.array([0.85, 0.85]), np.array([261.8, 261.8]),
+                           np.array([0.0, 0.26]))
+
+
+if __name__ == "__main__":
+    warm()
