@@ -246,25 +246,33 @@ def test_the_electrical_power_input_needs_a_known_voltage(apce_9x75):
 
 
 @pytest.mark.parametrize("measurement", ["speed", "angle"])
-def test_small_batches_are_the_per_sample_path_and_chunks_continue(make, measurement):
-    """Batches of fewer than SMALL_BATCH samples (the nodes' ~10) go through process():
-    its numbers exactly; any chunking of a log gives the numbers of one call."""
-    from wind_vector_estimator.core.rotor.estimator import SMALL_BATCH
-
+def test_batches_of_any_size_are_the_per_sample_path_and_chunks_continue(make, measurement):
+    """A batch of any size (the nodes' ~10 samples, one sample, a whole log) gives the
+    numbers of process() to rounding; any chunking of a log gives the numbers of one call
+    bit for bit (each sample takes the same path and arithmetic however the log is cut)."""
     t, i, w, a = irregular_log()
     scalar = make(measurement)
     ref = [scalar.process(*x) for x in zip(t.tolist(), i.tolist(), w.tolist(), a.tolist(),
                                            strict=True)]
     whole = make(measurement).process_batch(t, i, w, a)
-    for step in (10, SMALL_BATCH - 1, SMALL_BATCH, 250):
+    for step in (1, 3, 10, 32, 250):
         est = make(measurement)
         parts = [est.process_batch(t[s:s + step], i[s:s + step], w[s:s + step], a[s:s + step])
                  for s in range(0, len(t), step)]
         out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
         assert out["status"].dtype == np.uint8
+        assert est.last == make_last(whole)
         for name in RotorEstimate._fields:
             col = np.array([getattr(r, name) for r in ref])
-            if step < SMALL_BATCH:
-                assert np.array_equal(out[name], col), name
-            np.testing.assert_allclose(out[name], whole[name], rtol=1e-9, atol=1e-12,
-                                       err_msg=name)
+            assert np.array_equal(out[name], whole[name]), name
+            if name == "status":
+                assert np.array_equal(out[name], col)
+            else:
+                np.testing.assert_allclose(out[name], col, rtol=1e-13, atol=1e-15,
+                                           err_msg=name)
+
+
+def make_last(out):
+    """The RotorEstimate of a batch's last sample."""
+    return RotorEstimate(int(out["status"][-1]),
+                         *(float(out[name][-1]) for name in RotorEstimate._fields[1:]))

@@ -297,12 +297,11 @@ def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_c
 
 
 @numba.njit(**JIT)
-def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
-                  levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
-                  measured, measured_off, own, pair, own_value, pair_value, smoothed,
-                  data_gap, max_iterations, tolerance, edge_tolerance):
-    """InflowModel.inflow_batch into ``out`` (8, n): V_p, variance, J, c, slope, noise
-    variance, model error, correlation; ``status`` (n,).
+def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
+               guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
+               data_gap, max_iterations, tolerance, edge_tolerance):
+    """InflowModel.inflow of one sample (omega_hat ``w``, Q_hat ``q``): (status, V_p,
+    variance, J, c, slope, noise variance, model error, correlation).
 
     ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
     saturation_slope, slope floor, saturation confidence, unobserved variance."""
@@ -311,48 +310,55 @@ def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
                                      constants[7])
     sat_slope, floor, confidence, unobserved = (constants[8], constants[9], constants[10],
                                                 constants[11])
+    if not w >= min_speed:  # also NaN
+        return _STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0
     two_pi = 2.0 * math.pi
     n_curves = len(levels)
+    n = w / two_pi
+    dyn = scale * n * n
+    c = q / dyn
+    rpm = 60.0 * n
+    i, t = _bracket(levels, rpm)
+    J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
+                             own_value, pair_value, max_iterations, tolerance, edge_tolerance)
+    slope = _blend(cubic, cubic_off, i, t, J)[1]
+    rpm_slope = 0.0
+    if n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]:
+        rpm_slope = (_cubic(cubic, cubic_off, i + 1, J)[0] - _cubic(cubic, cubic_off, i, J)[0]) \
+            / (levels[i + 1] - levels[i])
+    nD = n * D
+    s = -floor if (-floor < slope and slope < floor) else slope
+    h_q = nD / (s * dyn)
+    h_w = D * (J - (2.0 * c + 60.0 * n * rpm_slope) / s) / two_pi
+    noise = _min(h_w * h_w * c_ww + 2.0 * h_w * h_q * c_wq + h_q * h_q * c_qq, unobserved)
+    mu = _clip(nD * std_cq / s, -1e3, 1e3)
+    if outcome == _ABOVE:
+        jmin = own[i, 0] if t == 0.0 else pair[i, 0]
+        status = _REVERSE_FLOW if jmin <= 0.0 else _OUT_OF_RANGE
+    elif outcome == _BELOW:
+        status = _OUT_OF_RANGE
+    elif outcome == _FLAT:
+        status = _SATURATED
+    else:
+        flat_slope, flat_std = _flatness(J, i, t, smooth, smooth_off, measured, measured_off,
+                                         smoothed, n_curves, data_gap)
+        status = _SATURATED if abs(flat_slope) < _max(sat_slope, confidence * flat_std) \
+            else _OK
+    return status, nD * J, _min(noise + mu * mu, unobserved), J, c, slope, noise, mu, rho
+
+
+@numba.njit(**JIT)
+def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
+                  levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
+                  measured, measured_off, own, pair, own_value, pair_value, smoothed,
+                  data_gap, max_iterations, tolerance, edge_tolerance):
+    """InflowModel.inflow_batch into ``out`` (8, n): V_p, variance, J, c, slope, noise
+    variance, model error, correlation; ``status`` (n,) (:func:`inflow_one`)."""
     for k in range(len(angular_velocity)):
-        w = angular_velocity[k]
-        if not w >= min_speed:  # also NaN
-            status[k] = _STALLED
-            out[0, k], out[1, k], out[2, k], out[3, k] = 0.0, unobserved, 0.0, 0.0
-            out[4, k], out[5, k], out[6, k], out[7, k] = 0.0, unobserved, 0.0, 0.0
-            continue
-        n = w / two_pi
-        dyn = scale * n * n
-        c = counter_torque[k] / dyn
-        rpm = 60.0 * n
-        i, t = _bracket(levels, rpm)
-        J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
-                                 own_value, pair_value, max_iterations, tolerance,
-                                 edge_tolerance)
-        slope = _blend(cubic, cubic_off, i, t, J)[1]
-        rpm_slope = 0.0
-        if n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]:
-            rpm_slope = (_cubic(cubic, cubic_off, i + 1, J)[0] - _cubic(cubic, cubic_off, i,
-                                                                         J)[0]) \
-                / (levels[i + 1] - levels[i])
-        nD = n * D
-        s = -floor if (-floor < slope and slope < floor) else slope
-        h_q = nD / (s * dyn)
-        h_w = D * (J - (2.0 * c + 60.0 * n * rpm_slope) / s) / two_pi
-        noise = _min(h_w * h_w * c_ww + 2.0 * h_w * h_q * c_wq + h_q * h_q * c_qq, unobserved)
-        mu = _clip(nD * std_cq / s, -1e3, 1e3)
-        if outcome == _ABOVE:
-            jmin = own[i, 0] if t == 0.0 else pair[i, 0]
-            st = _REVERSE_FLOW if jmin <= 0.0 else _OUT_OF_RANGE
-        elif outcome == _BELOW:
-            st = _OUT_OF_RANGE
-        elif outcome == _FLAT:
-            st = _SATURATED
-        else:
-            flat_slope, flat_std = _flatness(J, i, t, smooth, smooth_off, measured,
-                                             measured_off, smoothed, n_curves, data_gap)
-            st = _SATURATED if abs(flat_slope) < _max(sat_slope, confidence * flat_std) \
-                else _OK
-        status[k] = st
-        out[0, k], out[1, k], out[2, k], out[3, k] = nD * J, _min(noise + mu * mu,
-                                                                  unobserved), J, c
-        out[4, k], out[5, k], out[6, k], out[7, k] = slope, noise, mu, rho
+        r = inflow_one(angular_velocity[k], counter_torque[k], constants, levels, cubic,
+                       cubic_off, smooth, smooth_off, guess, guess_off, measured,
+                       measured_off, own, pair, own_value, pair_value, smoothed, data_gap,
+                       max_iterations, tolerance, edge_tolerance)
+        status[k] = r[0]
+        out[0, k], out[1, k], out[2, k], out[3, k] = r[1], r[2], r[3], r[4]
+        out[4, k], out[5, k], out[6, k], out[7, k] = r[5], r[6], r[7], r[8]

@@ -14,6 +14,7 @@ import numpy as np
 def warm() -> None:
     """Call each kernel of :mod:`wind_vector_estimator.core.compiled` once."""
     from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
+    from wind_vector_estimator.core.rotor.estimator import RotorEstimator
     from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
     from wind_vector_estimator.core.rotor.observer import (
         CounterTorqueObserver,
@@ -33,6 +34,9 @@ def warm() -> None:
         observer = CounterTorqueObserver(ObserverConfig(motor, measurement=measurement))
         observer.run_batch(np.array([0.85, 0.85]), np.array([261.8, 261.8]),
                            np.array([0.0, 0.26]))
+    estimator = RotorEstimator(ObserverConfig(motor), InflowConfig(cq))
+    t = 1e-3 * np.arange(3)
+    estimator.process_batch(t, np.full(3, 0.85), np.full(3, 261.8), 261.8 * t)
 
 
 if __name__ == "__main__":

@@ -107,6 +107,9 @@ class DriveTorque:
         self._eta = config.efficiency
         self._r = config.winding_resistance / torque_constant ** 2
         self._w_min = config.min_speed
+        #: The same numbers for the compiled path (:func:`..compiled.observer.drive_torque`).
+        self.constants = np.array([1.0 if self.needs_voltage else 0.0, self._K, self._Tc,
+                                   self._eta, self._r, self._w_min])
 
     @property
     def loss_coefficient(self) -> float:

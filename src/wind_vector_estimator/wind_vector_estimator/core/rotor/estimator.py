@@ -17,6 +17,13 @@ from typing import NamedTuple
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
+from wind_vector_estimator.core.compiled.estimator import regular_run
+from wind_vector_estimator.core.propeller.characteristic import (
+    EDGE_TOLERANCE,
+    INVERSE_MAX_ITERATIONS,
+    INVERSE_TOLERANCE,
+)
 from wind_vector_estimator.core.rotor.gate import NEW_RUN, InputLimits
 from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
 from wind_vector_estimator.core.rotor.observer import CounterTorqueObserver, ObserverConfig
@@ -39,10 +46,6 @@ class RotorEstimate(NamedTuple):
     inflow_velocity_model_error: float     # the C_Q model's part, signed 1 sigma [m/s]
     inflow_velocity_correlation: float     # AR(1) coefficient of the noise part [-]
 
-
-#: Batches of fewer samples than this go through the per-sample path (measured: 10
-#: samples take 0.3 ms one by one and 1 ms vectorised; the two cost the same at about 40).
-SMALL_BATCH = 32
 
 EMPTY_ESTIMATE = RotorEstimate(RotorStatus.INVALID_INPUT, 0.0, 0.0, 0.0, UNOBSERVED_VARIANCE,
                                0.0, 0.0, 0.0, UNOBSERVED_VARIANCE, 0.0, 0.0)
@@ -155,89 +158,66 @@ class RotorEstimator:
                       voltage=None) -> dict[str, np.ndarray]:
         """:meth:`process` over arrays; a dict of arrays named as :class:`RotorEstimate`.
 
-        Runs of regular samples (usable, one period apart) go through the vectorised
-        observer and inversion; every other sample through :meth:`process`. A batch of
-        fewer than :data:`SMALL_BATCH` samples goes through :meth:`process` whole (the
-        vectorised path's set-up costs more than it saves there).
+        Runs of regular samples (one period after the last one, usable, no jump) go
+        through the compiled path (:func:`..compiled.estimator.regular_run`: the
+        per-sample arithmetic, in its order), every other sample through :meth:`process`;
+        so a batch of any size, and any split of a log into batches, gives the numbers of
+        :meth:`process` (to rounding: the inflow's array arithmetic, ~1e-15).
         """
-        t = np.asarray(t, dtype=float)
-        current = np.asarray(current, dtype=float)
-        angular_velocity = np.asarray(angular_velocity, dtype=float)
-        angle = np.full_like(t, np.nan) if angle is None else np.asarray(angle, dtype=float)
-        voltage = np.full_like(t, np.nan) if voltage is None else \
-            np.asarray(voltage, dtype=float)
+        t = kernel_array(t)
+        current = kernel_array(current)
+        angular_velocity = kernel_array(angular_velocity)
         n = len(t)
-        if 0 < n < SMALL_BATCH:
-            rows = [self.process(*sample) for sample in zip(
-                t.tolist(), current.tolist(), angular_velocity.tolist(), angle.tolist(),
-                voltage.tolist(), strict=True)]
-            out = {name: np.array(column, dtype=float)
-                   for name, column in zip(RotorEstimate._fields, zip(*rows, strict=True),
-                                           strict=True)}
-            out["status"] = out["status"].astype(np.uint8)
-            return out
-        out = {name: np.empty(n) for name in RotorEstimate._fields}
-        out["status"] = np.empty(n, dtype=np.uint8)
-        volts = voltage if self.needs_voltage else np.ones_like(voltage)
-        usable_by = {m: np.isfinite(t) & self.limits.usable_batch(
-            current, angular_velocity, angle if m == "angle" else np.zeros_like(angle), volts)
-            for m in self._models}
-        regular = self.limits.regular_batch(t, self.period)
+        angle = np.full(n, np.nan) if angle is None else kernel_array(angle)
+        voltage = np.full(n, np.nan) if voltage is None else kernel_array(voltage)
+        values = np.empty((len(RotorEstimate._fields) - 1, n))
+        status = np.empty(n, dtype=np.uint8)
+        out = {"status": status} | dict(zip(RotorEstimate._fields[1:], values, strict=True))
         k = 0
         while k < n:
-            # A run starts with one sample through process() and continues while regular.
+            if self.t_last is not None and self.observer.initialized:
+                stop = self._regular_run(k, t, current, angular_velocity, angle, voltage,
+                                         values, status)
+                if stop > k:
+                    k = stop
+                    continue
             self._store(out, k, self.process(float(t[k]), float(current[k]),
                                              float(angular_velocity[k]), float(angle[k]),
                                              float(voltage[k])))
             k += 1
-            usable = usable_by[self.measurement]  # the measurement of this run
-            if not (k < n and regular[k] and usable[k] and self.observer.initialized
-                    and usable[k - 1] and self.t_last == t[k - 1]):
-                continue
-            rest = regular[k:] & usable[k:]
-            stop = n if rest.all() else k + int(np.argmin(rest))
-            seg = slice(k, stop)
-            saved = self.observer.snapshot()
-            with np.errstate(over="ignore", invalid="ignore"):  # inf is a jump too
-                if self._angle:  # as _jump(): increments since the last corrected sample
-                    measured = np.diff(angle[seg], prepend=self.observer.last_angle) / \
-                        np.diff(t[seg], prepend=self.t_good)
-                else:
-                    measured = angular_velocity[seg]
-            # Speculative: a glitch later in the run may overflow; those results are
-            # dropped at the rewind, and the causal filters leave earlier samples intact.
-            with np.errstate(over="ignore", invalid="ignore"):
-                omega, q, prior = self.observer.run_batch_with_priors(
-                    current[seg], angular_velocity[seg], angle[seg], voltage[seg])
-                jumps = self.limits.jumped(measured, prior)
-            if jumps.any():  # rewind; the samples up to the jump, then the jump per sample
-                stop = k + int(np.argmax(jumps))
-                self.observer.restore(saved)
-                if stop == k:
-                    continue
-                seg = slice(k, stop)
-                omega, q = self.observer.run_batch(current[seg], angular_velocity[seg],
-                                                   angle[seg], voltage[seg])
-            f = self.inflow.inflow_batch(omega, q)
-            converging = (f.status != RotorStatus.STALLED) & (t[seg] - self.t_init
-                                                                < self.settling_time)
-            status = self.hold.apply_batch(np.where(converging, RotorStatus.CONVERGING,
-                                                    f.status))
-            for name, values in zip(RotorEstimate._fields, (
-                    status, q, omega, f.inflow_velocity, f.variance, f.advance_ratio,
-                    f.torque_coefficient, f.slope, f.noise_variance, f.model_error,
-                    f.correlation), strict=True):
-                out[name][seg] = values
-            self.t_last = self.t_good = float(t[stop - 1])
-            self._store_last(out, stop - 1)
-            k = stop
         return out
+
+    def _regular_run(self, k, t, current, angular_velocity, angle, voltage, values,
+                     status) -> int:
+        """The compiled run from sample k (see :meth:`process_batch`); its end index."""
+        obs, hold = self.observer, self.hold
+        state = np.array([self.t_last, self.t_good, obs.last_angle, obs.last_input,
+                          hold.since, hold.flag], dtype=float)
+        lim = self.limits
+        settings = np.array([lim.max_current, lim.max_speed, lim.max_gap, lim.max_speed_jump,
+                             lim.restart_jump, self.period, self.settling_time, self.t_init,
+                             hold.recovery, 1.0 if self._angle else 0.0,
+                             1.0 if self.needs_voltage else 0.0])
+        s = np.array(obs.s, dtype=float)
+        p = self.inflow.cq.packed
+        stop = regular_run(
+            k, t, current, angular_velocity, angle, voltage, state, settings,
+            obs.drive.constants, s, obs._coupling_arr, obs._hu_arr, obs._hy_arr, obs._W,
+            obs._M_arr, self.inflow._constants, p.levels, p.cubic, p.cubic_off, p.smooth,
+            p.smooth_off, p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
+            p.own_value, p.pair_value, p.smoothed, p.data_gap, INVERSE_MAX_ITERATIONS,
+            INVERSE_TOLERANCE, EDGE_TOLERANCE, values, status)
+        if stop == k:
+            return k
+        self.t_last, self.t_good = float(state[0]), float(state[1])
+        obs.s = s.tolist()
+        obs.last_angle, obs.last_input = float(state[2]), float(state[3])
+        hold.since = int(state[4]) if math.isfinite(state[4]) else math.inf
+        hold.flag = int(state[5])
+        self.last = RotorEstimate(int(status[stop - 1]), *values[:, stop - 1].tolist())
+        return stop
 
     @staticmethod
     def _store(out: dict[str, np.ndarray], k: int, est: RotorEstimate) -> None:
         for name, value in zip(RotorEstimate._fields, est, strict=True):
             out[name][k] = value
-
-    def _store_last(self, out: dict[str, np.ndarray], k: int) -> None:
-        self.last = RotorEstimate(int(out["status"][k]),
-                                  *(float(out[name][k]) for name in RotorEstimate._fields[1:]))

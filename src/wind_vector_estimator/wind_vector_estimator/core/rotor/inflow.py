@@ -175,7 +175,10 @@ class InflowModel:
         """Vectorised :meth:`inflow`: an :class:`Inflow` of arrays (compiled:
         :func:`..compiled.coefficients.inflow_kernel`, the arithmetic of
         :meth:`inflow_numpy` element by element)."""
-        w, q = kernel_array(angular_velocity), kernel_array(counter_torque)
+        w, q = np.broadcast_arrays(np.asarray(angular_velocity, dtype=float),
+                                   np.asarray(counter_torque, dtype=float))
+        shape = w.shape
+        w, q = kernel_array(w), kernel_array(q)
         out = np.empty((8, len(w)))
         status = np.empty(len(w), dtype=np.int64)
         p = self.cq.packed
@@ -184,7 +187,7 @@ class InflowModel:
                       p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
                       p.own_value, p.pair_value, p.smoothed, p.data_gap,
                       INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE)
-        return Inflow(status, *out)
+        return Inflow(status.reshape(shape), *(row.reshape(shape) for row in out))
 
     def inflow_numpy(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
         """:meth:`inflow_batch` in numpy array operations (the reference of the compiled
