@@ -28,8 +28,12 @@ import numba
 import numpy as np
 
 #: Compile options of every kernel: on-disk cache, no GIL held (rotors run on threads),
-#: IEEE division (x / 0 is inf or NaN, as in numpy) and no fastmath.
-JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+#: IEEE division (x / 0 is inf or NaN, as in numpy), no fastmath, and no reference
+#: counting of arrays (numba's ``_nrt=False``): every array a kernel uses is allocated by
+#: its Python caller, so none needs counting, and the counts' atomic operations at every
+#: call of a helper with array arguments made the kernels 4 to 5 times slower (measured:
+#: the observer step 97 ns with them, 21 ns without).
+JIT = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
 
 # Inversion outcomes and rotor statuses (the values of Inversion and RotorStatus).
 _SOLVED, _FLAT, _ABOVE, _BELOW = 0, 1, 2, 3
@@ -54,7 +58,7 @@ class PackedMap(NamedTuple):
     smooth_off: np.ndarray
     guess: np.ndarray     # (2, G) the guesses' coefficient values (increasing) and J
     guess_off: np.ndarray
-    measured: np.ndarray  # (M,) the measured advance ratios of each curve
+    measured: np.ndarray  # (1, M) the measured advance ratios of each curve
     measured_off: np.ndarray
     own: np.ndarray       # (K, 5) J_min, branch lo, branch hi, J_max, margin of curve k
     pair: np.ndarray      # (P, 5) the same of curve pair (k, k + 1)
@@ -106,7 +110,7 @@ def pack(cq) -> PackedMap:
     levels = np.array(cq.rpm_levels, dtype=float) if cq.speed_dependent else np.zeros(1)
     from wind_vector_estimator.core.propeller.characteristic import DATA_GAP
     return PackedMap(levels, cubic[0], cubic[1], smooth[0], smooth[1], guess[0], guess[1],
-                     np.concatenate(measured) if measured else np.zeros(0), measured_off,
+                     np.concatenate(measured).reshape(1, -1), measured_off,
                      own, pair, own_value, pair_value, cq.smoothing != "none", DATA_GAP)
 
 
@@ -143,17 +147,41 @@ def _search_right(x, lo, hi, value):
 
 
 @numba.njit(**JIT)
-def _segment(x, lo, hi, value):
-    """MonotoneCubic._segment: clip(searchsorted(...) - 1, 0, n - 2), as an index of x."""
-    k = _search_right(x, lo, hi, value) - 1
-    last = hi - lo - 2
-    return lo + (0 if k < 0 else (last if k > last else k))
+def _search_row(table, r, lo, hi, value):
+    """_search_right on row r of a 2-D table (indexed in place: a row view would cost a
+    reference count per call)."""
+    a, b = 0, hi - lo
+    while a < b:
+        m = (a + b) >> 1
+        if value < table[r, lo + m]:
+            b = m
+        else:
+            a = m + 1
+    return a
 
 
 @numba.njit(**JIT)
-def _cubic(table, off, curve, J):
-    """(value, slope) of curve ``curve`` of a packed cubic table at J."""
-    k = _segment(table[0], off[curve], off[curve + 1], J)
+def _segment(table, lo, hi, value, hints, slot):
+    """MonotoneCubic._segment on the knots (row 0 of ``table``): clip(searchsorted(...) - 1,
+    0, n - 2), as a column of the table. ``hints[slot]`` is the last answer: it is checked
+    first (consecutive samples mostly stay on their segment), the search runs only when it
+    is not the answer, so the result is always the search's."""
+    last = hi - 2
+    h = hints[slot]
+    if lo <= h <= last and (h == lo or table[0, h] <= value) and \
+            (h == last or value < table[0, h + 1]):
+        return h
+    k = _search_row(table, 0, lo, hi, value) - 1
+    k = lo + (0 if k < 0 else (last - lo if k > last - lo else k))
+    hints[slot] = k
+    return k
+
+
+@numba.njit(**JIT)
+def _cubic(table, off, curve, J, hints, base):
+    """(value, slope) of curve ``curve`` of a packed cubic table at J (segment hint
+    ``hints[base + curve]``)."""
+    k = _segment(table, off[curve], off[curve + 1], J, hints, base + curve)
     s = J - table[0, k]
     a, b, c, d = table[1, k], table[2, k], table[3, k], table[4, k]
     return a + s * (b + s * (c + s * d)), b + s * (2.0 * c + s * (3.0 * d))
@@ -170,32 +198,31 @@ def _bracket(levels, rpm):
 
 
 @numba.njit(**JIT)
-def _blend(table, off, i, t, J):
+def _blend(table, off, i, t, J, hints, base):
     """(value, slope) of the blend of curves i and i + 1 at weight t."""
-    v, s = _cubic(table, off, i, J)
+    v, s = _cubic(table, off, i, J, hints, base)
     if t != 0.0:
-        v1, s1 = _cubic(table, off, i + 1, J)
+        v1, s1 = _cubic(table, off, i + 1, J, hints, base)
         v = v + t * (v1 - v)
         s = s + t * (s1 - s)
     return v, s
 
 
 @numba.njit(**JIT)
-def _guess(guess, off, curve, value):
+def _guess(guess, off, curve, value, hints, base):
     """Curve.guess: the piecewise-linear inverse through the branch's dense points."""
-    lo, hi = off[curve], off[curve + 1]
-    k = _search_right(guess[0], lo, hi, value) - 1
-    last = hi - lo - 2
-    k = lo + (0 if k < 0 else (last if k > last else k))
-    gc, gj = guess[0], guess[1]
-    frac = _clip((value - gc[k]) / (gc[k + 1] - gc[k]), 0.0, 1.0)
-    return gj[k] + frac * (gj[k + 1] - gj[k])
+    k = _segment(guess, off[curve], off[curve + 1], value, hints, base + curve)
+    frac = _clip((value - guess[0, k]) / (guess[0, k + 1] - guess[0, k]), 0.0, 1.0)
+    return guess[1, k] + frac * (guess[1, k + 1] - guess[1, k])
 
 
 @numba.njit(**JIT)
 def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_value,
-                pair_value, max_iterations, tolerance, edge_tolerance):
-    """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t)."""
+                pair_value, max_iterations, tolerance, edge_tolerance, hints):
+    """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t); ``hints``
+    (4 K, :func:`new_hints`) the segment hints of the K curves' cubics, smoothing fits,
+    guesses and measured points."""
+    n_curves = len(cubic_off) - 1
     if t == 0.0:
         jmin, lo, hi, jmax, margin = own[i, 0], own[i, 1], own[i, 2], own[i, 3], own[i, 4]
         c_top0, c_lo, c_hi = own_value[i, 0], own_value[i, 1], own_value[i, 2]
@@ -213,14 +240,14 @@ def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_valu
         return jmin, _ABOVE
     if c > c_lo + tol:
         return lo, _FLAT
-    g = _guess(guess, guess_off, i, c)
+    g = _guess(guess, guess_off, i, c, hints, 2 * n_curves)
     if t != 0.0:
-        g = g + t * (_guess(guess, guess_off, i + 1, c) - g)
+        g = g + t * (_guess(guess, guess_off, i + 1, c, hints, 2 * n_curves) - g)
     J = _min(_max(g, lo), hi)
     b_lo, b_hi = lo, hi
     before = math.inf  # |residual| of the last step
     for _ in range(max_iterations):
-        f, fp = _blend(cubic, cubic_off, i, t, J)
+        f, fp = _blend(cubic, cubic_off, i, t, J, hints, 0)
         f = f - c
         # The blend decreases on the branch: f > 0 means the root is above J.
         if f > 0.0:
@@ -243,63 +270,66 @@ def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_valu
 
 @numba.njit(**JIT)
 def invert_kernel(value, rpm, levels, cubic, cubic_off, guess, guess_off, own, pair,
-                  own_value, pair_value, max_iterations, tolerance, edge_tolerance):
-    """(J, outcome) arrays of CoefficientMap.invert over flat arrays ``value``, ``rpm``."""
-    n = len(value)
-    J = np.empty(n)
-    outcome = np.empty(n, dtype=np.int64)
-    for k in range(n):
+                  own_value, pair_value, max_iterations, tolerance, edge_tolerance, hints,
+                  J, outcome):
+    """CoefficientMap.invert over flat arrays ``value``, ``rpm`` into ``J``, ``outcome``;
+    ``hints`` from :func:`new_hints`."""
+    for k in range(len(value)):
         i, t = _bracket(levels, rpm[k])
         J[k], outcome[k] = _invert_one(value[k], i, t, cubic, cubic_off, guess, guess_off,
                                        own, pair, own_value, pair_value, max_iterations,
-                                       tolerance, edge_tolerance)
-    return J, outcome
+                                       tolerance, edge_tolerance, hints)
+
+
+def new_hints(n_curves: int) -> np.ndarray:
+    """Segment hints of a map of ``n_curves`` curves, none known yet (see _segment): the
+    last segment of each curve's cubic, smoothing fit, guess and measured points."""
+    return np.full(4 * n_curves, -1, dtype=np.int64)
 
 
 @numba.njit(**JIT)
-def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap):
+def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap, hints):
     """Curve.slope_variance at J: inf where the measured points do not support it."""
+    n_curves = len(smooth_off) - 1
     lo, hi = smooth_off[curve], smooth_off[curve + 1]
-    x = smooth[0]
-    k = _segment(x, lo, hi, J)
-    f = _clip((J - x[k]) / (x[k + 1] - x[k]), 0.0, 1.0)
-    var, cov = smooth[5], smooth[6]
-    out = (1.0 - f) * (1.0 - f) * var[k] + 2.0 * f * (1.0 - f) * cov[k] \
-        + f * f * var[k + 1]
-    m_lo, m_hi = measured_off[curve], measured_off[curve + 1]
-    i = _search_right(measured, m_lo, m_hi, J)
-    i = m_lo + (1 if i < 1 else (m_hi - m_lo - 1 if i > m_hi - m_lo - 1 else i))
-    if J < measured[i - 1] or J > measured[i] or \
-            measured[i] - measured[i - 1] > 2.0 * data_gap:
+    k = _segment(smooth, lo, hi, J, hints, n_curves + curve)
+    f = _clip((J - smooth[0, k]) / (smooth[0, k + 1] - smooth[0, k]), 0.0, 1.0)
+    out = (1.0 - f) * (1.0 - f) * smooth[5, k] + 2.0 * f * (1.0 - f) * smooth[6, k] \
+        + f * f * smooth[5, k + 1]
+    # clip(searchsorted(m, J, "right"), 1, len(m) - 1) = the segment + 1
+    i = _segment(measured, measured_off[curve], measured_off[curve + 1], J, hints,
+                 3 * n_curves + curve) + 1
+    if J < measured[0, i - 1] or J > measured[0, i] or \
+            measured[0, i] - measured[0, i - 1] > 2.0 * data_gap:
         return math.inf
     return out
 
 
 @numba.njit(**JIT)
 def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_curves,
-              data_gap):
+              data_gap, hints):
     """CoefficientMap.flatness at one point: (slope, standard deviation of the slope)."""
-    slope = _blend(smooth, smooth_off, i, t, J)[1]
+    slope = _blend(smooth, smooth_off, i, t, J, hints, n_curves)[1]
     if not smoothed:
         return slope, 0.0
     if n_curves == 1:
         return slope, math.sqrt(_slope_variance(smooth, smooth_off, measured, measured_off,
-                                                0, J, data_gap))
+                                                0, J, data_gap, hints))
     var = 0.0
     weight = 1.0 - t
     if weight > 0.0:  # a curve with weight 0 does not count (its variance may be inf)
         var = var + weight * weight * _slope_variance(smooth, smooth_off, measured,
-                                                      measured_off, i, J, data_gap)
+                                                      measured_off, i, J, data_gap, hints)
     if t > 0.0:
         var = var + t * t * _slope_variance(smooth, smooth_off, measured, measured_off,
-                                            i + 1, J, data_gap)
+                                            i + 1, J, data_gap, hints)
     return slope, math.sqrt(var)
 
 
 @numba.njit(**JIT)
 def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
                guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
-               data_gap, max_iterations, tolerance, edge_tolerance):
+               data_gap, max_iterations, tolerance, edge_tolerance, hints):
     """InflowModel.inflow of one sample (omega_hat ``w``, Q_hat ``q``): (status, V_p,
     variance, J, c, slope, noise variance, model error, correlation).
 
@@ -320,12 +350,13 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
     rpm = 60.0 * n
     i, t = _bracket(levels, rpm)
     J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
-                             own_value, pair_value, max_iterations, tolerance, edge_tolerance)
-    slope = _blend(cubic, cubic_off, i, t, J)[1]
+                             own_value, pair_value, max_iterations, tolerance, edge_tolerance,
+                             hints)
+    slope = _blend(cubic, cubic_off, i, t, J, hints, 0)[1]
     rpm_slope = 0.0
     if n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]:
-        rpm_slope = (_cubic(cubic, cubic_off, i + 1, J)[0] - _cubic(cubic, cubic_off, i, J)[0]) \
-            / (levels[i + 1] - levels[i])
+        rpm_slope = (_cubic(cubic, cubic_off, i + 1, J, hints, 0)[0]
+                     - _cubic(cubic, cubic_off, i, J, hints, 0)[0]) / (levels[i + 1] - levels[i])
     nD = n * D
     s = -floor if (-floor < slope and slope < floor) else slope
     h_q = nD / (s * dyn)
@@ -341,7 +372,7 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
         status = _SATURATED
     else:
         flat_slope, flat_std = _flatness(J, i, t, smooth, smooth_off, measured, measured_off,
-                                         smoothed, n_curves, data_gap)
+                                         smoothed, n_curves, data_gap, hints)
         status = _SATURATED if abs(flat_slope) < _max(sat_slope, confidence * flat_std) \
             else _OK
     return status, nD * J, _min(noise + mu * mu, unobserved), J, c, slope, noise, mu, rho
@@ -351,14 +382,14 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
 def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
                   levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
                   measured, measured_off, own, pair, own_value, pair_value, smoothed,
-                  data_gap, max_iterations, tolerance, edge_tolerance):
+                  data_gap, max_iterations, tolerance, edge_tolerance, hints):
     """InflowModel.inflow_batch into ``out`` (8, n): V_p, variance, J, c, slope, noise
     variance, model error, correlation; ``status`` (n,) (:func:`inflow_one`)."""
     for k in range(len(angular_velocity)):
         r = inflow_one(angular_velocity[k], counter_torque[k], constants, levels, cubic,
                        cubic_off, smooth, smooth_off, guess, guess_off, measured,
                        measured_off, own, pair, own_value, pair_value, smoothed, data_gap,
-                       max_iterations, tolerance, edge_tolerance)
+                       max_iterations, tolerance, edge_tolerance, hints)
         status[k] = r[0]
         out[0, k], out[1, k], out[2, k], out[3, k] = r[1], r[2], r[3], r[4]
         out[4, k], out[5, k], out[6, k], out[7, k] = r[5], r[6], r[7], r[8]

@@ -22,7 +22,6 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
 
 from wind_vector_estimator.core.compiled.coefficients import JIT, inflow_one
 from wind_vector_estimator.core.compiled.observer import drive_torque, row, update
@@ -42,12 +41,13 @@ def regular_run(k0, t, current, angular_velocity, angle, voltage, state, setting
                 s, T, hu, hy, W, M, inflow_constants, levels, cubic, cubic_off, smooth,
                 smooth_off, guess, guess_off, measured, measured_off, own, pair, own_value,
                 pair_value, smoothed, data_gap, max_iterations, tolerance, edge_tolerance,
-                out, status):
+                hints, out, status, new):
     """Process samples k0, k0 + 1, ... while each is regular (see the module docstring);
-    returns the index of the first sample not processed. ``state`` (:data:`STATE`) and
-    the observer state ``s`` are updated in place; ``out`` (10, n) receives the float
-    fields of RotorEstimate after its status (Q_hat, omega_hat, V_p, ...) and ``status``
-    (n,) the status."""
+    returns the index of the first sample not processed. ``state`` (:data:`STATE`), the
+    observer state ``s`` and the map's segment ``hints`` are updated in place; ``out``
+    (10, n) receives the float fields of RotorEstimate after its status (Q_hat,
+    omega_hat, V_p, ...) and ``status`` (n,) the status; ``new`` is scratch of the length
+    of ``s``."""
     t_last, t_good, last_angle, last_input = state[0], state[1], state[2], state[3]
     since, flag = state[4], state[5]
     max_current, max_speed, max_gap, max_jump = settings[0], settings[1], settings[2], \
@@ -57,7 +57,6 @@ def regular_run(k0, t, current, angular_velocity, angle, voltage, state, setting
     recovery = settings[8]
     angle_mode, needs_voltage = settings[9] != 0.0, settings[10] != 0.0
     order = len(s)
-    new = np.empty(order)
     k = k0
     while k < len(t):
         tk = t[k]
@@ -90,7 +89,7 @@ def regular_run(k0, t, current, angular_velocity, angle, voltage, state, setting
         f = inflow_one(omega, q, inflow_constants, levels, cubic, cubic_off, smooth,
                        smooth_off, guess, guess_off, measured, measured_off, own, pair,
                        own_value, pair_value, smoothed, data_gap, max_iterations, tolerance,
-                       edge_tolerance)
+                       edge_tolerance, hints)
         st = f[0]
         if st != _STALLED and tk - t_init < settling_time:
             st = _CONVERGING

@@ -17,7 +17,6 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
 
 from wind_vector_estimator.core.compiled.coefficients import JIT
 
@@ -67,10 +66,10 @@ def update(s, new, u, y, T, hu, hy, W, M):
 
 
 @numba.njit(**JIT)
-def observer_kernel(u, y, s, T, hu, hy, W, M, out):
+def observer_kernel(u, y, s, T, hu, hy, W, M, out, new):
     """Run the recursion over the samples (u[k], y[k]) from the state ``s`` (updated in
     place to the state after the last sample); ``out`` (3, n) receives omega_hat, Q_hat
-    and the predicted speed (W s[k])_{n-2} before each sample."""
-    new = np.empty(len(s))
+    and the predicted speed (W s[k])_{n-2} before each sample; ``new`` is scratch of the
+    length of ``s``."""
     for k in range(len(u)):
         out[0, k], out[1, k], out[2, k] = update(s, new, u[k], y[k], T, hu, hy, W, M)

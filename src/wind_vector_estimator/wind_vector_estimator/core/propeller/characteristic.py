@@ -41,6 +41,7 @@ import numpy as np
 from wind_vector_estimator.core.compiled.coefficients import (
     invert_kernel,
     kernel_array,
+    new_hints,
     pack,
 )
 from wind_vector_estimator.core.propeller import smoothing as sm
@@ -688,11 +689,13 @@ class CoefficientMap:
         c, rpm = np.broadcast_arrays(np.asarray(value, dtype=float),
                                      np.asarray(rpm, dtype=float))
         p = self.packed
-        J, outcome = invert_kernel(
+        J, outcome = np.empty(c.shape), np.empty(c.shape, dtype=np.int64)
+        invert_kernel(
             kernel_array(c), kernel_array(rpm), p.levels, p.cubic, p.cubic_off, p.guess,
             p.guess_off, p.own, p.pair, p.own_value, p.pair_value, INVERSE_MAX_ITERATIONS,
-            INVERSE_TOLERANCE, EDGE_TOLERANCE)
-        return J.reshape(c.shape), outcome.reshape(c.shape)
+            INVERSE_TOLERANCE, EDGE_TOLERANCE, new_hints(len(self.curves)), J.reshape(-1),
+            outcome.reshape(-1))
+        return J, outcome
 
     def invert_numpy(self, value, rpm=0.0) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`invert` in numpy array operations (the reference of the compiled

@@ -206,7 +206,8 @@ class RotorEstimator:
             obs._M_arr, self.inflow._constants, p.levels, p.cubic, p.cubic_off, p.smooth,
             p.smooth_off, p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
             p.own_value, p.pair_value, p.smoothed, p.data_gap, INVERSE_MAX_ITERATIONS,
-            INVERSE_TOLERANCE, EDGE_TOLERANCE, values, status)
+            INVERSE_TOLERANCE, EDGE_TOLERANCE, self.inflow.hints, values, status,
+            np.empty(len(s)))
         if stop == k:
             return k
         self.t_last, self.t_good = float(state[0]), float(state[1])

@@ -34,7 +34,11 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.compiled.coefficients import inflow_kernel, kernel_array
+from wind_vector_estimator.core.compiled.coefficients import (
+    inflow_kernel,
+    kernel_array,
+    new_hints,
+)
 from wind_vector_estimator.core.propeller.characteristic import (
     EDGE_TOLERANCE,
     INVERSE_MAX_ITERATIONS,
@@ -133,6 +137,8 @@ class InflowModel:
         self._c_ww, self._c_wq, self._c_qq = float(C[0, 0]), float(C[0, 1]), float(C[1, 1])
         self._std_cq = config.torque_coefficient_std
         self.correlation = config.observer_error.correlation()
+        # the compiled path's segment hints (a cache: they never change a number)
+        self.hints = new_hints(len(self.cq.curves))
         self._constants = np.array([
             config.min_speed, self._scale, self._D, self._c_ww, self._c_wq, self._c_qq,
             self._std_cq, self.correlation, config.saturation_slope, SLOPE_FLOOR,
@@ -186,7 +192,7 @@ class InflowModel:
                       status, p.levels, p.cubic, p.cubic_off, p.smooth, p.smooth_off,
                       p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
                       p.own_value, p.pair_value, p.smoothed, p.data_gap,
-                      INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE)
+                      INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE, self.hints)
         return Inflow(status.reshape(shape), *(row.reshape(shape) for row in out))
 
     def inflow_numpy(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:

@@ -556,7 +556,7 @@ class CounterTorqueObserver:
         s = np.array(self.s, dtype=float)
         out = np.empty((3, n))
         observer_kernel(kernel_array(u), kernel_array(y), s, self._coupling_arr, self._hu_arr,
-                        self._hy_arr, self._W, self._M_arr, out)
+                        self._hy_arr, self._W, self._M_arr, out, np.empty(len(s)))
         omega, q, prior_speed = out[0], out[1], out[2]
         self.s = s.tolist()
         self.last_input = float(u[-1])
