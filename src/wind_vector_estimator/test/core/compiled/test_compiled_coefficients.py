@@ -117,3 +117,22 @@ def test_packed_map_holds_every_curve(apce_9x75):
         assert np.array_equal(p.smooth[0, p.smooth_off[k]:p.smooth_off[k + 1]],
                               curve.smooth.x)
     assert p.smoothed and not pack(hand_written_two_speed()).smoothed
+
+
+def test_compiled_thrust_is_the_numpy_thrust(apce_9x75):
+    from wind_vector_estimator.core.rotor.thrust import ThrustConfig, ThrustModel
+
+    model = ThrustModel(ThrustConfig(apce_9x75[1], thrust_coefficient_std=2e-3))
+    rng = np.random.default_rng(5)
+    n = 20000
+    w = rng.uniform(-100.0, 1200.0, n)
+    J = rng.uniform(-0.2, 1.2, n)
+    var = rng.uniform(0.0, 4.0, n)
+    status = rng.integers(0, 7, n).astype(np.uint8)
+    w[:4] = NON_FINITE + [30.0]
+    for with_status in (status, None):
+        got = model.loads_batch(w, J, var, with_status)
+        want = model.loads_numpy(w, J, var, with_status)
+        assert list(got) == list(want)
+        for name in want:
+            assert np.array_equal(got[name], want[name]), name

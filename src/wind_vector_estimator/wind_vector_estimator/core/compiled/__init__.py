@@ -4,10 +4,14 @@
   inversion (method eq. 17) and the inflow of eqs. 16-17 over arrays, element by element.
 * :mod:`.observer`: the counter-torque observer's recursion (eqs. 13-15) over a run of
   regular samples.
+* :mod:`.estimator`: a rotor estimator's run of regular samples (gate, observer, inflow,
+  status), what ``RotorEstimator.process_batch`` runs.
+* :mod:`.thrust`: the rotor thrust and its variance (eqs. 2, T1, T2) over arrays.
 
-Every kernel is ``numba.njit(cache=True, nogil=True)``, without fastmath: IEEE arithmetic
-in the order the numpy paths use, so the results are theirs (bit for bit wherever the
-numpy path is a plain per-element loop). The compiled code is cached in ``__pycache__``
-beside this package; ``tools/bootstrap.py`` compiles it after the build (:mod:`.warmup`),
-so processes load it instead of compiling.
+Every kernel is ``numba.njit`` with the options of :data:`.coefficients.JIT` (cached, no
+GIL, no fastmath, no array reference counting): IEEE arithmetic in the order the numpy
+and per-sample paths use, so the results are theirs (bit for bit where those are a plain
+per-element loop). The compiled code is cached in ``__pycache__`` beside this package;
+``tools/bootstrap.py`` compiles it after the build (:mod:`.warmup`), so processes load
+it instead of compiling it.
 """

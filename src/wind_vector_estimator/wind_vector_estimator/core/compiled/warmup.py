@@ -21,6 +21,7 @@ def warm() -> None:
         MotorParameters,
         ObserverConfig,
     )
+    from wind_vector_estimator.core.rotor.thrust import ThrustConfig, ThrustModel
 
     J = [0.0, 0.2, 0.4, 0.6, 0.8] * 2
     cq = CoefficientMap.from_arrays("torque_coefficient", J,
@@ -34,6 +35,12 @@ def warm() -> None:
         observer = CounterTorqueObserver(ObserverConfig(motor, measurement=measurement))
         observer.run_batch(np.array([0.85, 0.85]), np.array([261.8, 261.8]),
                            np.array([0.0, 0.26]))
+    cf = CoefficientMap.from_arrays("thrust_coefficient", J[:5], [0.12, 0.11, 0.09, 0.06, 0.02],
+                                    invertible=False)
+    thrust = ThrustModel(ThrustConfig(cf))
+    thrust.loads_batch(np.array([400.0, 10.0]), np.array([0.3, 0.0]), np.zeros(2),
+                       np.array([0, 2], dtype=np.uint8))
+    thrust.loads_batch(np.array([400.0]), np.array([0.3]), np.zeros(1))
     estimator = RotorEstimator(ObserverConfig(motor), InflowConfig(cq))
     t = 1e-3 * np.arange(3)
     estimator.process_batch(t, np.full(3, 0.85), np.full(3, 261.8), 261.8 * t)

@@ -38,6 +38,8 @@ from typing import ClassVar, NamedTuple
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.compiled.coefficients import kernel_array, new_hints
+from wind_vector_estimator.core.compiled.thrust import thrust_kernel
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 
@@ -111,6 +113,9 @@ class ThrustModel:
         self._std = config.thrust_coefficient_std
         self._var_q = config.counter_torque_variance
         self.unavailable = RotorLoads(0.0, UNOBSERVED_VARIANCE, 0.0, False, self._var_q)
+        self._constants = np.array([self._scale, self._D, self._std, config.min_speed,
+                                    UNOBSERVED_VARIANCE])
+        self._hints = None if self.cf is None else new_hints(len(self.cf.curves))
 
     def loads(self, angular_velocity: float, advance_ratio: float,
               inflow_velocity_variance: float, status: int = RotorStatus.OK) -> RotorLoads:
@@ -139,7 +144,28 @@ class ThrustModel:
 
     def loads_batch(self, angular_velocity, advance_ratio, inflow_velocity_variance,
                     status=None) -> dict[str, np.ndarray]:
-        """:meth:`loads` over arrays: a dict of arrays named as :class:`RotorLoads`."""
+        """:meth:`loads` over arrays: a dict of arrays named as :class:`RotorLoads`
+        (compiled: :func:`..compiled.thrust.thrust_kernel`, the arithmetic of
+        :meth:`loads_numpy` element by element)."""
+        w = kernel_array(angular_velocity)
+        size = len(w)
+        if self.cf is None:
+            return self.loads_numpy(w, advance_ratio, inflow_velocity_variance, status)
+        values = np.empty((3, size))
+        p = self.cf.packed
+        thrust_kernel(w, kernel_array(advance_ratio), kernel_array(inflow_velocity_variance),
+                      np.zeros(size, dtype=np.int64) if status is None else
+                      np.ascontiguousarray(status, dtype=np.int64).reshape(-1),
+                      status is not None, self._constants, p.levels, p.cubic, p.cubic_off,
+                      p.own, p.pair, self._hints, values)
+        return {"thrust": values[0], "thrust_variance": values[1],
+                "thrust_coefficient": values[2], "thrust_available": np.full(size, True),
+                "counter_torque_variance": np.full(size, self._var_q)}
+
+    def loads_numpy(self, angular_velocity, advance_ratio, inflow_velocity_variance,
+                    status=None) -> dict[str, np.ndarray]:
+        """:meth:`loads_batch` in numpy array operations (the reference of the compiled
+        kernel, which the tests compare it with)."""
         w = np.asarray(angular_velocity, dtype=float)
         J = np.asarray(advance_ratio, dtype=float)
         var_vp = np.asarray(inflow_velocity_variance, dtype=float)
