@@ -106,8 +106,8 @@ def test_batches_give_the_numbers_of_single_samples_and_the_period_decimates(ros
                      for r, ms in airflow.items()}
     batch_wind = [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
                   for m in fusion.pub.messages]
-    assert batch_airflow == single_airflow   # the same core, sample by sample: equal
-    assert batch_wind == single_wind
+    assert_rows_close(batch_airflow, single_airflow)  # the same core: equal to rounding
+    assert_rows_close(batch_wind, single_wind)
     # output_period 10 ms: the estimates at 0, 10, 20, ... ms, all N stamps fused
     assert [w[0] for w in batch_wind] == [k * 10_000_000 for k in range(N // 10)]
     assert sum(fusion.counts.values()) == N
@@ -120,10 +120,42 @@ def test_batches_give_the_numbers_of_single_samples_and_the_period_decimates(ros
         for m in batch_messages(i, 10):
             observers[r].on_batch(m)
     assert all(ms == [] for ms in airflow.values())
-    assert [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
-            for m in fusion.pub.messages] == single_wind
+    assert_rows_close(wind_rows(fusion), single_wind)
     for n in list(observers.values()) + [fusion]:
         n.destroy_node()
+
+    # the rotors' batches in turn, as a vehicle's drivers send them: each set of batches
+    # of the same stamps is fused as rows, the same estimates
+    for payload in (False, True):
+        observers, fusion, airflow = stack(ros, payload=payload)
+        for m1, m2 in zip(batch_messages(1, 10), batch_messages(2, 10), strict=True):
+            observers["rotor1"].on_batch(m1)
+            observers["rotor2"].on_batch(m2)
+        assert fusion.gate.aligned == 2 * N // 10 and fusion.gate.flushed == 0
+        assert_rows_close(wind_rows(fusion), single_wind)
+        assert sum(fusion.counts.values()) == N and fusion.received == {"rotor1": N,
+                                                                        "rotor2": N}
+        for n in list(observers.values()) + [fusion]:
+            n.destroy_node()
+
+
+def wind_rows(fusion):
+    return [(stamp_ns(m.header), m.speed, m.angle, m.speed_variance, m.status)
+            for m in fusion.pub.messages]
+
+
+def assert_rows_close(got, want):
+    """Rows of (stamp, numbers...): stamps equal, the numbers to rounding (the batch and
+    per-sample recursions sum in another order), so integers such as a status equal."""
+    if isinstance(want, dict):
+        assert list(got) == list(want)
+        for r in want:
+            assert_rows_close(got[r], want[r])
+        return
+    assert len(got) == len(want)
+    a, b = np.array(got, dtype=float), np.array(want, dtype=float)
+    np.testing.assert_array_equal(a[:, 0], b[:, 0])
+    np.testing.assert_allclose(a, b, rtol=1e-11, atol=1e-12)
 
 
 def test_a_malformed_batch_is_dropped_and_counted_not_a_crash(ros):

@@ -1,5 +1,7 @@
 import math
 
+import numpy as np
+
 from wind_msgs.msg import MotorState
 from wind_vector_estimator.ros.conversions import motor_sample
 
@@ -68,13 +70,23 @@ def test_estimates_round_trip_through_an_airflow_batch():
     """airflow_batch_msg then batch_estimates gives back each sample's estimate and loads."""
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate
     from wind_vector_estimator.core.rotor.thrust import RotorLoads
-    from wind_vector_estimator.ros.conversions import airflow_batch_msg, batch_estimates
+    from wind_vector_estimator.ros.conversions import (
+        EstimateBatch,
+        airflow_batch_msg,
+        batch_estimates,
+    )
 
     header = _batch(2).header
     ests = [RotorEstimate(k, 0.01 * k, 900.0 + k, 4.0 + k, 0.01, 0.3, 0.005, -0.01, 0.005,
                           0.07, 0.9) for k in range(2)]
     loads = [RotorLoads(1.5 + k, 0.02, 0.1, True, 1e-8) for k in range(2)]
-    msg = airflow_batch_msg(header, 7, [0, 1_000_000], ests, loads)
+    batch = EstimateBatch(
+        np.array([1_999_000_000, 2_000_000_000]),
+        {name: np.array(column) for name, column in zip(
+            RotorEstimate._fields, zip(*ests, strict=True), strict=True)},
+        {name: np.array(column) for name, column in zip(
+            RotorLoads._fields, zip(*loads, strict=True), strict=True)})
+    msg = airflow_batch_msg(header, 7, [0, 1_000_000], batch)
     out = list(batch_estimates(msg))
     assert [o[0] for o in out] == [1_999_000_000, 2_000_000_000]
     assert [o[1] for o in out] == ests

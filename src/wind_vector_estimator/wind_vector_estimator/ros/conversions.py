@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import math
 from array import array
-from collections.abc import Iterator, Sequence
+from collections.abc import Iterator
+from typing import NamedTuple
 
 import numpy as np
 from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
@@ -19,7 +20,7 @@ from wind_msgs.msg import (
 from wind_vector_estimator.core.fusion.base import WindSample
 from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 from wind_vector_estimator.core.rotor.thrust import RotorLoads
-from wind_vector_estimator.core.timebase import NS_PER_S, seconds_from_ns
+from wind_vector_estimator.core.timebase import NS_PER_S, seconds_from_ns_array
 from wind_vector_estimator.io.bag import twist_covariance
 
 
@@ -31,8 +32,11 @@ def set_stamp(header, ns: int) -> None:
     header.stamp.sec, header.stamp.nanosec = divmod(ns, NS_PER_S)
 
 
-def bus_voltage(value: float) -> float:
-    """A message's bus voltage [V] as the estimator takes it: 0 is unknown (NaN)."""
+def bus_voltage(value):
+    """A message's bus voltage [V] as the estimator takes it: 0 is unknown (NaN). A float,
+    or an array of them."""
+    if np.ndim(value):
+        return np.where(np.asarray(value, dtype=float) != 0.0, value, math.nan)
     return value if value != 0.0 else math.nan
 
 
@@ -46,65 +50,101 @@ class MalformedBatchError(ValueError):
     """A batch message whose arrays do not have one element per sample."""
 
 
-def batch_samples(msg) -> list[tuple[int, float, float, float, float, float]]:
-    """The samples of a MotorStateBatch, oldest first: (stamp [ns], t [s] as the observer
-    takes it, current [A], angular velocity [rad/s], angle [rad] (NaN without),
+class EstimateBatch(NamedTuple):
+    """One rotor's estimates of a batch of samples, as arrays (what a composed observer
+    hands the fusion, and what a RotorAirflowBatch carries)."""
+
+    stamps: np.ndarray                 # [ns], int64
+    estimates: dict[str, np.ndarray]   # named as RotorEstimate
+    loads: dict[str, np.ndarray]       # named as RotorLoads
+
+
+def _check_lengths(n: int, lengths: dict[str, int], note: str = "") -> None:
+    wrong = {k: v for k, v in lengths.items() if v != n}
+    if wrong:
+        raise MalformedBatchError(f"{n} stamp offsets but " + ", ".join(
+            f"{v} {k}" for k, v in wrong.items()) + note)
+
+
+def motor_batch_arrays(msg) -> tuple[np.ndarray, ...]:
+    """The samples of a MotorStateBatch as arrays: (stamps [ns] int64, t [s] as the
+    observer takes it, current [A], angular velocity [rad/s], angle [rad] (NaN without),
     voltage [V] (NaN if 0 or unknown)). t is computed exactly as for a MotorState, so
     a batch gives the numbers its samples would give one by one.
 
     Raises :class:`MalformedBatchError` if the arrays' lengths disagree."""
     n = len(msg.stamp_offset)
     angle, voltage = msg.angle, msg.voltage
-    lengths = {"current": len(msg.current), "angular_velocity": len(msg.angular_velocity),
-               "angle": len(angle) or n, "voltage": len(voltage) or n}
-    wrong = {k: v for k, v in lengths.items() if v != n}
-    if wrong:
-        raise MalformedBatchError(f"{n} stamp offsets but " + ", ".join(
-            f"{v} {k}" for k, v in wrong.items()) + " (angle and voltage may be empty)")
-    base = stamp_ns(msg.header)
-    nan = math.nan
-    angles = angle if len(angle) else [nan] * n
-    volts = [bus_voltage(v) for v in voltage] if len(voltage) else [nan] * n
-    return [(base + off, seconds_from_ns(base + off), c, w, a, v) for off, c, w, a, v in
-            zip(msg.stamp_offset, msg.current, msg.angular_velocity, angles, volts,
-                strict=True)]
+    _check_lengths(n, {"current": len(msg.current),
+                       "angular_velocity": len(msg.angular_velocity),
+                       "angle": len(angle) or n, "voltage": len(voltage) or n},
+                   " (angle and voltage may be empty)")
+    stamps = stamp_ns(msg.header) + np.asarray(msg.stamp_offset, dtype=np.int64)
+    return (stamps, seconds_from_ns_array(stamps), np.asarray(msg.current, dtype=float),
+            np.asarray(msg.angular_velocity, dtype=float),
+            np.asarray(angle, dtype=float) if len(angle) else np.full(n, math.nan),
+            bus_voltage(np.asarray(voltage, dtype=float)) if len(voltage) else
+            np.full(n, math.nan))
 
 
-def airflow_batch_msg(header, sequence: int, stamp_offset, estimates: Sequence[RotorEstimate],
-                      loads: Sequence[RotorLoads]) -> RotorAirflowBatch:
+def batch_samples(msg) -> list[tuple[int, float, float, float, float, float]]:
+    """:func:`motor_batch_arrays` per sample, oldest first: (stamp [ns], t [s], current
+    [A], angular velocity [rad/s], angle [rad], voltage [V])."""
+    return list(zip(*(a.tolist() for a in motor_batch_arrays(msg)), strict=True))
+
+
+def airflow_batch_msg(header, sequence: int, stamp_offset, batch: EstimateBatch
+                      ) -> RotorAirflowBatch:
     """The estimates (and loads) of a MotorStateBatch's samples as a RotorAirflowBatch."""
     msg = RotorAirflowBatch(header=header, sequence=sequence)
     msg.stamp_offset = array("q", stamp_offset)
-    columns = list(zip(*estimates, strict=True)) if estimates else \
-        [()] * len(RotorEstimate._fields)
-    msg.status = array("B", columns[0])
-    for name, column in zip(RotorEstimate._fields[1:], columns[1:], strict=True):
-        setattr(msg, name, array("d", column))
-    load_columns = list(zip(*loads, strict=True)) if loads else [()] * len(RotorLoads._fields)
-    for name, column in zip(RotorLoads._fields, load_columns, strict=True):
+    msg.status = array("B", np.asarray(batch.estimates["status"], dtype=np.uint8).tobytes())
+    for name in RotorEstimate._fields[1:]:
+        setattr(msg, name, array("d", np.asarray(batch.estimates[name], dtype=float).tobytes()))
+    for name in RotorLoads._fields:
+        column = np.asarray(batch.loads[name])
         if name == "thrust_available":
-            msg.thrust_available = bool(column[0]) if column else False
+            msg.thrust_available = bool(column[0]) if len(column) else False
         else:
-            setattr(msg, name, array("d", column))
+            setattr(msg, name, array("d", column.astype(float).tobytes()))
     return msg
+
+
+def estimate_batch(msg: RotorAirflowBatch) -> EstimateBatch:
+    """The arrays of a RotorAirflowBatch. Raises :class:`MalformedBatchError` if their
+    lengths disagree."""
+    n = len(msg.stamp_offset)
+    columns = {name: getattr(msg, name) for name in (*RotorEstimate._fields, "thrust",
+                                                      "thrust_variance", "thrust_coefficient",
+                                                      "counter_torque_variance")}
+    _check_lengths(n, {k: len(v) for k, v in columns.items()})
+    estimates = {name: np.asarray(columns[name], dtype=float)
+                 for name in RotorEstimate._fields[1:]}
+    estimates = {"status": np.asarray(columns["status"], dtype=np.uint8), **estimates}
+    loads = {name: np.asarray(columns[name], dtype=float) for name in RotorLoads._fields
+             if name != "thrust_available"}
+    loads["thrust_available"] = np.full(n, bool(msg.thrust_available))
+    stamps = stamp_ns(msg.header) + np.asarray(msg.stamp_offset, dtype=np.int64)
+    return EstimateBatch(stamps, estimates, loads)
+
+
+def batch_rows(batch: EstimateBatch) -> Iterator[tuple[int, RotorEstimate, tuple]]:
+    """Per sample of an :class:`EstimateBatch`: (stamp [ns], RotorEstimate, (thrust,
+    thrust_variance, counter_torque_variance))."""
+    e, loads = batch.estimates, batch.loads
+    columns = [e[name].tolist() for name in RotorEstimate._fields]
+    load_columns = [loads[name].tolist() for name in ("thrust", "thrust_variance",
+                                                       "counter_torque_variance")]
+    for ns, row, f, vf, vq in zip(batch.stamps.tolist(), zip(*columns, strict=True),
+                                  *load_columns, strict=True):
+        yield ns, RotorEstimate(*row), (f, vf, vq)
 
 
 def batch_estimates(msg: RotorAirflowBatch) -> Iterator[tuple[int, RotorEstimate, tuple]]:
     """Per sample of a RotorAirflowBatch: (stamp [ns], RotorEstimate, (thrust,
     thrust_variance, counter_torque_variance)). Raises :class:`MalformedBatchError` if the
     arrays' lengths disagree."""
-    n = len(msg.stamp_offset)
-    fields = [getattr(msg, name) for name in RotorEstimate._fields]
-    loads = [msg.thrust, msg.thrust_variance, msg.counter_torque_variance]
-    wrong = [name for name, column in zip((*RotorEstimate._fields, "thrust", "thrust_variance",
-                                           "counter_torque_variance"), fields + loads,
-                                          strict=True) if len(column) != n]
-    if wrong:
-        raise MalformedBatchError(f"{n} stamp offsets but {', '.join(wrong)} of other lengths")
-    base = stamp_ns(msg.header)
-    for off, row, f, vf, vq in zip(msg.stamp_offset, zip(*fields, strict=True), *loads,
-                                   strict=True):
-        yield base + off, RotorEstimate(*row), (f, vf, vq)
+    return batch_rows(estimate_batch(msg))
 
 
 def airflow_msg(est: RotorEstimate, header, sequence: int,

@@ -99,3 +99,39 @@ def test_a_held_wind_sample_reuses_the_last_force():
     f, c = out.drag.force_one(v, cov)
     np.testing.assert_array_equal(again[1], f)
     np.testing.assert_array_equal(again[2], c)
+
+
+def test_aligned_rows_give_the_wrench_of_each_stamp_and_check_the_numbers():
+    """wrench_aligned (every rotor's loads at every stamp, the fusion's aligned batches)
+    equals add() of each sample then wrench_at() of the rows asked for, non-finite loads
+    and a negative variance included (INVALID, no load, unobserved)."""
+    rng = np.random.default_rng(3)
+    stamps = np.arange(1, 11, dtype=np.int64) * 1000
+    rotors = {r: {"status": np.full(10, RotorStatus.OK, dtype=np.uint8),
+                  "thrust": rng.uniform(1.0, 3.0, 10), "thrust_variance": np.full(10, 0.01),
+                  "counter_torque": rng.uniform(0.01, 0.03, 10),
+                  "counter_torque_variance": np.full(10, 1e-6),
+                  "thrust_available": np.ones(10, bool)} for r in ("a", "b")}
+    rotors["b"]["thrust"][3] = np.nan
+    rotors["a"]["counter_torque_variance"][6] = -1.0
+    rotors["b"]["status"][8] = RotorStatus.SATURATED
+    per_sample = VehicleOutputs(GEOMETRY, None)
+    add(per_sample, "a", 500, 9.0)  # an older stamp still buffered: dropped by both
+    rows = [0, 3, 6, 8, 9]
+    want = []
+    for k, s in enumerate(stamps.tolist()):
+        for r in ("a", "b"):
+            x = rotors[r]
+            per_sample.add(r, s, int(x["status"][k]), x["thrust"][k], x["thrust_variance"][k],
+                           x["counter_torque"][k], x["counter_torque_variance"][k], True)
+        if k in rows:
+            want.append(per_sample.wrench_at(s))
+    aligned = VehicleOutputs(GEOMETRY, None)
+    add(aligned, "a", 500, 9.0)
+    status, w, cov = aligned.wrench_aligned(stamps, rotors, np.array(rows))
+    assert status.tolist() == [s for s, _, _ in want]
+    assert status[1] == status[2] == WrenchStatus.INVALID and status[3] == WrenchStatus.DEGRADED
+    np.testing.assert_allclose(w, [x for _, x, _ in want], rtol=1e-14, atol=1e-15)
+    np.testing.assert_allclose(cov, [c for _, _, c in want], rtol=1e-14, atol=1e-18)
+    assert np.isfinite(w).all() and aligned.last_wrench[0] == want[-1][0]
+    assert aligned._pending == {}  # noqa: SLF001 - nothing left buffered

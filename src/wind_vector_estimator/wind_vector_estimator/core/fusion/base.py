@@ -218,9 +218,14 @@ def add_direction(out: dict[str, np.ndarray]) -> None:
 
 def last_sample(out: dict[str, np.ndarray]) -> WindSample:
     """The last row of batch outputs as a :class:`WindSample`."""
+    return sample_at(out, -1)
+
+
+def sample_at(out: dict[str, np.ndarray], k: int) -> WindSample:
+    """Row ``k`` of batch outputs as a :class:`WindSample`."""
     values = {}
     for name in WindSample._fields:
-        x = out[name][-1]
+        x = out[name][k]
         values[name] = tuple(x.tolist()) if np.ndim(x) else (
             int(x) if name in ("status", "rotors_used") else float(x))
     return WindSample(**values)

@@ -3,9 +3,10 @@
 Pairs the fused rotors' estimates by stamp (:mod:`pairing`), restarts when the stamps
 jump back by more than ``restart_jump`` (a new run, e.g. a simulator restart), reports
 a silent rotor as STALE, runs the fusion method and the optional speed notch. The
-fusion node calls :meth:`WindPipeline.on_estimate` per rotor estimate; wind_replay
-calls :meth:`WindPipeline.run_batch` on a log's aligned rows. Both are the same rules
-and give the same numbers.
+fusion node calls :meth:`WindPipeline.on_estimate` per rotor estimate, or
+:meth:`WindPipeline.fuse_aligned` on every rotor's batch of the same stamps
+(:mod:`batch_gate`); wind_replay calls :meth:`WindPipeline.run_batch` on a log's aligned
+rows. All are the same rules and give the same numbers.
 """
 
 from __future__ import annotations
@@ -154,6 +155,40 @@ class WindPipeline:
                     "stale": f"no samples from {rotors} for more than "
                              f"{self.config.stale_timeout:g} s"}[event.reason]
                 out.append((event.stamp, self.held(WindStatus.STALE)))
+        return out
+
+    # ------------------------------------------------------------ aligned batches
+    def idle(self) -> bool:
+        """No rotor's sample waits for a partner in the pairing."""
+        return not any(self.pairer.pending.values())
+
+    def can_fuse_aligned(self, stamps: np.ndarray) -> bool:
+        """Can every rotor's estimates at ``stamps`` [ns] (increasing) be fused as rows
+        (:meth:`fuse_aligned`), giving what :meth:`on_estimate` would give sample by sample?
+        Yes when no sample waits for a partner, the stamps come after the last emitted
+        one, and no rotor's stamps jump back (which the per-sample rules handle)."""
+        p = self.pairer
+        if not len(stamps) or not self.idle():
+            return False
+        first = int(stamps[0])
+        if p.last_emitted is not None and first <= p.last_emitted:
+            return False
+        return all(n is None or n - first <= self.restart_jump_ns for n in p.newest.values())
+
+    def fuse_aligned(self, stamps: np.ndarray, estimates: Sequence[dict[str, np.ndarray]],
+                     arrivals: Sequence[float]) -> dict[str, np.ndarray]:
+        """The wind at ``stamps`` [ns] of every fused rotor's estimates there (one dict of
+        arrays per rotor, in the configured order, arrived at ``arrivals`` [s]), through
+        :meth:`run_batch`; the pairing then stands as if each sample had been added (only
+        when :meth:`can_fuse_aligned`)."""
+        out = self.run_batch(stamps, estimates)
+        p = self.pairer
+        if p.first_stamp is None:
+            p.first_stamp, p.first_arrival = int(stamps[0]), min(arrivals)
+        for rotor, now in zip(self.config.rotors, arrivals, strict=True):
+            p.arrived[rotor] = now
+            p.newest[rotor] = int(stamps[-1])
+        p.paired += len(stamps)
         return out
 
     # ---------------------------------------------------------------------- batch

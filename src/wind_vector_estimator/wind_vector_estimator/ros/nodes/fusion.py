@@ -1,11 +1,12 @@
 """fusion_node: pairs the rotors' airflow estimates by stamp and publishes the wind.
 
 Subscribes ``<rotor>/airflow`` (wind_msgs/RotorAirflow) and ``<rotor>/airflow/batch``
-(wind_msgs/RotorAirflowBatch, several samples per message: each sample is taken as a
-RotorAirflow would be) of the rotors named by ``rotors`` (all of ``rotor_names`` when
-empty); publishes, in stamp order (with ``output_period`` > 0 only the estimate of the
-first stamp at or after each multiple of ``output_period`` on every output below;
-every stamp is still fused):
+(wind_msgs/RotorAirflowBatch, several samples per message: when every fused rotor's batch
+has the same stamps they are fused together as rows, otherwise each sample is taken as a
+RotorAirflow would be; the same numbers to rounding) of the rotors named by ``rotors``
+(all of ``rotor_names`` when empty); publishes, in stamp order (with ``output_period``
+> 0 only the estimate of the first stamp at or after each multiple of ``output_period``
+on every output below; every stamp is still fused):
 
 * ``wind`` (wind_msgs/WindEstimate), one per set of samples with equal stamps (one from
   each fused rotor);
@@ -35,6 +36,7 @@ from __future__ import annotations
 import sys
 import time
 
+import numpy as np
 from geometry_msgs.msg import TwistWithCovarianceStamped, WrenchStamped
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
@@ -54,13 +56,17 @@ from wind_vector_estimator.config.build import (
     rotor_geometry,
 )
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
+from wind_vector_estimator.core.fusion.base import sample_at
+from wind_vector_estimator.core.fusion.batch_gate import Aligned, BatchGate, HeldBatch
 from wind_vector_estimator.core.fusion.output_period import OutputPeriod
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.ros.conversions import (
+    EstimateBatch,
     MalformedBatchError,
-    batch_estimates,
+    batch_rows,
+    estimate_batch,
     force_msgs,
     rotor_estimate,
     stamp_ns,
@@ -95,6 +101,7 @@ class FusionNode(Node):
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
+        self.gate = BatchGate(self.config.rotors)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -136,31 +143,65 @@ class FusionNode(Node):
         middleware received it (``info``: rclpy's MessageInfo), not when this callback
         runs: a fusion busy with a backlog must not take a rotor whose messages wait in
         its queue for a silent one. Wired directly (composed mode): now."""
+        self._take_held(self.gate.flush())  # batches held before it go first
         self._take(rotor, stamp_ns(msg.header), rotor_estimate(msg), msg.thrust,
                    msg.thrust_variance, msg.counter_torque_variance, msg.thrust_available,
                    arrival(info))
 
     def on_airflow_batch(self, rotor: str, msg: RotorAirflowBatch, info=None) -> None:
-        """A batch of one rotor's estimates: each sample as :meth:`on_airflow` takes a
-        RotorAirflow (all with the batch's arrival time)."""
+        """A batch of one rotor's estimates, as :meth:`on_estimates` takes them (all with
+        the batch's arrival time)."""
         try:
-            samples = list(batch_estimates(msg))
+            batch = estimate_batch(msg)
         except MalformedBatchError as exc:
             self.malformed += 1
             self.core.last_error = f"{rotor}: batch {msg.sequence} dropped: {exc}"
             self.get_logger().error(self.core.last_error, throttle_duration_sec=5.0)
             return
-        self.on_estimates(rotor, (samples, msg.thrust_available), arrival(info))
+        self.on_estimates(rotor, batch, arrival(info))
 
-    def on_estimates(self, rotor: str, payload, now: float | None = None) -> None:
+    def on_estimates(self, rotor: str, batch: EstimateBatch, now: float | None = None
+                     ) -> None:
         """A batch of one rotor's estimates as numbers (composed mode: the observer's
-        payload, no message): ([(stamp [ns], RotorEstimate, (thrust, thrust_variance,
-        counter_torque_variance))], thrust_available)."""
-        samples, available = payload
+        payload, no message). When every fused rotor has sent a batch of the same stamps
+        they are fused together as rows (:mod:`core.fusion.batch_gate`); otherwise each
+        sample is paired as a RotorAirflow would be."""
         now = arrival(None) if now is None else now
-        for ns, est, (thrust, thrust_variance, torque_variance) in samples:
-            self._take(rotor, ns, est, thrust, thrust_variance, torque_variance, available,
-                       now)
+        got = self.gate.add(HeldBatch(rotor, batch.stamps, batch, now), self.core.idle())
+        if isinstance(got, Aligned):
+            if self.core.can_fuse_aligned(got.stamps):
+                self._fuse_aligned(got)
+                return
+            got = list(got.batches)
+        self._take_held(got)
+
+    def _take_held(self, held: list[HeldBatch]) -> None:
+        for b in held:
+            available = bool(b.item.loads["thrust_available"].all())
+            for ns, est, (thrust, thrust_variance, torque_variance) in batch_rows(b.item):
+                self._take(b.rotor, ns, est, thrust, thrust_variance, torque_variance,
+                           available, b.now)
+
+    def _fuse_aligned(self, aligned: Aligned) -> None:
+        """Every rotor's batch at the same stamps: fused as rows; the due stamps out."""
+        stamps = aligned.stamps
+        restarts = self.core.restarts
+        wind = self.core.fuse_aligned(stamps, [b.item.estimates for b in aligned.batches],
+                                      [b.now for b in aligned.batches])
+        for b in aligned.batches:
+            self.received[b.rotor] += len(stamps)
+        for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
+            self.counts[WindStatus(int(status))] += int(n)
+        due = [k for k, ns in enumerate(stamps.tolist()) if self.output.due(ns)]
+        wrench = None
+        if self.wrench_pubs is not None:
+            wrench = self.vehicle.wrench_aligned(stamps, {
+                b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches}, due)
+        for j, k in enumerate(due):
+            self._publish_due(sample_at(wind, k), int(stamps[k]), None if wrench is None else
+                              (int(wrench[0][j]), wrench[1][j], wrench[2][j]))
+        if self.core.restarts != restarts:
+            self.get_logger().warning("stamps jumped back: the fusion restarted")
 
     def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
               counter_torque_variance: float, thrust_available: bool, now: float) -> None:
@@ -175,12 +216,20 @@ class FusionNode(Node):
             self.get_logger().warning("stamps jumped back: the fusion restarted")
 
     def publish(self, sample, ns: int) -> None:
+        """One fused sample at ``ns``: counted, and published if due (output_period)."""
         self.counts[WindStatus(sample.status)] += 1
         if not self.output.due(ns):
             return
-        self.pub.publish(wind_msg(sample, ns, self.frame))
+        wrench = None
         if self.wrench_pubs is not None:
             wrench = self.vehicle.wrench_at(ns, sample.status == WindStatus.STALE)
+        self._publish_due(sample, ns, wrench)
+
+    def _publish_due(self, sample, ns: int, wrench) -> None:
+        """The wind, twist, wrench (given: (status, wrench, covariance)) and force of one
+        published stamp."""
+        self.pub.publish(wind_msg(sample, ns, self.frame))
+        if wrench is not None:
             for pub, msg in zip(self.wrench_pubs, wrench_msgs(*wrench, ns, self.frame),
                                 strict=True):
                 pub.publish(msg)
@@ -215,6 +264,8 @@ class FusionNode(Node):
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
         values["published"] = str(self.published)
         values["malformed batches"] = str(self.malformed)
+        values["batches fused as rows"] = str(self.gate.aligned)
+        values["batches paired per sample"] = str(self.gate.flushed)
         values["paired"] = str(pairer.paired)
         values.update({f"unpaired {r}": str(n) for r, n in pairer.unpaired.items()})
         values.update({f"late {r}": str(n) for r, n in pairer.late.items()})

@@ -6,10 +6,10 @@ sample, with the sample's stamp, frame and sequence, and the rotor's thrust
 (:mod:`core.rotor.thrust`). It also subscribes ``motor_state/batch``
 (wind_msgs/MotorStateBatch: several consecutive samples per message, e.g. 10 every
 10 ms) and publishes the estimates of each batch as one ``airflow/batch``
-(wind_msgs/RotorAirflowBatch): the same core, sample by sample, the same numbers; a
-tenth of the messages. A batch whose arrays disagree in length is dropped with an
-error (counted in the diagnostics). The rotor is the last token
-of the namespace unless parameter ``rotor`` names it. Parameters: the rig and the
+(wind_msgs/RotorAirflowBatch): the core's batch path, the numbers of the samples one by
+one (to rounding); a tenth of the messages. A batch whose arrays disagree in length is
+dropped with an error (counted in the diagnostics). The rotor is the last token of the
+namespace unless parameter ``rotor`` names it. Parameters: the rig and the
 rotor's (``<rotor>.*``), and the observer's (see README / ``config.schema``).
 """
 
@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import sys
 
+import numpy as np
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
@@ -27,10 +28,11 @@ from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
 from wind_vector_estimator.ros.conversions import (
+    EstimateBatch,
     MalformedBatchError,
     airflow_batch_msg,
     airflow_msg,
-    batch_samples,
+    motor_batch_arrays,
     motor_sample,
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
@@ -87,31 +89,26 @@ class ObserverNode(Node):
         self.outlet.emit(airflow_msg(est, msg.header, msg.sequence, loads))
 
     def on_batch(self, msg: MotorStateBatch) -> None:
-        """A batch of samples: each through the core as :meth:`on_sample` would take it,
-        the estimates out as one RotorAirflowBatch."""
+        """A batch of samples through the core's batch path (the numbers of the samples
+        one by one, to rounding), the estimates out as one RotorAirflowBatch."""
         try:
-            samples = batch_samples(msg)
+            stamps, t, current, omega, angle, voltage = motor_batch_arrays(msg)
         except MalformedBatchError as exc:
             self.malformed += 1
             self.last_error = f"batch {msg.sequence} dropped: {exc}"
             self.get_logger().error(self.last_error, throttle_duration_sec=5.0)
             return
         self.batches += 1
-        process, loads_of, counts = self.estimator.process, self.thrust.loads, self.counts
-        estimates, loads = [], []
-        for _, t, current, omega, angle, voltage in samples:
-            est = process(t, current, omega, angle, voltage)
-            counts[est.status] += 1
-            estimates.append(est)
-            loads.append(loads_of(est.angular_velocity, est.advance_ratio,
-                                  est.inflow_velocity_variance, est.status))
+        est = self.estimator.process_batch(t, current, omega, angle, voltage)
+        for status, n in enumerate(np.bincount(est["status"], minlength=len(self.counts))):
+            self.counts[status] += int(n)
+        loads = self.thrust.loads_batch(est["angular_velocity"], est["advance_ratio"],
+                                        est["inflow_velocity_variance"], est["status"])
         # composed, the fusion takes the numbers (payload); a message is built for the topic
         # (and message sinks) only
-        payload = ([(s[0], e, (f.thrust, f.thrust_variance, f.counter_torque_variance))
-                    for s, e, f in zip(samples, estimates, loads, strict=True)],
-                   self.thrust.cf is not None)
-        self.batch_outlet.emit_lazy(payload, lambda: airflow_batch_msg(
-            msg.header, msg.sequence, msg.stamp_offset, estimates, loads))
+        batch = EstimateBatch(stamps, est, loads)
+        self.batch_outlet.emit_lazy(batch, lambda: airflow_batch_msg(
+            msg.header, msg.sequence, msg.stamp_offset, batch))
 
     def report(self):
         """(level, message, key/values) for /diagnostics."""
