@@ -1,6 +1,7 @@
 """The observer and fusion nodes take batches as they take single samples, and the
 fusion's output_period publishes one estimate per period of stamp time."""
 
+import math
 from array import array
 
 import numpy as np
@@ -8,9 +9,10 @@ import pytest
 import rclpy
 
 from wind_msgs.msg import MotorState, MotorStateBatch
+from wind_vector_estimator.core.status import WindStatus
 from wind_vector_estimator.ros.conversions import batch_estimates, set_stamp, stamp_ns
 
-N = 400
+N = 1500
 
 
 @pytest.fixture
@@ -25,10 +27,11 @@ def ros(ros_domain_id, paper_params, tmp_path):
 
 
 def samples(rotor: int):
-    """N samples of a rotor spinning up at 1 kHz (current, speed, encoder angle)."""
+    """N samples of a rotor at a steady 2500 rpm in an airflow (current, speed, encoder
+    angle; a small ripple on the current): the rotors converge and the wind is fused."""
     k = np.arange(N)
-    omega = 500.0 + 0.5 * k + 3.0 * rotor
-    return 0.4 + 0.001 * k, omega, np.cumsum(omega) * 1e-3
+    omega = np.full(N, 2500 * math.pi / 30)
+    return 0.2 + 0.02 * rotor + 0.002 * np.sin(0.05 * k), omega, np.cumsum(omega) * 1e-3
 
 
 def per_sample_messages(rotor: int):
@@ -131,10 +134,11 @@ def test_batches_give_the_numbers_of_single_samples_and_the_period_decimates(ros
         for m1, m2 in zip(batch_messages(1, 10), batch_messages(2, 10), strict=True):
             observers["rotor1"].on_batch(m1)
             observers["rotor2"].on_batch(m2)
-        assert fusion.gate.aligned == 2 * N // 10 and fusion.gate.flushed == 0
+        assert fusion.core.gate.aligned == 2 * N // 10 and fusion.core.gate.flushed == 0
         assert_rows_close(wind_rows(fusion), single_wind)
         assert sum(fusion.counts.values()) == N and fusion.received == {"rotor1": N,
                                                                         "rotor2": N}
+        assert fusion.counts[WindStatus.OK] > N // 2   # fused numbers, not held ones
         for n in list(observers.values()) + [fusion]:
             n.destroy_node()
 

@@ -1,27 +1,30 @@
 """Batches of the same stamps from every rotor, fused at once.
 
 A vehicle's motor drivers (or its simulator) sample every rotor at the same instants, so
-in the usual case each fused rotor sends a batch with the same stamps. The fusion node
+in the usual case each fused rotor sends batches with the same stamps. The fusion node
 then fuses those rows together through the vectorised core (``WindPipeline
 .fuse_aligned``, the arithmetic wind_replay runs) instead of pairing and fusing one
-sample at a time. :class:`BatchGate` holds at most one batch per rotor until every rotor
-has sent one:
+sample at a time. :class:`BatchGate` queues each rotor's batches, in arrival order:
 
-* every fused rotor's batch has arrived, all with the same stamps: they are *aligned*,
-  fused as rows (if the pipeline can take them so: see ``WindPipeline.can_fuse_aligned``);
-* anything else (a rotor sends a second batch before the others sent theirs, stamps that
-  differ, a pipeline with samples waiting for a partner, a per-sample message): the held
-  batches are *flushed*, in the order they arrived, to the per-sample pairing
-  (:mod:`pairing`), whose rules (gaps, STALE rotors, late samples, restarts) decide.
+* when every fused rotor's oldest queued batch has the same stamps, those batches are
+  *aligned*: fused as rows (if the pipeline can take them so: see
+  ``WindPipeline.can_fuse_aligned``), and the next ones are tried;
+* anything else flushes every queued batch, in arrival order, to the per-sample pairing
+  (:mod:`pairing`), whose rules (gaps, STALE rotors, full buffers, late samples,
+  restarts) decide: oldest batches with different stamps (a lost batch, or drivers
+  that batch differently), a pipeline with samples waiting for a partner, a batch whose
+  stamps do not increase, a rotor that has queued more than ``max_pending`` samples, or
+  a rotor with nothing queued whose newest stamp lags the newest queued one by more than
+  ``stale_timeout`` and that has been silent for as long (arrival time): the pairing's
+  own limits, so that a rotor that stops is reported STALE when the pairing would.
 
 Both ways give the same estimates at the same stamps (to rounding: the vectorised and
-the per-sample recursions); the gate only chooses the faster one. A held batch waits for
-at most one batch period of another rotor: a rotor that stops publishing makes the
-others' next batches flush, and the pairing's STALE rule takes over.
+the per-sample recursions); the gate only chooses the faster one.
 """
 
 from __future__ import annotations
 
+from collections import deque
 from dataclasses import dataclass
 from typing import Any
 
@@ -47,40 +50,78 @@ class Aligned:
 
 
 class BatchGate:
-    """Hold one batch per rotor until all rotors' batches have the same stamps."""
+    """Queue each rotor's batches until every rotor's oldest one has the same stamps.
 
-    def __init__(self, rotors: tuple[str, ...]):
+    ``stale_timeout`` [s] and ``max_pending`` [samples] are the pairing's (the same
+    parameters)."""
+
+    def __init__(self, rotors: tuple[str, ...], stale_timeout: float = 1.0,
+                 max_pending: int = 2000):
         self.rotors = tuple(rotors)
-        self._held: dict[str, HeldBatch] = {}  # in arrival order
-        self.aligned = 0   # batches of all rotors fused as rows
+        self.stale_timeout = stale_timeout
+        self.max_pending = max_pending
+        self._queues: dict[str, deque[HeldBatch]] = {r: deque() for r in self.rotors}
+        self._order: list[HeldBatch] = []        # every queued batch, in arrival order
+        # per rotor, (arrival [s], newest stamp [ns]) of its last batch; and of the first
+        self._seen: dict[str, tuple[float, int]] = {}
+        self._first: tuple[float, int] | None = None
+        self.aligned = 0   # batches fused as rows
         self.flushed = 0   # batches sent to the per-sample pairing
 
     def flush(self) -> list[HeldBatch]:
-        """Everything held, in arrival order (for the per-sample pairing)."""
-        out = list(self._held.values())
-        self._held.clear()
+        """Everything queued, in arrival order (for the per-sample pairing)."""
+        out = self._order
+        self._order = []
+        for q in self._queues.values():
+            q.clear()
         self.flushed += len(out)
         return out
 
-    def add(self, batch: HeldBatch, idle: bool) -> Aligned | list[HeldBatch]:
+    def add(self, batch: HeldBatch, idle: bool) -> tuple[list[Aligned], list[HeldBatch]]:
         """Take ``batch``; ``idle``: the per-sample pairing has no sample waiting (only
-        then may rows be fused at once). Returns the aligned batches when the set is
-        complete, else the batches to give the per-sample pairing now (often none: the
-        batch is held)."""
+        then may rows be fused at once). Returns (the aligned sets now complete, oldest
+        first; then the batches to give the per-sample pairing, in arrival order). The
+        caller fuses each aligned set only while ``WindPipeline.can_fuse_aligned``, and
+        pairs the rest of them per sample before the flushed batches."""
         stamps = batch.stamps
-        if batch.rotor not in self.rotors:
-            return self.flush() + [batch]
         ordered = len(stamps) > 0 and bool(np.all(stamps[1:] > stamps[:-1]))
-        reference = next(iter(self._held.values())).stamps if self._held else None
-        if not idle or not ordered or batch.rotor in self._held or (
-                reference is not None and not np.array_equal(reference, stamps)):
-            out = self.flush()
-            self.flushed += 1
-            return out + [batch]
-        self._held[batch.rotor] = batch
-        if len(self._held) < len(self.rotors):
-            return []
-        batches = tuple(self._held[r] for r in self.rotors)
-        self._held.clear()
-        self.aligned += len(batches)
-        return Aligned(stamps, batches)
+        if self._first is None and ordered:
+            self._first = (batch.now, int(stamps[0]))
+        if ordered:
+            self._seen[batch.rotor] = (batch.now, int(stamps[-1]))
+        if batch.rotor not in self._queues or not idle or not ordered:
+            return [], self._flush_with(batch)
+        self._queues[batch.rotor].append(batch)
+        self._order.append(batch)
+        aligned = []
+        while all(self._queues.values()):
+            heads = [self._queues[r][0] for r in self.rotors]
+            if not all(np.array_equal(heads[0].stamps, h.stamps) for h in heads[1:]):
+                return aligned, self.flush()
+            for r in self.rotors:
+                self._queues[r].popleft()
+            self._order = [b for b in self._order if all(b is not h for h in heads)]
+            self.aligned += len(heads)
+            aligned.append(Aligned(heads[0].stamps, tuple(heads)))
+        if self._overdue(batch.now, int(stamps[-1])):
+            return aligned, self.flush()
+        return aligned, []
+
+    def _flush_with(self, batch: HeldBatch) -> list[HeldBatch]:
+        out = self.flush() + [batch]
+        self.flushed += 1
+        return out
+
+    def _overdue(self, now: float, newest: int) -> bool:
+        """Has a rotor queued more than max_pending samples, or is one with nothing
+        queued stale as the pairing has it (its newest stamp behind ``newest`` by more
+        than stale_timeout, and silent for as long)?"""
+        timeout_ns = self.stale_timeout * 1e9
+        for r, q in self._queues.items():
+            if q and sum(len(b.stamps) for b in q) > self.max_pending:
+                return True
+            if not q:
+                arrived, stamp = self._seen.get(r, self._first)
+                if now - arrived > self.stale_timeout and newest - stamp > timeout_ns:
+                    return True
+        return False

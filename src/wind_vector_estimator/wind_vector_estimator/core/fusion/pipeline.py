@@ -20,6 +20,7 @@ import numpy as np
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.fusion.base import WindSample, checked, checked_batch, hold_batch
+from wind_vector_estimator.core.fusion.batch_gate import Aligned, BatchGate, HeldBatch
 from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
 from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
 from wind_vector_estimator.core.fusion.paper_rls import PaperRlsConfig, PaperRlsFusion
@@ -91,6 +92,7 @@ class WindPipeline:
         self.pairer = SamplePairer(config.rotors, int(round(config.stale_timeout * NS_PER_S)),
                                    config.max_pending)
         self.restart_jump_ns = int(round(config.restart_jump * NS_PER_S))
+        self.gate = BatchGate(config.rotors, config.stale_timeout, config.max_pending)
         self.last_error = "none"
         self.restarts = 0
 
@@ -158,6 +160,23 @@ class WindPipeline:
         return out
 
     # ------------------------------------------------------------ aligned batches
+    def on_batch(self, batch: HeldBatch
+                 ) -> tuple[list[tuple[Aligned, dict[str, np.ndarray]]], list[HeldBatch]]:
+        """One rotor's batch in (``batch.item``: an object whose ``estimates`` are the dict
+        of arrays named as :class:`RotorEstimate`). Returns (the sets of every rotor's
+        batches of the same stamps fused as rows: [(set, wind arrays)], oldest first;
+        then the batches to take sample by sample with :meth:`on_estimate`, in order)
+        (:mod:`batch_gate`)."""
+        aligned, rest = self.gate.add(batch, self.idle())
+        fused = []
+        for k, a in enumerate(aligned):
+            if not self.can_fuse_aligned(a.stamps):
+                rest = [b for later in aligned[k:] for b in later.batches] + rest
+                break
+            fused.append((a, self.fuse_aligned(a.stamps, [b.item.estimates for b in a.batches],
+                                               [b.now for b in a.batches])))
+        return fused, rest
+
     def idle(self) -> bool:
         """No rotor's sample waits for a partner in the pairing."""
         return not any(self.pairer.pending.values())

@@ -57,7 +57,7 @@ from wind_vector_estimator.config.build import (
 )
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
 from wind_vector_estimator.core.fusion.base import sample_at
-from wind_vector_estimator.core.fusion.batch_gate import Aligned, BatchGate, HeldBatch
+from wind_vector_estimator.core.fusion.batch_gate import Aligned, HeldBatch
 from wind_vector_estimator.core.fusion.output_period import OutputPeriod
 from wind_vector_estimator.core.fusion.pipeline import WindPipeline
 from wind_vector_estimator.core.status import WindStatus
@@ -101,7 +101,6 @@ class FusionNode(Node):
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
-        self.gate = BatchGate(self.config.rotors)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -143,7 +142,7 @@ class FusionNode(Node):
         middleware received it (``info``: rclpy's MessageInfo), not when this callback
         runs: a fusion busy with a backlog must not take a rotor whose messages wait in
         its queue for a silent one. Wired directly (composed mode): now."""
-        self._take_held(self.gate.flush())  # batches held before it go first
+        self._take_held(self.core.gate.flush())  # batches held before it go first
         self._take(rotor, stamp_ns(msg.header), rotor_estimate(msg), msg.thrust,
                    msg.thrust_variance, msg.counter_torque_variance, msg.thrust_available,
                    arrival(info))
@@ -167,13 +166,10 @@ class FusionNode(Node):
         they are fused together as rows (:mod:`core.fusion.batch_gate`); otherwise each
         sample is paired as a RotorAirflow would be."""
         now = arrival(None) if now is None else now
-        got = self.gate.add(HeldBatch(rotor, batch.stamps, batch, now), self.core.idle())
-        if isinstance(got, Aligned):
-            if self.core.can_fuse_aligned(got.stamps):
-                self._fuse_aligned(got)
-                return
-            got = list(got.batches)
-        self._take_held(got)
+        fused, rest = self.core.on_batch(HeldBatch(rotor, batch.stamps, batch, now))
+        for aligned, wind in fused:
+            self._publish_aligned(aligned, wind)
+        self._take_held(rest)
 
     def _take_held(self, held: list[HeldBatch]) -> None:
         for b in held:
@@ -182,12 +178,9 @@ class FusionNode(Node):
                 self._take(b.rotor, ns, est, thrust, thrust_variance, torque_variance,
                            available, b.now)
 
-    def _fuse_aligned(self, aligned: Aligned) -> None:
-        """Every rotor's batch at the same stamps: fused as rows; the due stamps out."""
+    def _publish_aligned(self, aligned: Aligned, wind: dict) -> None:
+        """Every rotor's batch at the same stamps, fused as rows: the due stamps out."""
         stamps = aligned.stamps
-        restarts = self.core.restarts
-        wind = self.core.fuse_aligned(stamps, [b.item.estimates for b in aligned.batches],
-                                      [b.now for b in aligned.batches])
         for b in aligned.batches:
             self.received[b.rotor] += len(stamps)
         for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
@@ -200,8 +193,6 @@ class FusionNode(Node):
         for j, k in enumerate(due):
             self._publish_due(sample_at(wind, k), int(stamps[k]), None if wrench is None else
                               (int(wrench[0][j]), wrench[1][j], wrench[2][j]))
-        if self.core.restarts != restarts:
-            self.get_logger().warning("stamps jumped back: the fusion restarted")
 
     def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
               counter_torque_variance: float, thrust_available: bool, now: float) -> None:
@@ -264,8 +255,8 @@ class FusionNode(Node):
         values.update({f"received {r}": str(n) for r, n in self.received.items()})
         values["published"] = str(self.published)
         values["malformed batches"] = str(self.malformed)
-        values["batches fused as rows"] = str(self.gate.aligned)
-        values["batches paired per sample"] = str(self.gate.flushed)
+        values["batches fused as rows"] = str(self.core.gate.aligned)
+        values["batches paired per sample"] = str(self.core.gate.flushed)
         values["paired"] = str(pairer.paired)
         values.update({f"unpaired {r}": str(n) for r, n in pairer.unpaired.items()})
         values.update({f"late {r}": str(n) for r, n in pairer.late.items()})
