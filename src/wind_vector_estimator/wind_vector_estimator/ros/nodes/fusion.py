@@ -238,7 +238,9 @@ class FusionNode(Node):
         pairer = self.core.pairer
         self.get_logger().info(
             f"received {self.received}, paired {pairer.paired}, unpaired "
-            f"{pairer.unpaired}, late {pairer.late}, published {self.published} "
+            f"{pairer.unpaired}, late {pairer.late}, batches fused as rows "
+            f"{self.core.gate.aligned}, paired per sample {self.core.gate.flushed}, "
+            f"published {self.published} "
             f"({', '.join(f'{s.name} {n}' for s, n in self.counts.items() if n)})")
         return super().destroy_node()
 
