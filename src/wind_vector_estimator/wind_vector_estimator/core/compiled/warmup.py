@@ -37,6 +37,17 @@ def warm() -> None:
     estimator = RotorEstimator(ObserverConfig(motor), InflowConfig(cq))
     t = 1e-3 * np.arange(3)
     estimator.process_batch(t, np.full(3, 0.85), np.full(3, 261.8), 261.8 * t)
+    warm_fusion()
+
+
+def warm_fusion() -> None:
+    """The vector fusion's recursion (:mod:`.vector`), one and two samples."""
+    from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
+    from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+
+    fusion = VectorFusion(VectorConfig(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)), ("a", "b")))
+    fusion.update([RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0,
+                                 0.5)] * 2)
 
 
 if __name__ == "__main__":

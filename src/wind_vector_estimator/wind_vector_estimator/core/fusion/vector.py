@@ -60,15 +60,13 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.fusion import symmetric as sym
+from wind_vector_estimator.core.compiled import vector as compiled_vector
 from wind_vector_estimator.core.fusion.base import (
     EMPTY_SAMPLE,
     WindSample,
     direction,
-    direction_gradients,
-    first_order,
-    hold_batch,
     last_sample,
+    sample_at,
 )
 from wind_vector_estimator.core.fusion.base import held as held_sample
 from wind_vector_estimator.core.status import (
@@ -80,6 +78,13 @@ from wind_vector_estimator.core.status import (
 
 _MEASURED = tuple(int(s) for s in ROTOR_MEASURED)
 _UNUSABLE = tuple(int(s) for s in ROTOR_UNUSABLE)
+#: Is a status (0-255) a measurement / unusable? (the compiled recursion's tables)
+_MEASURED_TABLE = np.isin(np.arange(256), _MEASURED)
+_UNUSABLE_TABLE = np.isin(np.arange(256), _UNUSABLE)
+#: The estimate's fields the recursion reads.
+_KERNEL_FIELDS = ("status", "inflow_velocity", "inflow_velocity_variance",
+                  "inflow_velocity_noise_variance", "inflow_velocity_model_error",
+                  "inflow_velocity_correlation")
 #: A direction of q is observed when its information is at least this fraction of the
 #: best observed direction's (the rotors' axes span it well enough).
 RANK_TOLERANCE = 1e-2
@@ -178,14 +183,6 @@ def with_unobserved(cov_q: np.ndarray, unobserved: np.ndarray) -> np.ndarray:
     return P @ cov_q @ P + UNOBSERVED_VARIANCE * U
 
 
-def _project(C: np.ndarray, P: np.ndarray) -> np.ndarray:
-    """P C P of stacked symmetric C (n, 3, 3) and a symmetric P (3, 3), as two products
-    of (3n, 3) by (3, 3) (one BLAS call each, not one per matrix)."""
-    n = len(C)
-    CP = (C.reshape(3 * n, 3) @ P).reshape(n, 3, 3)
-    return (np.swapaxes(CP, 1, 2).reshape(3 * n, 3) @ P).reshape(n, 3, 3).swapaxes(1, 2)
-
-
 class VectorFusion:
     """The vector fusion per sample (:meth:`update`) and over arrays (:meth:`update_batch`)."""
 
@@ -200,7 +197,6 @@ class VectorFusion:
         self._w = np.array(config.sensitivity_gain)
         self._psi = np.array(config.sensitivity_phase)
         self.geometry_rank = span(self.A)[0]
-        self._AA = self.A[:, sym.UPPER[0]] * self.A[:, sym.UPPER[1]]  # a_i a_i', upper
         # The angle's plane: the first two rotors' (as the paper's alpha), if any.
         self._plane = None
         if self.n >= 2:
@@ -211,6 +207,9 @@ class VectorFusion:
                 nu = nu / np.linalg.norm(nu)
                 self._plane = (b, np.cross(nu, b))
         self._nullspace_cache: dict[int, tuple[int, np.ndarray]] = {}
+        self._bits = (1 << np.arange(self.n)).astype(np.int64)
+        self._plane_rows = np.array(self._plane) if self._plane is not None else \
+            np.zeros((0, 3))
         self._linear = config.linear
         self.reset()
 
@@ -315,6 +314,12 @@ class VectorFusion:
     # ------------------------------------------------------------------ per sample
     def update(self, estimates) -> WindSample:
         """Fuse the fused rotors' estimates (RotorEstimate, in the configured order)."""
+        if self._linear:  # the compiled recursion, one sample (as update_batch)
+            rows = {name: np.array([[getattr(e, name) for e in estimates]]) for name in
+                    _KERNEL_FIELDS}
+            rows["status"] = rows["status"].astype(np.uint8)
+            self.last = sample_at(self._run_linear(rows), 0)
+            return self.last
         lam = self._lam
         rho = np.array([e.inflow_velocity_correlation for e in estimates])
         use = [e.status in _MEASURED for e in estimates]
@@ -369,161 +374,59 @@ class VectorFusion:
 
     # ----------------------------------------------------------------------- batch
     def update_batch(self, estimates) -> dict[str, np.ndarray]:
-        """:meth:`update` over arrays (the rotors' dicts named as RotorEstimate).
-
-        In the linear case every rotor's terms lie along its axis: H_i = a_i, so
-        X_i = x_i a_i (x_i = sigma_i w_i), c_i = gamma_i a_i, m_i = beta_i a_i, and the sums
-        over the rotors are products with the table of the axes' outer products
-        a_i a_i' (upper triangles). The recursions are first-order filters over the
-        samples (:func:`first_order`, all those of one coefficient in one call)::
-
-            gamma_i = lambda rho_i gamma_i + x_i          beta_i = lambda beta_i + mu_i w_i
-            V_S = lambda^2 V_S + sum_i (2 lambda rho_i gamma_i,prev + x_i) x_i a_i a_i'
-            M R_m M' = (1 - r) sum_i beta_i^2 a_i a_i' + r (sum_i beta_i a_i)(...)'
-        """
+        """:meth:`update` over arrays (the rotors' dicts named as RotorEstimate): in the
+        linear case the compiled recursion of :mod:`..compiled.vector`, sample after
+        sample (the same as :meth:`update`, which runs it on one sample), else
+        :meth:`update` per sample."""
         if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
             return self._update_loop(estimates)
-        lam, n_r = self._lam, self.n
-
-        def rows(name):  # (n, N): one column per rotor
-            return np.column_stack([np.asarray(f[name], dtype=float) for f in estimates])
-
-        status = np.column_stack([np.asarray(f["status"]) for f in estimates])
-        n = len(status)
-        use = np.isin(status, _MEASURED)
-        used = use.any(axis=1)
-        z, rho = rows("inflow_velocity"), rows("inflow_velocity_correlation")
-        w = np.where(use, 1.0 / np.maximum(rows("inflow_velocity_variance"), MIN_VARIANCE),
-                     0.0)
-        x = np.sqrt(rows("inflow_velocity_noise_variance")) * w
-        A, AA, (J, K) = self.A, self._AA, sym.UPPER
-        decay = np.where(used, lam, 1.0)
-        # R (upper triangle), S and beta: filters of coefficient lambda over the samples
-        # that use a rotor (held elsewhere).
-        G = w @ AA
-        G[:, sym.DIAGONAL] += np.where(used, (1.0 - lam) * self._eps, 0.0)[:, None]
-        filtered = first_order(decay, np.concatenate(
-            (G, np.where(use, w * z, 0.0) @ A, rows("inflow_velocity_model_error") * w),
-            axis=1), np.concatenate((self.R[J, K], self.S, np.sum(self.m * A, axis=1))))
-        R, S, beta = filtered[:, :6], filtered[:, 6:9], filtered[:, 9:]
-        factor = sym.cholesky(R)
-        q = sym.solve(factor, S)
-        # The noise's memory gamma_i (coefficient lambda rho_i), rotors of one rho together.
-        gamma = np.empty((n, n_r))
-        coef = np.where(used[:, None], lam * rho, rho)
-        gamma0 = np.sum(self.c * A, axis=1)
-        todo = list(range(n_r))
-        while todo:
-            same = [j for j in todo if np.array_equal(coef[:, j], coef[:, todo[0]])]
-            todo = [j for j in todo if j not in same]
-            gamma[:, same] = first_order(coef[:, same[0]], x[:, same], gamma0[same])
-        prev = np.concatenate((gamma0[None], gamma[:-1]))
-        drive_V = np.where(used[:, None], ((2.0 * lam) * rho * prev + x) * x, 0.0) @ AA
-        VS = first_order(np.where(used, lam * lam, 1.0), drive_V, self.VS[J, K])
-        r_m = self.config.model_correlation
-        model = (1.0 - r_m) * ((beta * beta) @ AA)
-        if r_m:
-            total = beta @ A
-            model += r_m * total[:, J] * total[:, K]
-        cov_q = sym.sandwich(sym.inverse(factor), VS + model)
-        # The lag: innovations against the previous sample's estimate, averaged as S.
-        q_prev = np.concatenate((self.q[None], q[:-1]))
-        r = np.where(use, z - q_prev @ A.T, 0.0)                                 # (n, N)
-        D = first_order(decay, (w * r) @ A, self.D)
-        lag = sym.solve(factor, D)
-        tested = 2.0 * cov_q
-        tested[:, sym.DIAGONAL] += MIN_VARIANCE  # 2 Cov q + floor
-        # (2 Cov q may be indefinite by rounding where a direction is unobserved)
-        lagging = sym.quadratic(sym.cofactor_inverse(tested), lag) > LAG_GATE
-        if lagging.any():
-            cov_q[lagging] += lag[lagging][:, J] * lag[lagging][:, K]
-        masks = use.astype(np.int64) @ (1 << np.arange(n_r, dtype=np.int64))
-        out = self._outputs_batch(q, sym.full(cov_q), masks)
-        held = ~used
-        if held.any():
-            all_unusable = np.isin(status, _UNUSABLE).all(axis=1)
-            hold_batch(out, held, np.where(all_unusable, WindStatus.INVALID,
-                                           WindStatus.DEGRADED).astype(np.uint8), self.last)
-        if n:
-            self.q, self.R, self.S = q[-1].copy(), R[-1][sym.FULL], S[-1].copy()
-            self.VS = VS[-1][sym.FULL]
-            self.D = D[-1].copy()
-            self.c, self.m = gamma[-1][:, None] * A, beta[-1][:, None] * A
+        rows = {name: np.ascontiguousarray(np.column_stack(
+            [np.asarray(f[name], dtype=float) for f in estimates]))
+            for name in _KERNEL_FIELDS[1:]}
+        rows["status"] = np.ascontiguousarray(np.column_stack(
+            [np.asarray(f["status"]) for f in estimates]).astype(np.uint8))
+        out = self._run_linear(rows)
+        if len(out["status"]):
             self.last = last_sample(out)
         return out
 
-    def _outputs_batch(self, q, cov_q, masks) -> dict[str, np.ndarray]:
-        """:meth:`_publish` over arrays (observed and unobserved parts apart, as there).
-
-        The unobserved part of a row is 1e6 U, U constant for the rotors used (the mask):
-        its quadratic forms are taken per mask."""
-        n = len(q)
-        q = q.copy()  # the published estimate (the state stays as it is)
-        rank = np.zeros(n, dtype=int)
-        hidden = []  # (rows, U) of the masks with unobserved directions
-        single = n > 0 and bool((masks == masks[0]).all())
-        for mask in (masks[:1] if single else np.unique(masks)):
-            r, unobserved = self._observed(int(mask))
-            sel = slice(None) if single else masks == mask
+    def _run_linear(self, rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+        """The compiled linear recursion (:mod:`..compiled.vector`) over rows (n, N) named
+        as RotorEstimate; the state updated; the outputs named as WindSample."""
+        status = rows["status"]
+        n = len(status)
+        masks = _MEASURED_TABLE[status].astype(np.int64) @ self._bits
+        unobserved = np.zeros((n, 3, 3))
+        rank = np.full(n, 3, dtype=np.int64)
+        for mask in (masks[:1] if n and (masks == masks[0]).all() else np.unique(masks)):
+            r, U = self._projector(int(mask))
+            sel = masks == mask
             rank[sel] = r
-            if r < 3:
-                U = unobserved.T @ unobserved
-                P = np.eye(3) - U
-                cov_q[sel] = _project(cov_q[sel], P)
-                q[sel] = q[sel] - q[sel] @ U
-                hidden.append((sel, U))
-
-        observed = cov_q[:, sym.UPPER[0], sym.UPPER[1]]  # (n, 6)
-
-        def quadratic(g, C):  # g' C g of the observed part C = Cov q
-            return sym.quadratic(observed, g)
-
-        def hidden_quadratic(g):  # g' (1e6 U) g, 0 on rows without an unobserved part
-            total = np.zeros(len(g))
-            for sel, U in hidden:
-                gs = g[sel]
-                total[sel] = np.sum((gs @ (UNOBSERVED_VARIANCE * U)) * gs, axis=1)
-            return total
-
-        speed = np.linalg.norm(q, axis=1)
-        safe = np.where(speed > 0.0, speed, 1.0)
-        u = q / safe[:, None]
-        var_v = np.where(speed > 0.0, np.minimum(quadratic(u, cov_q) + hidden_quadratic(u),
-                                                 UNOBSERVED_VARIANCE), UNOBSERVED_VARIANCE)
-        if self._plane is None:
-            alpha, var_a = np.zeros(n), np.full(n, UNOBSERVED_VARIANCE)
-        else:
-            b, p = self._plane
-            x, y = q @ b, q @ p
-            r2 = x * x + y * y
-            g = (-y[:, None] * b + x[:, None] * p) / np.where(r2 < 1e-12, 1.0, r2)[:, None]
-            alpha = np.where(r2 < 1e-12, 0.0, np.arctan2(y, x))
-            var_a = np.where(r2 < 1e-12, UNOBSERVED_VARIANCE, np.minimum(
-                quadratic(g, cov_q) + hidden_quadratic(g), UNOBSERVED_VARIANCE))
-        published = cov_q.reshape(n, 9).copy()
-        for sel, U in hidden:
-            published[sel] += UNOBSERVED_VARIANCE * U.ravel()
-        out = {"speed": speed, "angle": alpha, "velocity": -q,
-               "velocity_covariance": published,
-               "speed_variance": var_v, "angle_variance": var_a,
-               "rotors_used": masks.astype(np.uint32)}
-        az, el, flat, g_az, g_el = direction_gradients(-q)
-        out["azimuth"], out["elevation"] = az, el
-        for name, g in (("azimuth_variance", g_az), ("elevation_variance", g_el)):
-            var = np.minimum(quadratic(g, cov_q), UNOBSERVED_VARIANCE)
-            if hidden:  # as direction() of the unobserved part, added and capped
-                var = np.minimum(var + np.minimum(hidden_quadratic(g), UNOBSERVED_VARIANCE),
-                                 UNOBSERVED_VARIANCE)
-            out[name] = np.where(flat, UNOBSERVED_VARIANCE, var)
-        partial = rank < self.geometry_rank
-        calm = ~partial & (speed <= self.config.dead_zone)
-        status = np.where(partial, WindStatus.PARTIAL,
-                          np.where(calm, WindStatus.NO_AIRFLOW, WindStatus.OK))
-        out["status"] = status.astype(np.uint8)
-        out["speed_variance"] = np.where(partial, UNOBSERVED_VARIANCE, out["speed_variance"])
-        for name in ("angle_variance", "azimuth_variance", "elevation_variance"):
-            out[name] = np.where(calm, UNOBSERVED_VARIANCE, out[name])
+            unobserved[sel] = U
+        last = self.last
+        before = np.array([last.speed, last.angle, *last.velocity, last.azimuth,
+                           last.elevation])
+        out = {"status": np.empty(n, dtype=np.uint8), "rotors_used": np.empty(n, np.uint32),
+               "velocity": np.empty((n, 3)), "velocity_covariance": np.empty((n, 9))}
+        for name in ("speed", "angle", "speed_variance", "angle_variance", "azimuth",
+                     "elevation", "azimuth_variance", "elevation_variance"):
+            out[name] = np.empty(n)
+        compiled_vector.run(
+            status, rows["inflow_velocity"], rows["inflow_velocity_variance"],
+            rows["inflow_velocity_noise_variance"], rows["inflow_velocity_model_error"],
+            rows["inflow_velocity_correlation"], _MEASURED_TABLE, _UNUSABLE_TABLE, self.A,
+            self._Rm, self._lam, self._eps, self.q, self.R, self.S, self.VS, self.c, self.m,
+            self.D, unobserved, rank, self.geometry_rank, float(self.config.dead_zone),
+            self._plane_rows, before, out["status"], out["rotors_used"], out["speed"],
+            out["angle"], out["velocity"], out["velocity_covariance"], out["speed_variance"],
+            out["angle_variance"], out["azimuth"], out["elevation"], out["azimuth_variance"],
+            out["elevation_variance"])
         return out
+
+    def _projector(self, mask: int) -> tuple[int, np.ndarray]:
+        """(rank, U = projector on the unobserved directions) of the rotors in ``mask``."""
+        rank, unobserved = self._observed(mask)
+        return rank, (unobserved.T @ unobserved if rank < 3 else np.zeros((3, 3)))
 
     def _update_loop(self, estimates) -> dict[str, np.ndarray]:
         from wind_vector_estimator.core.rotor.estimator import RotorEstimate

@@ -1,0 +1,264 @@
+"""The linear vector fusion (w = 1, psi = 0 for every rotor), compiled: one sample after
+the other, the arithmetic of :mod:`..fusion.vector` (its docstring has the equations).
+
+Per sample, with the rotors used now (status OK) and x_i = sigma_i w_i a_i::
+
+    R = lambda R + (1 - lambda) eps I + sum_i w_i a_i a_i'      S = lambda S + sum_i w_i z_i a_i
+    D = lambda D + sum_i w_i (z_i - a_i . q_prev) a_i
+    V_S = lambda^2 V_S + lambda sum_i rho_i (c_i x_i' + x_i c_i') + sum_i x_i x_i'
+    c_i = lambda rho_i c_i + x_i       m_i = lambda m_i + mu_i w_i a_i
+    q = R^-1 S     Cov q = R^-1 (V_S + M R_m M') R^-1 (+ d d' where the lag d = R^-1 D
+    fails the gate d' (2 Cov q + floor)^-1 d <= LAG_GATE)
+
+R^-1 through its Cholesky factor (as :mod:`..fusion.symmetric`); a sample with no rotor
+used keeps R, S, D, V_S and m, moves the noise memories on (c_i = rho_i c_i) and holds
+the last numbers (DEGRADED, or INVALID when no rotor has any information). The outputs
+(:meth:`..fusion.vector.VectorFusion._publish`): the observed part of q and Cov q, the
+unobserved directions (``unobserved``: the projector U of each sample's rotors, and the
+rank they span) at 1e6; speed, airflow angle in the plane (b, p), azimuth, elevation and
+their variances; PARTIAL and NO_AIRFLOW as there.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba
+import numpy as np
+
+from wind_vector_estimator.core.compiled.coefficients import JIT
+
+UNOBSERVED = 1.0e6
+LAG_GATE = 14.0
+MIN_VARIANCE = 1e-8
+# WindStatus values (core.status)
+_OK, _NO_AIRFLOW, _DEGRADED, _INVALID, _PARTIAL = 0, 1, 2, 4, 5
+
+
+@numba.njit(**JIT)
+def _cholesky_inverse(M, out):
+    """out = M^-1 of positive definite 3x3 M, as symmetric.cholesky then .inverse."""
+    l00 = math.sqrt(M[0, 0])
+    l10, l20 = M[0, 1] / l00, M[0, 2] / l00
+    l11 = math.sqrt(M[1, 1] - l10 * l10)
+    l21 = (M[1, 2] - l20 * l10) / l11
+    l22 = math.sqrt(M[2, 2] - l20 * l20 - l21 * l21)
+    a, d, f = 1.0 / l00, 1.0 / l11, 1.0 / l22
+    b = -l10 * a * d
+    e = -l21 * d * f
+    c = -(l20 * a + l21 * b) * f
+    out[0, 0] = a * a + b * b + c * c
+    out[0, 1] = out[1, 0] = b * d + c * e
+    out[0, 2] = out[2, 0] = c * f
+    out[1, 1] = d * d + e * e
+    out[1, 2] = out[2, 1] = e * f
+    out[2, 2] = f * f
+    return l00, l10, l20, l11, l21, l22
+
+
+@numba.njit(**JIT)
+def _cholesky_solve(L, b, x):
+    """x = M^-1 b by the triangular solves with M's factor L (symmetric.solve)."""
+    l00, l10, l20, l11, l21, l22 = L
+    y0 = b[0] / l00
+    y1 = (b[1] - l10 * y0) / l11
+    y2 = (b[2] - l20 * y0 - l21 * y1) / l22
+    x[2] = y2 / l22
+    x[1] = (y1 - l21 * x[2]) / l11
+    x[0] = (y0 - l10 * x[1] - l20 * x[2]) / l00
+
+
+@numba.njit(**JIT)
+def _quadratic(g, C):
+    """g' C g of a 3x3 C."""
+    total = 0.0
+    for i in range(3):
+        row = 0.0
+        for j in range(3):
+            row = row + C[i, j] * g[j]
+        total = total + g[i] * row
+    return total
+
+
+@numba.njit(**JIT)
+def _direction(v, C, H, hidden):
+    """(azimuth, elevation, their variances) of the air's direction u = -v / |v| from the
+    observed covariance C and, if ``hidden``, the unobserved part H added (capped), as
+    base.direction."""
+    qx, qy, qz = -v[0], -v[1], -v[2]
+    h2 = qx * qx + qy * qy
+    r2 = h2 + qz * qz
+    if h2 <= 1e-12:
+        el = (math.copysign(0.5 * math.pi, qz) if r2 > 1e-12 else 0.0)
+        return 0.0, el, UNOBSERVED, UNOBSERVED
+    h = math.sqrt(h2)
+    g_az = np.array((-qy / h2, qx / h2, 0.0))
+    g_el = np.array((-qx * qz / (h * r2), -qy * qz / (h * r2), h / r2))
+    var_az = min(_quadratic(g_az, C), UNOBSERVED)
+    var_el = min(_quadratic(g_el, C), UNOBSERVED)
+    if hidden:
+        var_az = min(var_az + min(_quadratic(g_az, H), UNOBSERVED), UNOBSERVED)
+        var_el = min(var_el + min(_quadratic(g_el, H), UNOBSERVED), UNOBSERVED)
+    return math.atan2(qy, qx), math.atan2(qz, h), var_az, var_el
+
+
+@numba.njit(**JIT)
+def run(status, z, var, noise_var, mu, rho, measured, unusable, A, Rm, lam, eps,
+        q, R, S, VS, c, m, D, unobserved, rank, geometry_rank, dead_zone, plane, last,
+        o_status, o_mask, o_speed, o_angle, o_vel, o_cov, o_var_v, o_var_a, o_az, o_el,
+        o_var_az, o_var_el):
+    """The samples k of arrays (n, N) in turn (see the module docstring); the state q, R,
+    S, VS, c, m, D updated in place; ``unobserved`` (n, 3, 3) and ``rank`` (n,) of each
+    sample's used rotors; ``plane`` (2, 3) the basis (b, p) of the angle's plane, or
+    (0, 3) for none; ``last`` the speed, angle, velocity (3), azimuth and elevation of the
+    sample before (for held ones); the outputs o_* (n, ...) written."""
+    n, N = status.shape
+    Rinv = np.empty((3, 3))
+    cov = np.empty((3, 3))
+    lag = np.empty(3)
+    qp = np.empty(3)
+    x = np.empty(N)
+    w = np.empty(N)
+    use = np.empty(N, dtype=np.bool_)
+    pred = np.empty(N)
+    held = last.copy()
+    for k in range(n):
+        mask = 0
+        for i in range(N):
+            use[i] = measured[status[k, i]]
+            if use[i]:
+                mask |= 1 << i
+        if mask == 0:
+            for i in range(N):
+                for j in range(3):
+                    c[i, j] = rho[k, i] * c[i, j]
+            every = True
+            for i in range(N):
+                every = every and unusable[status[k, i]]
+            o_status[k] = _INVALID if every else _DEGRADED
+            o_mask[k] = 0
+            o_speed[k], o_angle[k] = held[0], held[1]
+            o_vel[k, 0], o_vel[k, 1], o_vel[k, 2] = held[2], held[3], held[4]
+            o_az[k], o_el[k] = held[5], held[6]
+            for j in range(9):
+                o_cov[k, j] = UNOBSERVED if j % 4 == 0 else 0.0
+            o_var_v[k] = o_var_a[k] = o_var_az[k] = o_var_el[k] = UNOBSERVED
+            continue
+        # the rows of the used rotors
+        for i in range(N):
+            if use[i]:
+                w[i] = 1.0 / max(var[k, i], MIN_VARIANCE)
+                x[i] = math.sqrt(noise_var[k, i]) * w[i]
+            else:
+                w[i] = 0.0
+                x[i] = 0.0
+        for i in range(N):
+            pred[i] = A[i, 0] * q[0] + A[i, 1] * q[1] + A[i, 2] * q[2]
+        for a in range(3):
+            s_add = 0.0
+            d_add = 0.0
+            for i in range(N):
+                if use[i]:
+                    s_add += w[i] * z[k, i] * A[i, a]
+                    d_add += w[i] * (z[k, i] - pred[i]) * A[i, a]
+            S[a] = lam * S[a] + s_add
+            D[a] = lam * D[a] + d_add
+            for b in range(a, 3):
+                r_add = 0.0
+                cross = 0.0   # (C X' + X C')_ab with the noise memories before this sample
+                xx = 0.0
+                for i in range(N):
+                    if use[i]:
+                        r_add += w[i] * A[i, a] * A[i, b]
+                        cross += rho[k, i] * x[i] * (c[i, a] * A[i, b] + c[i, b] * A[i, a])
+                        xx += x[i] * x[i] * A[i, a] * A[i, b]
+                value = lam * R[a, b]
+                if a == b:
+                    value += (1.0 - lam) * eps
+                R[a, b] = R[b, a] = value + r_add
+                VS[a, b] = VS[b, a] = lam * lam * VS[a, b] + lam * cross + xx
+        for i in range(N):
+            for j in range(3):
+                c[i, j] = lam * rho[k, i] * c[i, j] + x[i] * A[i, j]
+                m[i, j] = lam * m[i, j] + (mu[k, i] * w[i] * A[i, j] if use[i] else 0.0)
+        L = _cholesky_inverse(R, Rinv)
+        _cholesky_solve(L, S, q)
+        # Cov q = R^-1 (V_S + M R_m M') R^-1, symmetrised
+        inner = VS.copy()
+        for a in range(3):
+            for b in range(3):
+                total = 0.0
+                for i in range(N):
+                    for j in range(N):
+                        total += m[i, a] * Rm[i, j] * m[j, b]
+                inner[a, b] += total
+        tmp = Rinv @ inner
+        full = tmp @ Rinv
+        for a in range(3):
+            for b in range(3):
+                cov[a, b] = 0.5 * (full[a, b] + full[b, a])
+        for a in range(3):
+            lag[a] = Rinv[a, 0] * D[0] + Rinv[a, 1] * D[1] + Rinv[a, 2] * D[2]
+        T = 2.0 * cov
+        for a in range(3):
+            T[a, a] += MIN_VARIANCE
+        c00 = T[1, 1] * T[2, 2] - T[1, 2] * T[1, 2]
+        c01 = T[0, 2] * T[1, 2] - T[0, 1] * T[2, 2]
+        c02 = T[0, 1] * T[1, 2] - T[0, 2] * T[1, 1]
+        det = T[0, 0] * c00 + T[0, 1] * c01 + T[0, 2] * c02
+        Tinv = np.empty((3, 3))
+        Tinv[0, 0], Tinv[0, 1], Tinv[0, 2] = c00 / det, c01 / det, c02 / det
+        Tinv[1, 0], Tinv[2, 0] = Tinv[0, 1], Tinv[0, 2]
+        Tinv[1, 1] = (T[0, 0] * T[2, 2] - T[0, 2] * T[0, 2]) / det
+        Tinv[1, 2] = Tinv[2, 1] = (T[0, 1] * T[0, 2] - T[0, 0] * T[1, 2]) / det
+        Tinv[2, 2] = (T[0, 0] * T[1, 1] - T[0, 1] * T[0, 1]) / det
+        if _quadratic(lag, Tinv) > LAG_GATE:
+            for a in range(3):
+                for b in range(3):
+                    cov[a, b] += lag[a] * lag[b]
+        # outputs: the observed part, the unobserved directions at 1e6
+        U = unobserved[k]
+        hidden = rank[k] < 3
+        if hidden:
+            P = np.eye(3) - U
+            cov_o = P @ cov @ P
+            H = UNOBSERVED * U
+            for a in range(3):
+                qp[a] = q[a] - (U[a, 0] * q[0] + U[a, 1] * q[1] + U[a, 2] * q[2])
+        else:
+            cov_o = cov.copy()
+            H = np.zeros((3, 3))
+            qp[:] = q
+        for a in range(3):
+            for b in range(3):
+                o_cov[k, 3 * a + b] = cov_o[a, b] + H[a, b]
+        speed = math.sqrt(qp[0] * qp[0] + qp[1] * qp[1] + qp[2] * qp[2])
+        vel = -qp
+        if speed > 0.0:
+            u = qp / speed
+            var_v = min(_quadratic(u, cov_o) + _quadratic(u, H), UNOBSERVED)
+        else:
+            var_v = UNOBSERVED
+        alpha, var_a = 0.0, UNOBSERVED
+        if plane.shape[0] == 2:
+            px = qp[0] * plane[0, 0] + qp[1] * plane[0, 1] + qp[2] * plane[0, 2]
+            py = qp[0] * plane[1, 0] + qp[1] * plane[1, 1] + qp[2] * plane[1, 2]
+            r2 = px * px + py * py
+            if r2 >= 1e-12:
+                g = (-py * plane[0] + px * plane[1]) / r2
+                alpha = math.atan2(py, px)
+                var_a = min(_quadratic(g, cov_o) + _quadratic(g, H), UNOBSERVED)
+        az, el, var_az, var_el = _direction(vel, cov_o, H, hidden)
+        st = _OK
+        if rank[k] < geometry_rank:
+            st, var_v = _PARTIAL, UNOBSERVED
+        elif speed <= dead_zone:
+            st = _NO_AIRFLOW
+            var_a = var_az = var_el = UNOBSERVED
+        o_status[k], o_mask[k] = st, mask
+        o_speed[k], o_angle[k] = speed, alpha
+        o_vel[k, 0], o_vel[k, 1], o_vel[k, 2] = vel[0], vel[1], vel[2]
+        o_var_v[k], o_var_a[k] = var_v, var_a
+        o_az[k], o_el[k], o_var_az[k], o_var_el[k] = az, el, var_az, var_el
+        held[0], held[1], held[2], held[3], held[4] = speed, alpha, vel[0], vel[1], vel[2]
+        held[5], held[6] = az, el
