@@ -9,8 +9,9 @@
 * :mod:`.thrust`: the rotor thrust and its variance (eqs. 2, T1, T2) over arrays.
 
 Every kernel is ``numba.njit`` with the options of :data:`.coefficients.JIT` (cached, no
-GIL, no fastmath, no array reference counting): IEEE arithmetic in the order the numpy
-and per-sample paths use, so the results are theirs (bit for bit where those are a plain
+GIL, no fastmath; the rotor kernels also without array reference counting,
+:data:`.coefficients.NO_REFCOUNT_JIT`): IEEE arithmetic in the order the numpy and
+per-sample paths use, so the results are theirs (bit for bit where those are a plain
 per-element loop). The compiled code is cached in ``__pycache__`` beside this package;
 ``tools/bootstrap.py`` compiles it after the build (:mod:`.warmup`), so processes load
 it instead of compiling it.

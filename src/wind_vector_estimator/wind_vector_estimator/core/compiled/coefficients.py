@@ -27,13 +27,15 @@ from typing import NamedTuple
 import numba
 import numpy as np
 
-#: Compile options of every kernel: on-disk cache, no GIL held (rotors run on threads),
-#: IEEE division (x / 0 is inf or NaN, as in numpy), no fastmath, and no reference
-#: counting of arrays (numba's ``_nrt=False``): every array a kernel uses is allocated by
-#: its Python caller, so none needs counting, and the counts' atomic operations at every
-#: call of a helper with array arguments made the kernels 4 to 5 times slower (measured:
-#: the observer step 97 ns with them, 21 ns without).
-JIT = {"cache": True, "nogil": True, "error_model": "numpy", "_nrt": False}
+#: Compile options of the kernels: on-disk cache, no GIL held (rotors run on threads),
+#: IEEE division (x / 0 is inf or NaN, as in numpy) and no fastmath.
+JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
+#: :data:`JIT` without reference counting of arrays (numba's ``_nrt=False``), for kernels
+#: that allocate nothing (every array they use comes from their Python caller): the
+#: counts' atomic operations at every call of a helper with array arguments made the
+#: rotor kernels 4 to 5 times slower (measured: the observer step 97 ns with them, 21 ns
+#: without). A kernel with these options cannot create an array (it fails to compile).
+NO_REFCOUNT_JIT = JIT | {"_nrt": False}
 
 # Inversion outcomes and rotor statuses (the values of Inversion and RotorStatus).
 _SOLVED, _FLAT, _ABOVE, _BELOW = 0, 1, 2, 3
@@ -115,25 +117,25 @@ def pack(cq) -> PackedMap:
 
 
 # ------------------------------------------------------------------ numpy's rules
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _max(a, b):
     """np.maximum: NaN in either gives NaN."""
     return a if (a != a or a >= b) else b
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _min(a, b):
     """np.minimum: NaN in either gives NaN."""
     return a if (a != a or a <= b) else b
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _clip(x, lo, hi):
     """np.clip(x, lo, hi) = np.minimum(np.maximum(x, lo), hi)."""
     return _min(_max(x, lo), hi)
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _search_right(x, lo, hi, value):
     """np.searchsorted(x[lo:hi], value, side="right") (NaN sorts last)."""
     a, b = 0, hi - lo
@@ -146,7 +148,7 @@ def _search_right(x, lo, hi, value):
     return a
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _search_row(table, r, lo, hi, value):
     """_search_right on row r of a 2-D table (indexed in place: a row view would cost a
     reference count per call)."""
@@ -160,7 +162,7 @@ def _search_row(table, r, lo, hi, value):
     return a
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _segment(table, lo, hi, value, hints, slot):
     """MonotoneCubic._segment on the knots (row 0 of ``table``): clip(searchsorted(...) - 1,
     0, n - 2), as a column of the table. ``hints[slot]`` is the last answer: it is checked
@@ -177,7 +179,7 @@ def _segment(table, lo, hi, value, hints, slot):
     return k
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _cubic(table, off, curve, J, hints, base):
     """(value, slope) of curve ``curve`` of a packed cubic table at J (segment hint
     ``hints[base + curve]``)."""
@@ -187,7 +189,7 @@ def _cubic(table, off, curve, J, hints, base):
     return a + s * (b + s * (c + s * d)), b + s * (2.0 * c + s * (3.0 * d))
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _bracket(levels, rpm):
     """(curve pair i, blend weight t) at ``rpm`` (CoefficientMap._bracket)."""
     if len(levels) == 1:
@@ -197,7 +199,7 @@ def _bracket(levels, rpm):
     return i, _clip((rpm - levels[i]) / (levels[i + 1] - levels[i]), 0.0, 1.0)
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _blend(table, off, i, t, J, hints, base):
     """(value, slope) of the blend of curves i and i + 1 at weight t."""
     v, s = _cubic(table, off, i, J, hints, base)
@@ -208,7 +210,7 @@ def _blend(table, off, i, t, J, hints, base):
     return v, s
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _guess(guess, off, curve, value, hints, base):
     """Curve.guess: the piecewise-linear inverse through the branch's dense points."""
     k = _segment(guess, off[curve], off[curve + 1], value, hints, base + curve)
@@ -216,7 +218,7 @@ def _guess(guess, off, curve, value, hints, base):
     return guess[1, k] + frac * (guess[1, k + 1] - guess[1, k])
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_value,
                 pair_value, max_iterations, tolerance, edge_tolerance, hints):
     """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t); ``hints``
@@ -268,7 +270,7 @@ def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_valu
     return J, _SOLVED
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def invert_kernel(value, rpm, levels, cubic, cubic_off, guess, guess_off, own, pair,
                   own_value, pair_value, max_iterations, tolerance, edge_tolerance, hints,
                   J, outcome):
@@ -287,7 +289,7 @@ def new_hints(n_curves: int) -> np.ndarray:
     return np.full(4 * n_curves, -1, dtype=np.int64)
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap, hints):
     """Curve.slope_variance at J: inf where the measured points do not support it."""
     n_curves = len(smooth_off) - 1
@@ -305,7 +307,7 @@ def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_g
     return out
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_curves,
               data_gap, hints):
     """CoefficientMap.flatness at one point: (slope, standard deviation of the slope)."""
@@ -326,7 +328,7 @@ def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_c
     return slope, math.sqrt(var)
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
                guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
                data_gap, max_iterations, tolerance, edge_tolerance, hints):
@@ -378,7 +380,7 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
     return status, nD * J, _min(noise + mu * mu, unobserved), J, c, slope, noise, mu, rho
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
                   levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
                   measured, measured_off, own, pair, own_value, pair_value, smoothed,

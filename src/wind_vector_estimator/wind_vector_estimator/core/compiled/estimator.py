@@ -23,7 +23,7 @@ import math
 
 import numba
 
-from wind_vector_estimator.core.compiled.coefficients import JIT, inflow_one
+from wind_vector_estimator.core.compiled.coefficients import NO_REFCOUNT_JIT, inflow_one
 from wind_vector_estimator.core.compiled.observer import drive_torque, row, update
 
 _OK, _SATURATED, _OUT_OF_RANGE, _STALLED, _REVERSE_FLOW, _CONVERGING = 0, 1, 2, 3, 5, 6
@@ -36,7 +36,7 @@ SETTINGS = ("max_current", "max_speed", "max_gap", "max_speed_jump", "restart_ju
             "needs_voltage")
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def regular_run(k0, t, current, angular_velocity, angle, voltage, state, settings, drive,
                 s, T, hu, hy, W, M, inflow_constants, levels, cubic, cubic_off, smooth,
                 smooth_off, guess, guess_off, measured, measured_off, own, pair, own_value,

@@ -17,12 +17,18 @@ import math
 
 import numba
 
-from wind_vector_estimator.core.compiled.coefficients import JIT, _blend, _bracket, _max, _min
+from wind_vector_estimator.core.compiled.coefficients import (
+    NO_REFCOUNT_JIT,
+    _blend,
+    _bracket,
+    _max,
+    _min,
+)
 
 _OUT_OF_RANGE, _REVERSE_FLOW = 2, 5
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def thrust_kernel(angular_velocity, advance_ratio, inflow_velocity_variance, status,
                   use_status, constants, levels, cubic, cubic_off, own, pair, hints, out):
     """ThrustModel.loads_batch into ``out`` (3, n): thrust, its variance, C_F.
