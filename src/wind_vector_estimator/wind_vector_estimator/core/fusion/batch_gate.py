@@ -61,6 +61,7 @@ class BatchGate:
         self.stale_timeout = stale_timeout
         self.max_pending = max_pending
         self._queues: dict[str, deque[HeldBatch]] = {r: deque() for r in self.rotors}
+        self._queued = dict.fromkeys(self.rotors, 0)   # samples queued per rotor
         self._order: list[HeldBatch] = []        # every queued batch, in arrival order
         # per rotor, (arrival [s], newest stamp [ns]) of its last batch; and of the first
         self._seen: dict[str, tuple[float, int]] = {}
@@ -74,6 +75,7 @@ class BatchGate:
         self._order = []
         for q in self._queues.values():
             q.clear()
+        self._queued = dict.fromkeys(self.rotors, 0)
         self.flushed += len(out)
         return out
 
@@ -92,6 +94,7 @@ class BatchGate:
         if batch.rotor not in self._queues or not idle or not ordered:
             return [], self._flush_with(batch)
         self._queues[batch.rotor].append(batch)
+        self._queued[batch.rotor] += len(stamps)
         self._order.append(batch)
         aligned = []
         while all(self._queues.values()):
@@ -100,6 +103,7 @@ class BatchGate:
                 return aligned, self.flush()
             for r in self.rotors:
                 self._queues[r].popleft()
+                self._queued[r] -= len(heads[0].stamps)
             self._order = [b for b in self._order if all(b is not h for h in heads)]
             self.aligned += len(heads)
             aligned.append(Aligned(heads[0].stamps, tuple(heads)))
@@ -117,10 +121,10 @@ class BatchGate:
         queued stale as the pairing has it (its newest stamp behind ``newest`` by more
         than stale_timeout, and silent for as long)?"""
         timeout_ns = self.stale_timeout * 1e9
-        for r, q in self._queues.items():
-            if q and sum(len(b.stamps) for b in q) > self.max_pending:
+        for r, queued in self._queued.items():
+            if queued > self.max_pending:
                 return True
-            if not q:
+            if not queued:
                 arrived, stamp = self._seen.get(r, self._first)
                 if now - arrived > self.stale_timeout and newest - stamp > timeout_ns:
                     return True

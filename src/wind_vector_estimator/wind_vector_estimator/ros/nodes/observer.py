@@ -37,6 +37,7 @@ from wind_vector_estimator.ros.conversions import (
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.ros.runtime.kernels import load_kernels
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -57,6 +58,7 @@ class ObserverNode(Node):
         setup = rotor_setup(values, rotor)
         self.rotor = rotor
         self.estimator = setup.estimator()
+        load_kernels()  # before the first sample, not with it
         self.thrust = ThrustModel(setup.thrust)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
