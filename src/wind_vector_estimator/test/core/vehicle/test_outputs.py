@@ -128,10 +128,11 @@ def test_aligned_rows_give_the_wrench_of_each_stamp_and_check_the_numbers():
             want.append(per_sample.wrench_at(s))
     aligned = VehicleOutputs(GEOMETRY, None)
     add(aligned, "a", 500, 9.0)
-    status, w, cov = aligned.wrench_aligned(stamps, rotors, np.array(rows))
-    assert status.tolist() == [s for s, _, _ in want]
+    got = aligned.wrench_aligned(stamps, rotors, rows)
+    status = [s for s, _, _ in got]
+    assert status == [s for s, _, _ in want]
     assert status[1] == status[2] == WrenchStatus.INVALID and status[3] == WrenchStatus.DEGRADED
-    np.testing.assert_allclose(w, [x for _, x, _ in want], rtol=1e-14, atol=1e-15)
-    np.testing.assert_allclose(cov, [c for _, _, c in want], rtol=1e-14, atol=1e-18)
-    assert np.isfinite(w).all() and aligned.last_wrench[0] == want[-1][0]
+    for (_, w, cov), (_, w0, cov0) in zip(got, want, strict=True):
+        assert np.array_equal(w, w0) and np.array_equal(cov, cov0) and np.isfinite(w).all()
+    assert aligned.last_wrench[0] == want[-1][0]
     assert aligned._pending == {}  # noqa: SLF001 - nothing left buffered

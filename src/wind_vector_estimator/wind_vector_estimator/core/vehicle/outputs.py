@@ -93,44 +93,31 @@ class VehicleOutputs:
         return self.last_wrench
 
     def wrench_aligned(self, stamps: np.ndarray, rotors: dict[str, dict[str, np.ndarray]],
-                       rows: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(WrenchStatus (M,), wrench (M, 6), covariance (M, 6, 6)) at ``stamps[rows]`` of
-        every rotor's loads at all ``stamps`` [ns] (dicts by rotor name of arrays: status,
+                       rows) -> list[tuple[int, np.ndarray, np.ndarray]]:
+        """[(WrenchStatus, wrench (6,), covariance (6, 6))] at ``stamps[rows]`` of every
+        rotor's loads at all ``stamps`` [ns] (dicts by rotor name of arrays: status,
         thrust, thrust_variance, counter_torque, counter_torque_variance,
-        thrust_available), as :meth:`add` of each sample and :meth:`wrench_at` of each of
-        those stamps would give (the fusion's aligned batches: every rotor at every stamp,
-        none STALE). The loads of earlier stamps are dropped."""
+        thrust_available): :meth:`add` of each rotor's sample and :meth:`wrench_at` at
+        those stamps (the fusion's aligned batches: every rotor at every stamp, none
+        STALE; the wrench is asked only where published). The loads of the other stamps
+        are not kept."""
+        out = []
+        columns = {r: [np.asarray(x[k]) for k in (
+            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
+            "thrust_available")] for r, x in rotors.items()}
+        for k in rows:
+            stamp = int(stamps[k])
+            for rotor, (status, f, var_f, q, var_q, available) in columns.items():
+                self.add(rotor, stamp, int(status[k]), float(f[k]), float(var_f[k]),
+                         float(q[k]), float(var_q[k]), bool(available[k]))
+            out.append(self.wrench_at(stamp))
         end = int(stamps[-1])
         for old in [s for s in self._pending if s <= end]:
             del self._pending[old]
         for rotor in self.rotors:
             newest = self._newest.get(rotor)
             self._newest[rotor] = end if newest is None else max(newest, end)
-        rows = np.asarray(rows, dtype=np.intp)
-        table = {k: np.column_stack([np.asarray(rotors[r][k])[rows] for r in self.rotors])
-                 for k in ("status", "thrust", "thrust_variance", "counter_torque",
-                           "counter_torque_variance", "thrust_available")}
-        numbers = [np.asarray(table[k], dtype=float) for k in (
-            "thrust", "thrust_variance", "counter_torque", "counter_torque_variance")]
-        bad = ~np.isfinite(numbers[0])
-        for x in numbers[1:]:
-            bad |= ~np.isfinite(x)
-        bad |= (numbers[1] < 0.0) | (numbers[3] < 0.0)
-        if bad.any():  # as add(): an invalid input, no load, unobserved
-            table["status"] = np.where(bad, int(RotorStatus.INVALID_INPUT), table["status"])
-            for k, value in (("thrust", 0.0), ("counter_torque", 0.0),
-                             ("thrust_variance", UNOBSERVED_VARIANCE),
-                             ("counter_torque_variance", UNOBSERVED_VARIANCE)):
-                table[k] = np.where(bad, value, table[k])
-        status, w, cov = self.wrench_batch(
-            table["status"], np.asarray(table["thrust"], dtype=float),
-            np.asarray(table["thrust_variance"], dtype=float),
-            np.asarray(table["counter_torque"], dtype=float),
-            np.asarray(table["counter_torque_variance"], dtype=float),
-            table["thrust_available"].astype(bool))
-        if len(rows):
-            self.last_wrench = (int(status[-1]), w[-1].copy(), cov[-1].copy())
-        return status, w, cov
+        return out
 
     def force_of(self, velocity: Sequence[float], velocity_covariance: Sequence[float],
                  status: int) -> tuple[int, np.ndarray, np.ndarray]:

@@ -193,8 +193,8 @@ class FusionNode(Node):
             wrench = self.vehicle.wrench_aligned(stamps, {
                 b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches}, due)
         for j, k in enumerate(due):
-            self._publish_due(sample_at(wind, k), int(stamps[k]), None if wrench is None else
-                              (int(wrench[0][j]), wrench[1][j], wrench[2][j]))
+            self._publish_due(sample_at(wind, k), int(stamps[k]),
+                              None if wrench is None else wrench[j])
 
     def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
               counter_torque_variance: float, thrust_available: bool, now: float) -> None:
