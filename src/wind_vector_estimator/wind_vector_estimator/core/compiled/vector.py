@@ -81,10 +81,10 @@ def _quadratic(g, C):
 
 
 @numba.njit(**JIT)
-def _direction(v, C, H, hidden):
+def _direction(v, C, H, hidden, g):
     """(azimuth, elevation, their variances) of the air's direction u = -v / |v| from the
     observed covariance C and, if ``hidden``, the unobserved part H added (capped), as
-    base.direction."""
+    base.direction (``g``: scratch for the gradients)."""
     qx, qy, qz = -v[0], -v[1], -v[2]
     h2 = qx * qx + qy * qy
     r2 = h2 + qz * qz
@@ -92,31 +92,42 @@ def _direction(v, C, H, hidden):
         el = (math.copysign(0.5 * math.pi, qz) if r2 > 1e-12 else 0.0)
         return 0.0, el, UNOBSERVED, UNOBSERVED
     h = math.sqrt(h2)
-    g_az = np.array((-qy / h2, qx / h2, 0.0))
-    g_el = np.array((-qx * qz / (h * r2), -qy * qz / (h * r2), h / r2))
-    var_az = min(_quadratic(g_az, C), UNOBSERVED)
-    var_el = min(_quadratic(g_el, C), UNOBSERVED)
+    g[0], g[1], g[2] = -qy / h2, qx / h2, 0.0
+    var_az = min(_quadratic(g, C), UNOBSERVED)
     if hidden:
-        var_az = min(var_az + min(_quadratic(g_az, H), UNOBSERVED), UNOBSERVED)
-        var_el = min(var_el + min(_quadratic(g_el, H), UNOBSERVED), UNOBSERVED)
+        var_az = min(var_az + min(_quadratic(g, H), UNOBSERVED), UNOBSERVED)
+    g[0], g[1], g[2] = -qx * qz / (h * r2), -qy * qz / (h * r2), h / r2
+    var_el = min(_quadratic(g, C), UNOBSERVED)
+    if hidden:
+        var_el = min(var_el + min(_quadratic(g, H), UNOBSERVED), UNOBSERVED)
     return math.atan2(qy, qx), math.atan2(qz, h), var_az, var_el
 
 
 @numba.njit(**JIT)
-def run(status, z, var, noise_var, mu, rho, measured, unusable, A, Rm, lam, eps,
+def _product(X, Y, out):
+    """out = X Y of 3x3 matrices."""
+    for a in range(3):
+        for b in range(3):
+            out[a, b] = X[a, 0] * Y[0, b] + X[a, 1] * Y[1, b] + X[a, 2] * Y[2, b]
+
+
+@numba.njit(**JIT)
+def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam, eps,
         q, R, S, VS, c, m, D, unobserved, rank, geometry_rank, dead_zone, plane, last,
         o_status, o_mask, o_speed, o_angle, o_vel, o_cov, o_var_v, o_var_a, o_az, o_el,
         o_var_az, o_var_el):
-    """The samples k of arrays (n, N) in turn (see the module docstring); the state q, R,
+    """The samples k of arrays (n, N) in turn (see the module docstring; ``r_model``: the
+    rotors' model-error correlation r of R_m); the state q, R,
     S, VS, c, m, D updated in place; ``unobserved`` (n, 3, 3) and ``rank`` (n,) of each
     sample's used rotors; ``plane`` (2, 3) the basis (b, p) of the angle's plane, or
     (0, 3) for none; ``last`` the speed, angle, velocity (3), azimuth and elevation of the
     sample before (for held ones); the outputs o_* (n, ...) written."""
     n, N = status.shape
-    Rinv = np.empty((3, 3))
-    cov = np.empty((3, 3))
-    lag = np.empty(3)
-    qp = np.empty(3)
+    Rinv, cov, inner, tmp, full = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
+                                   np.empty((3, 3)), np.empty((3, 3)))
+    T, Tinv, P, H, cov_o = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
+                            np.empty((3, 3)), np.empty((3, 3)))
+    lag, qp, vel, g, msum = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
     x = np.empty(N)
     w = np.empty(N)
     use = np.empty(N, dtype=np.bool_)
@@ -183,30 +194,34 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, Rm, lam, eps,
                 m[i, j] = lam * m[i, j] + (mu[k, i] * w[i] * A[i, j] if use[i] else 0.0)
         L = _cholesky_inverse(R, Rinv)
         _cholesky_solve(L, S, q)
-        # Cov q = R^-1 (V_S + M R_m M') R^-1, symmetrised
-        inner = VS.copy()
+        # Cov q = R^-1 (V_S + M R_m M') R^-1, symmetrised; with R_m = (1 - r) I + r 1 1':
+        # M R_m M' = (1 - r) sum_i m_i m_i' + r (sum_i m_i)(sum_i m_i)'
+        for a in range(3):
+            total = 0.0
+            for i in range(N):
+                total += m[i, a]
+            msum[a] = total
         for a in range(3):
             for b in range(3):
-                total = 0.0
+                own = 0.0
                 for i in range(N):
-                    for j in range(N):
-                        total += m[i, a] * Rm[i, j] * m[j, b]
-                inner[a, b] += total
-        tmp = Rinv @ inner
-        full = tmp @ Rinv
+                    own += m[i, a] * m[i, b]
+                inner[a, b] = VS[a, b] + ((1.0 - r_model) * own + r_model * msum[a] * msum[b])
+        _product(Rinv, inner, tmp)
+        _product(tmp, Rinv, full)
         for a in range(3):
             for b in range(3):
                 cov[a, b] = 0.5 * (full[a, b] + full[b, a])
         for a in range(3):
             lag[a] = Rinv[a, 0] * D[0] + Rinv[a, 1] * D[1] + Rinv[a, 2] * D[2]
-        T = 2.0 * cov
         for a in range(3):
+            for b in range(3):
+                T[a, b] = 2.0 * cov[a, b]
             T[a, a] += MIN_VARIANCE
         c00 = T[1, 1] * T[2, 2] - T[1, 2] * T[1, 2]
         c01 = T[0, 2] * T[1, 2] - T[0, 1] * T[2, 2]
         c02 = T[0, 1] * T[1, 2] - T[0, 2] * T[1, 1]
         det = T[0, 0] * c00 + T[0, 1] * c01 + T[0, 2] * c02
-        Tinv = np.empty((3, 3))
         Tinv[0, 0], Tinv[0, 1], Tinv[0, 2] = c00 / det, c01 / det, c02 / det
         Tinv[1, 0], Tinv[2, 0] = Tinv[0, 1], Tinv[0, 2]
         Tinv[1, 1] = (T[0, 0] * T[2, 2] - T[0, 2] * T[0, 2]) / det
@@ -217,26 +232,33 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, Rm, lam, eps,
                 for b in range(3):
                     cov[a, b] += lag[a] * lag[b]
         # outputs: the observed part, the unobserved directions at 1e6
-        U = unobserved[k]
         hidden = rank[k] < 3
         if hidden:
-            P = np.eye(3) - U
-            cov_o = P @ cov @ P
-            H = UNOBSERVED * U
             for a in range(3):
-                qp[a] = q[a] - (U[a, 0] * q[0] + U[a, 1] * q[1] + U[a, 2] * q[2])
+                for b in range(3):
+                    P[a, b] = (1.0 if a == b else 0.0) - unobserved[k, a, b]
+                    H[a, b] = UNOBSERVED * unobserved[k, a, b]
+            _product(P, cov, tmp)
+            _product(tmp, P, cov_o)
+            for a in range(3):
+                qp[a] = q[a] - (unobserved[k, a, 0] * q[0] + unobserved[k, a, 1] * q[1]
+                                + unobserved[k, a, 2] * q[2])
         else:
-            cov_o = cov.copy()
-            H = np.zeros((3, 3))
-            qp[:] = q
+            for a in range(3):
+                qp[a] = q[a]
+                for b in range(3):
+                    cov_o[a, b] = cov[a, b]
+                    H[a, b] = 0.0
         for a in range(3):
             for b in range(3):
                 o_cov[k, 3 * a + b] = cov_o[a, b] + H[a, b]
         speed = math.sqrt(qp[0] * qp[0] + qp[1] * qp[1] + qp[2] * qp[2])
-        vel = -qp
+        for a in range(3):
+            vel[a] = -qp[a]
         if speed > 0.0:
-            u = qp / speed
-            var_v = min(_quadratic(u, cov_o) + _quadratic(u, H), UNOBSERVED)
+            for a in range(3):
+                g[a] = qp[a] / speed
+            var_v = min(_quadratic(g, cov_o) + _quadratic(g, H), UNOBSERVED)
         else:
             var_v = UNOBSERVED
         alpha, var_a = 0.0, UNOBSERVED
@@ -245,10 +267,11 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, Rm, lam, eps,
             py = qp[0] * plane[1, 0] + qp[1] * plane[1, 1] + qp[2] * plane[1, 2]
             r2 = px * px + py * py
             if r2 >= 1e-12:
-                g = (-py * plane[0] + px * plane[1]) / r2
+                for a in range(3):
+                    g[a] = (-py * plane[0, a] + px * plane[1, a]) / r2
                 alpha = math.atan2(py, px)
                 var_a = min(_quadratic(g, cov_o) + _quadratic(g, H), UNOBSERVED)
-        az, el, var_az, var_el = _direction(vel, cov_o, H, hidden)
+        az, el, var_az, var_el = _direction(vel, cov_o, H, hidden, g)
         st = _OK
         if rank[k] < geometry_rank:
             st, var_v = _PARTIAL, UNOBSERVED
