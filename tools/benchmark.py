@@ -15,10 +15,11 @@ reference of the code before pyarrow I/O). Online: wind_stack with the simulator
 1 kHz in real time (RUNS: modes, batch sizes, output periods), 2 rotors (the paper)
 and 8 (the octorotor vehicle): estimates the fusion publishes against those expected
 from its output_period (drops), STALE estimates,
-latency from the wall time a sample was published by the simulator to the arrival of
-the wind estimate of that stamp at the recorder (one hop more than the publication:
-conservative), CPU per process, peak resident memory; then the highest sample rate
-(rate_factor x 1 kHz) each configuration holds with no drop and no STALE estimate.
+latency from the last sample to its wind estimate: from the wall time the simulator
+had published the last of that stamp's messages (every rotor's MotorState, or the
+batches the sample is in) to the arrival of the wind estimate of that stamp at the
+recorder (one hop more than the publication: conservative), CPU per process, peak
+resident memory; then the highest sample rate (rate_factor x 1 kHz) each configuration holds with no drop and no STALE estimate.
 """
 
 from __future__ import annotations
@@ -342,8 +343,11 @@ def report(args, offline_results, online_results, sweeps) -> str:
               "(everything in one process, the simulator wired directly). batch: samples per "
               "motor message (the simulator's batch_size: 1 = MotorState per sample, 10 = "
               "one MotorStateBatch per 10 ms); output: the fusion's output_period (0: every "
-              "estimate is published). Latency: from the wall time the sample's message was "
-              "published to the arrival of its wind estimate at the recorder. Estimator CPU: "
+              "estimate is published). Latency: from the last sample to its wind estimate (from "
+              "the wall time the last of the stamp's messages, every rotor's, was published "
+              "to the arrival of its wind estimate at the recorder; until 2026-12-15 the "
+              "tables measured from before the first rotor's message, which added the "
+              "simulator's own publishing of the 8 messages, 1-3 ms). Estimator CPU: "
               "see estimator_cpu() in tools/benchmark.py.", "",
               "| rotors | mode | batch | output | duration | samples | estimates (expected) "
               "| drops | STALE | latency p50 / p99 / max | CPU per process (% of one core) | "

@@ -8,7 +8,8 @@ then per rotor ``true_counter_torque_i`` [N m], ``true_inflow_velocity_i`` [m/s]
 ``true_velocity_x``, ``true_velocity_y``, ``true_velocity_z`` [m/s] (air velocity
 relative to the body, body frame), ``true_azimuth``, ``true_elevation`` [rad] (the
 direction the air comes from); ``publish_wall_time`` [s] (wall clock when the
-sample went out; 0 offline); ``true_wind_world_x``, ``_y``, ``_z`` [m/s] (the wind over
+sample's last message went out: every rotor's MotorState, or the batches it is in; 0
+offline); ``true_wind_world_x``, ``_y``, ``_z`` [m/s] (the wind over
 the ground, world frame: in the vehicle motion mode, else the body frame of the stand
 at rest); and with odometry, the published ``odom`` as wind_replay reads it
 (:mod:`wind_vector_estimator.io.odometry_log`: ``odom_`` + its columns, empty on rows

@@ -144,7 +144,7 @@ class PropellerSimNode(Node):
         publish_truth = self.truth and sample.index % self.truth_every == 0
         truth = self.truth_of(sample) if publish_truth or self.log is not None else None
         odom = self.read_odometry(sample)
-        if self.log is not None:  # the wall time the sample goes out (before any delivery)
+        if self.log is not None:  # its wall time is set when its last message went out
             self.log.append(seconds_from_ns(ns), sample, truth, time.time(), odom)
         if odom is not None:
             self.odom_outlet.emit(self.odometry_msg(odom, ns))
@@ -160,6 +160,8 @@ class PropellerSimNode(Node):
                 set_stamp(msg.header, ns)
                 msg.header.frame_id = name
                 self.motor_outlets[name].emit(msg)
+            if self.log is not None:  # every rotor's sample is out (none delivered yet)
+                self.log.set_wall_time(1, time.time())
         if publish_truth:
             for name, pub, r in zip(self.names, self.truth_pubs, sample.rotors, strict=True):
                 n = r.true_angular_velocity / (2 * math.pi)
@@ -193,10 +195,10 @@ class PropellerSimNode(Node):
     def flush_batch(self) -> None:
         """Publish the pending samples, one MotorStateBatch per rotor."""
         rows = len(self.batcher)
-        if self.log is not None:  # they all go out now
-            self.log.set_wall_time(rows, time.time())
         for name, msg in self.batcher.flush().items():
             self.motor_outlets[name].emit(msg)
+        if self.log is not None:  # every rotor's batch is out
+            self.log.set_wall_time(rows, time.time())
 
     def read_odometry(self, sample: Sample) -> OdometryReading | None:
         if not self.moving:
