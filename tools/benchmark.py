@@ -19,7 +19,8 @@ latency from the last sample to its wind estimate: from the wall time the simula
 had published the last of that stamp's messages (every rotor's MotorState, or the
 batches the sample is in) to the arrival of the wind estimate of that stamp at the
 recorder (one hop more than the publication: conservative), CPU per process, peak
-resident memory; then the highest sample rate (rate_factor x 1 kHz) each configuration holds with no drop and no STALE estimate.
+resident memory; then the highest sample rate (rate_factor x 1 kHz) each configuration
+holds with no drop and no STALE estimate.
 """
 
 from __future__ import annotations
