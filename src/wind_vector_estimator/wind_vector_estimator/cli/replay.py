@@ -236,11 +236,11 @@ def _vehicle_columns(fusion_values, config, names, rotor_out, wind):
     vehicle = VehicleOutputs(geometry, drag_config(fusion_values))
     header, cols = [], []
     if geometry is not None:
-        status, w, cov = vehicle.wrench_of_rotors(rotor_out)
+        status, w, var = vehicle.wrench_of_rotors(rotor_out, variances_only=True)
         header += [f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]
         header += ["propulsion_status"]
         header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"]
-        cols += [*w.T, status, *(cov[:, k, k] for k in range(6))]
+        cols += [*w.T, status, *var.T]
     if vehicle.drag is not None:
         _, f, fcov = _in_parts(vehicle.force_batch, wind)
         flat = fcov.reshape(len(f), 9)

@@ -102,3 +102,23 @@ def test_one_stamp_equals_the_batch_row_to_rounding():
         w1, c1 = wrench.compute_one(f[k], vf[k], q[k], vq[k])
         np.testing.assert_allclose(w1, w[k], rtol=1e-14, atol=1e-15)
         np.testing.assert_allclose(c1, cov[k], rtol=1e-14, atol=1e-15)
+
+
+def test_variances_only_are_the_capped_covariances_diagonal():
+    """compute(variances_only=True) (wind_replay's columns) is the diagonal of the full
+    covariance, capped at 1e6 as it is."""
+    from wind_vector_estimator.core.vehicle.wrench import PropulsionWrench, RotorGeometry
+
+    geometry = RotorGeometry(((0.2, 0.0, 0.0), (-0.2, 0.0, 0.0), (0.0, 0.2, 0.0)),
+                             ((0.0, 0.0, 1.0), (0.0, 0.1, 0.99), (0.1, 0.0, 0.99)),
+                             (1, -1, 1), ("a", "b", "c"))
+    wrench = PropulsionWrench(geometry)
+    rng = np.random.default_rng(5)
+    f, q = rng.uniform(1, 3, (50, 3)), rng.uniform(0.01, 0.03, (50, 3))
+    var_f, var_q = rng.uniform(0, 0.1, (50, 3)), rng.uniform(0, 1e-4, (50, 3))
+    var_f[7, 1] = 1e7   # beyond the cap
+    w, cov = wrench.compute(f, var_f, q, var_q)
+    w2, var = wrench.compute(f, var_f, q, var_q, variances_only=True)
+    np.testing.assert_array_equal(w2, w)
+    np.testing.assert_allclose(var, np.diagonal(cov, axis1=1, axis2=2), rtol=1e-14)
+    assert var.max() == 1e6

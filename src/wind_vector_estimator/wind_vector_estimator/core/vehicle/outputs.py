@@ -131,15 +131,16 @@ class VehicleOutputs:
 
     # ---------------------------------------------------------------------- batch
     def wrench_batch(self, status, thrust, thrust_variance, counter_torque,
-                     counter_torque_variance, thrust_available
+                     counter_torque_variance, thrust_available, variances_only: bool = False
                      ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(WrenchStatus (M,), wrench (M, 6), covariance (M, 6, 6)) of arrays (M, N) in the
-        order of the geometry's rotors."""
+        order of the geometry's rotors (``variances_only``: its diagonal (M, 6))."""
         w, cov = self.wrench.compute(thrust, thrust_variance, counter_torque,
-                                     counter_torque_variance)
+                                     counter_torque_variance, variances_only)
         return wrench_status(status, thrust_available), w, cov
 
-    def wrench_of_rotors(self, rotors: dict[str, dict[str, np.ndarray]]
+    def wrench_of_rotors(self, rotors: dict[str, dict[str, np.ndarray]],
+                         variances_only: bool = False
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`wrench_batch` of the rotors' estimate arrays (dicts by rotor name with
         the RotorEstimate and RotorLoads fields)."""
@@ -148,7 +149,7 @@ class VehicleOutputs:
             "thrust_available")}
         return self.wrench_batch(rows["status"], rows["thrust"], rows["thrust_variance"],
                                  rows["counter_torque"], rows["counter_torque_variance"],
-                                 rows["thrust_available"].astype(bool))
+                                 rows["thrust_available"].astype(bool), variances_only)
 
     def force_batch(self, wind: dict[str, np.ndarray]
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

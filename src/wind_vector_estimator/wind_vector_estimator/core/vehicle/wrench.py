@@ -28,7 +28,7 @@ from enum import IntEnum
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.status import ROTOR_UNUSABLE, RotorStatus
+from wind_vector_estimator.core.status import ROTOR_UNUSABLE, UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.vehicle.covariance import capped
 
 
@@ -129,14 +129,18 @@ class PropulsionWrench:
         self.G = geometry.matrix()
         self._outer = np.einsum("ik,jk->kij", self.G, self.G).reshape(self.G.shape[1], 36)
 
-    def compute(self, thrust, thrust_variance, counter_torque, counter_torque_variance
-                ) -> tuple[np.ndarray, np.ndarray]:
-        """(wrench (M, 6) = (F [N], tau [N m]), covariance (M, 6, 6)) of arrays (M, N)."""
+    def compute(self, thrust, thrust_variance, counter_torque, counter_torque_variance,
+                variances_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """(wrench (M, 6) = (F [N], tau [N m]), covariance (M, 6, 6)) of arrays (M, N);
+        ``variances_only``: the covariance's diagonal (M, 6) instead (capped as the
+        covariance is: min(variance, 1e6)), without the full matrices."""
         x = np.concatenate([np.atleast_2d(thrust), np.atleast_2d(counter_torque)], axis=-1)
         var = np.concatenate([np.atleast_2d(thrust_variance),
                               np.atleast_2d(counter_torque_variance)], axis=-1)
         G = self.G
         w = x @ G.T
+        if variances_only:
+            return w, np.minimum(var @ (G * G).T, UNOBSERVED_VARIANCE)
         # G diag(var) G' = sum_k var_k g_k g_k': one product with the columns' outer products
         cov = (var @ self._outer).reshape(var.shape[:-1] + (6, 6))
         return w, capped(cov)
