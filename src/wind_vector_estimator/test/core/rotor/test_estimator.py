@@ -276,3 +276,46 @@ def make_last(out):
     """The RotorEstimate of a batch's last sample."""
     return RotorEstimate(int(out["status"][-1]),
                          *(float(out[name][-1]) for name in RotorEstimate._fields[1:]))
+
+
+def test_the_batch_path_holds_statuses_as_process_does(make):
+    """Through OK, SATURATED, OUT_OF_RANGE and REVERSE_FLOW and back (the recovery hold
+    and CONVERGING in the compiled run): 10-sample batches give process()'s statuses
+    exactly and its numbers to rounding."""
+    n = 6000
+    t = T * np.arange(n)
+    rng = np.random.default_rng(3)
+    i = 0.85 + 0.9 * np.sin(2 * np.pi * t * 1.5) + rng.normal(0, 0.01, n)
+    w = 261.8 + 40.0 * np.sin(2 * np.pi * t * 0.7) + rng.normal(0, 0.6, n)
+    a = np.cumsum(w) * T
+    scalar = make()
+    ref = [scalar.process(*x) for x in zip(t.tolist(), i.tolist(), w.tolist(), a.tolist(),
+                                           strict=True)]
+    est = make()
+    parts = [est.process_batch(t[s:s + 10], i[s:s + 10], w[s:s + 10], a[s:s + 10])
+             for s in range(0, n, 10)]
+    out = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    statuses = np.array([r.status for r in ref])
+    assert np.array_equal(out["status"], statuses)
+    assert {RotorStatus.OK, RotorStatus.SATURATED, RotorStatus.OUT_OF_RANGE,
+            RotorStatus.REVERSE_FLOW, RotorStatus.CONVERGING} <= set(statuses.tolist())
+    for name in RotorEstimate._fields[1:]:
+        col = np.array([getattr(r, name) for r in ref])
+        np.testing.assert_allclose(out[name], col, rtol=1e-13, atol=1e-15, err_msg=name)
+    assert est.hold.since == scalar.hold.since and est.hold.flag == scalar.hold.flag
+
+
+def test_regular_samples_take_the_compiled_path(make, monkeypatch):
+    """Only what the compiled run refuses goes through process(): on a regular log the
+    first sample of the run (it starts the observer), in every later batch none."""
+    t, i, w, a = steady(1000)
+    est = make()
+    calls = []
+    real = est.process
+    monkeypatch.setattr(est, "process", lambda *x: calls.append(x[0]) or real(*x))
+    for s in range(0, 1000, 10):
+        est.process_batch(t[s:s + 10], i[s:s + 10], w[s:s + 10], a[s:s + 10])
+    assert calls == [t[0]]
+    late = est.process_batch(t[-1:] + 0.5 * T, i[-1:], w[-1:], a[-1:])  # half a period
+    assert calls == [t[0], t[-1] + 0.5 * T]
+    assert late["status"][0] == RotorStatus.INVALID_INPUT  # rejected, by process()

@@ -37,11 +37,11 @@ SETTINGS = ("max_current", "max_speed", "max_gap", "max_speed_jump", "restart_ju
 
 
 @numba.njit(**NO_REFCOUNT_JIT)
-def regular_run(k0, t, current, angular_velocity, angle, voltage, state, settings, drive,
-                s, T, hu, hy, W, M, inflow_constants, levels, cubic, cubic_off, smooth,
-                smooth_off, guess, guess_off, measured, measured_off, own, pair, own_value,
-                pair_value, smoothed, data_gap, max_iterations, tolerance, edge_tolerance,
-                hints, out, status, new):
+def regular_run(k0, t, current, angular_velocity, angle, voltage, state, s, out, status,
+                settings, drive, T, hu, hy, W, M, inflow_constants, levels, cubic, cubic_off,
+                smooth, smooth_off, guess, guess_off, measured, measured_off, own, pair,
+                own_value, pair_value, smoothed, data_gap, max_iterations, tolerance,
+                edge_tolerance, hints, new):
     """Process samples k0, k0 + 1, ... while each is regular (see the module docstring);
     returns the index of the first sample not processed. ``state`` (:data:`STATE`), the
     observer state ``s`` and the map's segment ``hints`` are updated in place; ``out``

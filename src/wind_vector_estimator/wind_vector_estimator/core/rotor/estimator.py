@@ -92,6 +92,19 @@ class RotorEstimator:
         given = self.inflow.config.recovery_time
         self.hold = RecoveryHold(default_recovery(self.inflow.correlation) if given < 0.0
                                  else int(round(given / self.period)))
+        # the compiled run's arguments that only the measurement decides (t_init, at
+        # index 7 of the settings, is set at each call)
+        obs, lim, p = self.observer, self.limits, self.inflow.cq.packed
+        settings = np.array([lim.max_current, lim.max_speed, lim.max_gap, lim.max_speed_jump,
+                             lim.restart_jump, self.period, self.settling_time, 0.0,
+                             self.hold.recovery, 1.0 if self._angle else 0.0,
+                             1.0 if self.needs_voltage else 0.0])
+        self._run_args = (
+            settings, obs.drive.constants, obs._coupling_arr, obs._hu_arr, obs._hy_arr,
+            obs._W, obs._M_arr, self.inflow._constants, p.levels, p.cubic, p.cubic_off,
+            p.smooth, p.smooth_off, p.guess, p.guess_off, p.measured, p.measured_off, p.own,
+            p.pair, p.own_value, p.pair_value, p.smoothed, p.data_gap, INVERSE_MAX_ITERATIONS,
+            INVERSE_TOLERANCE, EDGE_TOLERANCE, self.inflow.hints, np.empty(len(obs._hu_arr)))
 
     def reset(self) -> None:
         self.observer.reset()
@@ -193,21 +206,10 @@ class RotorEstimator:
         obs, hold = self.observer, self.hold
         state = np.array([self.t_last, self.t_good, obs.last_angle, obs.last_input,
                           hold.since, hold.flag], dtype=float)
-        lim = self.limits
-        settings = np.array([lim.max_current, lim.max_speed, lim.max_gap, lim.max_speed_jump,
-                             lim.restart_jump, self.period, self.settling_time, self.t_init,
-                             hold.recovery, 1.0 if self._angle else 0.0,
-                             1.0 if self.needs_voltage else 0.0])
         s = np.array(obs.s, dtype=float)
-        p = self.inflow.cq.packed
-        stop = regular_run(
-            k, t, current, angular_velocity, angle, voltage, state, settings,
-            obs.drive.constants, s, obs._coupling_arr, obs._hu_arr, obs._hy_arr, obs._W,
-            obs._M_arr, self.inflow._constants, p.levels, p.cubic, p.cubic_off, p.smooth,
-            p.smooth_off, p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
-            p.own_value, p.pair_value, p.smoothed, p.data_gap, INVERSE_MAX_ITERATIONS,
-            INVERSE_TOLERANCE, EDGE_TOLERANCE, self.inflow.hints, values, status,
-            np.empty(len(s)))
+        self._run_args[0][7] = self.t_init
+        stop = regular_run(k, t, current, angular_velocity, angle, voltage, state, s, values,
+                           status, *self._run_args)
         if stop == k:
             return k
         self.t_last, self.t_good = float(state[0]), float(state[1])
