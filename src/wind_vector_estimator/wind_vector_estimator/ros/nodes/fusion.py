@@ -76,6 +76,7 @@ from wind_vector_estimator.ros.conversions import (
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.ros.runtime.kernels import load_kernels
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -101,6 +102,7 @@ class FusionNode(Node):
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
+        load_kernels()  # before the first sample, not with it
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)
@@ -191,8 +193,8 @@ class FusionNode(Node):
             wrench = self.vehicle.wrench_aligned(stamps, {
                 b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches}, due)
         for j, k in enumerate(due):
-            self._publish_due(sample_at(wind, k), int(stamps[k]), None if wrench is None else
-                              (int(wrench[0][j]), wrench[1][j], wrench[2][j]))
+            self._publish_due(sample_at(wind, k), int(stamps[k]),
+                              None if wrench is None else wrench[j])
 
     def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
               counter_torque_variance: float, thrust_available: bool, now: float) -> None:
