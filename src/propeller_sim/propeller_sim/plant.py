@@ -18,6 +18,10 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+import numpy as np
+
+from propeller_sim import compiled_plant
+from wind_vector_estimator.core.compiled.coefficients import new_hints
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
 from wind_vector_estimator.core.rotor.observer import MotorParameters
 
@@ -92,6 +96,14 @@ class RotorPlant:
         self.omega = omega0
         self.angle = 0.0
         self.substeps = substeps
+        # the compiled step's constants and scratch
+        self._map = propeller.torque_coefficient.packed
+        self._hints = new_hints(len(self._map.levels))
+        self._motor = np.array([motor.inertia, motor.viscous_friction, motor.coulomb_friction,
+                                motor.torque_constant])
+        self._propeller = np.array([propeller.diameter, propeller.air_density,
+                                    propeller.diameter ** 5])
+        self._inflow = np.empty(3 * substeps)
 
     def acceleration(self, omega: float, current: float, inflow_velocity: float) -> float:
         """d(omega)/dt of eq. 1 [rad/s^2] (with stiction at omega = 0)."""
@@ -106,20 +118,17 @@ class RotorPlant:
 
     def step(self, current: float, inflow, period: float) -> None:
         """Advance one sample period with the current held; ``inflow(s)`` gives V_p [m/s]
-        at ``s`` seconds into the period."""
+        at ``s`` seconds into the period. Classical RK4 over ``substeps`` sub-steps of
+        :meth:`acceleration`, compiled (:mod:`propeller_sim.compiled_plant`, the same
+        arithmetic); the inflow at each sub-step's start, middle and end from ``inflow``."""
         h = period / self.substeps
-        w, th = self.omega, self.angle
-        f = self.acceleration
         for k in range(self.substeps):
             s = k * h
-            v0, vm, v1 = inflow(s), inflow(s + 0.5 * h), inflow(s + h)
-            k1 = f(w, current, v0)
-            k2 = f(w + 0.5 * h * k1, current, vm)
-            k3 = f(w + 0.5 * h * k2, current, vm)
-            k4 = f(w + h * k3, current, v1)
-            w_new = w + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-            th += h * (w + h * (k1 + k2 + k3) / 6.0)
-            if w != 0.0 and w_new * w < 0.0:  # stopping: Coulomb friction holds it at rest
-                w_new = 0.0
-            w = w_new
-        self.omega, self.angle = w, th
+            self._inflow[3 * k] = inflow(s)
+            self._inflow[3 * k + 1] = inflow(s + 0.5 * h)
+            self._inflow[3 * k + 2] = inflow(s + h)
+        m = self._map
+        self.omega, self.angle = compiled_plant.step(
+            self.omega, self.angle, float(current), self._inflow, period, self.substeps,
+            self._motor, self._propeller, m.levels, m.cubic, m.cubic_off, m.own, m.pair,
+            self._hints)
