@@ -18,7 +18,9 @@ from its output_period (drops), STALE estimates,
 latency from the last sample to its wind estimate: from the wall time the simulator
 had published the last of that stamp's messages (every rotor's MotorState, or the
 batches the sample is in) to the arrival of the wind estimate of that stamp at the
-recorder (one hop more than the publication: conservative), CPU per process, peak
+recorder (one hop more than the publication: conservative), over the steady part (as the
+CPU: from 1 s after the first sample to 0.5 s before the last) and over the whole run
+(its start includes the DDS matching's retransmissions), CPU per process, peak
 resident memory; then the highest sample rate (rate_factor x 1 kHz) each configuration
 holds with no drop and no STALE estimate.
 """
@@ -240,9 +242,15 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
     pub = read_columns(log, ["time", "publish_wall_time"])
     est = read_columns(wind, ["time", "status", "arrival_wall_time"])
     published = dict(zip(pub["time"].tolist(), pub["publish_wall_time"].tolist(), strict=True))
-    lat = np.array([a - published[t] for t, a in zip(est["time"].tolist(),
-                                                     est["arrival_wall_time"].tolist(),
-                                                     strict=True) if t in published])
+    pairs = np.array([(published[t], a - published[t]) for t, a in zip(
+        est["time"].tolist(), est["arrival_wall_time"].tolist(), strict=True)
+        if t in published]).reshape(-1, 2)
+    # the steady part, as for the CPU: from 1 s after the first sample to 0.5 s before the
+    # last (the start has the DDS matching's retransmissions); the whole run apart
+    t0 = pub["publish_wall_time"][0] + 1.0
+    t1 = pub["publish_wall_time"][-1] - 0.5
+    lat_all = pairs[:, 1]
+    lat = lat_all[(pairs[:, 0] >= t0) & (pairs[:, 0] <= t1)]
     # the stamps the fusion publishes: the first at or after each multiple of the period
     stamps = np.round(pub["time"] * 1e9).astype(np.int64)
     expected = int(np.count_nonzero(published_mask(stamps, round(output_period * 1e9))))
@@ -251,10 +259,11 @@ def online(rotors: int, mode: str, seconds: float, rate: float, work: Path,
                   stale=int(np.sum(est["status"] == 3)),
                   latency_p50_ms=1e3 * float(np.percentile(lat, 50)) if len(lat) else math.nan,
                   latency_p99_ms=1e3 * float(np.percentile(lat, 99)) if len(lat) else math.nan,
-                  latency_max_ms=1e3 * float(np.max(lat)) if len(lat) else math.nan)
-    # CPU over the steady part: from 1 s after the first sample to 0.5 s before the last
-    t0 = pub["publish_wall_time"][0] + 1.0
-    t1 = pub["publish_wall_time"][-1] - 0.5
+                  latency_max_ms=1e3 * float(np.max(lat)) if len(lat) else math.nan,
+                  latency_all_p99_ms=1e3 * float(np.percentile(lat_all, 99))
+                  if len(lat_all) else math.nan,
+                  latency_all_max_ms=1e3 * float(np.max(lat_all)) if len(lat_all) else math.nan)
+    # CPU over the steady part (t0, t1 above)
     cpu = {}
     for pid, series in readings.items():
         inside = [(w, k) for w, k in series if t0 <= w <= t1]
@@ -346,19 +355,22 @@ def report(args, offline_results, online_results, sweeps) -> str:
               "one MotorStateBatch per 10 ms); output: the fusion's output_period (0: every "
               "estimate is published). Latency: from the last sample to its wind estimate (from "
               "the wall time the last of the stamp's messages, every rotor's, was published "
-              "to the arrival of its wind estimate at the recorder; until 2026-12-15 the "
+              "to the arrival of its wind estimate at the recorder; steady: over the samples "
+              "from 1 s after the first to 0.5 s before the last, as the CPU, and over the "
+              "whole run apart (its start includes the DDS matching); until 2026-12-15 the "
               "tables measured from before the first rotor's message, which added the "
               "simulator's own publishing of the 8 messages, 1-3 ms). Estimator CPU: "
               "see estimator_cpu() in tools/benchmark.py.", "",
               "| rotors | mode | batch | output | duration | samples | estimates (expected) "
-              "| drops | STALE | latency p50 / p99 / max | CPU per process (% of one core) | "
-              "estimator CPU | target | peak RSS per process |",
-              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+              "| drops | STALE | latency p50 / p99 / max (steady) | latency p99 / max (whole "
+              "run) | CPU per process (% of one core) | estimator CPU | target | peak RSS per "
+              "process |",
+              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for o in online_results:
         head = (f"| {o['rotors']} | {o['mode']} | {o.get('batch', 1)} | "
                 f"{1e3 * o.get('output_period', 0.0):g} ms | {o['seconds']:g} s |")
         if "error" in o:
-            lines.append(f"{head} failed (exit {o['exit']}) | | | | | | | | |")
+            lines.append(f"{head} failed (exit {o['exit']}) | | | | | | | | | |")
             continue
         cpu = ", ".join(f"{k} {v:.0f}" for k, v in sorted(o["cpu"].items()))
         rss = ", ".join(f"{k} {v:.0f} MB" for k, v in sorted(o["rss_mb"].items()))
@@ -366,7 +378,8 @@ def report(args, offline_results, online_results, sweeps) -> str:
         lines.append(f"{head} {o['samples']} | {o['estimates']} ({o['expected']}) | "
                      f"{o['drops']} | {o['stale']} | "
                      f"{o['latency_p50_ms']:.2f} / {o['latency_p99_ms']:.2f} / "
-                     f"{o['latency_max_ms']:.1f} ms | {cpu} | "
+                     f"{o['latency_max_ms']:.1f} ms | {o['latency_all_p99_ms']:.2f} / "
+                     f"{o['latency_all_max_ms']:.1f} ms | {cpu} | "
                      f"{'(shares the simulator)' if est is None else f'{est:.0f} %'} | "
                      f"{target_text(o)} | {rss} |")
     lines += ["", "## Highest sample rate without drops", "",
