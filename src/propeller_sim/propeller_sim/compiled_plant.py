@@ -22,9 +22,10 @@ REVERSE_SECANT = 0.3
 
 
 @numba.njit(**NO_REFCOUNT_JIT)
-def extended(J, rpm, levels, cubic, cubic_off, own, pair, hints):
-    """propeller_sim.plant.extended: the coefficient at (J, rpm), continued linearly
-    beyond the map's J range."""
+def extended(J, rpm, offset, levels, cubic, cubic_off, own, pair, hints):
+    """propeller_sim.plant.extended: the coefficient (+ ``offset``, a map shifted by a
+    constant: evaluation.OffsetMap) at (J, rpm), continued linearly beyond the map's J
+    range."""
     i, t = _bracket(levels, rpm)
     if t == 0.0:
         lo, hi = own[i, 0], own[i, 3]
@@ -32,13 +33,13 @@ def extended(J, rpm, levels, cubic, cubic_off, own, pair, hints):
         lo, hi = pair[i, 0], pair[i, 3]
     if J < lo:
         ref = min(lo + REVERSE_SECANT, hi)
-        c_lo = _blend(cubic, cubic_off, i, t, lo, hints, 0)[0]
-        c_ref = _blend(cubic, cubic_off, i, t, ref, hints, 0)[0]
+        c_lo = _blend(cubic, cubic_off, i, t, lo, hints, 0)[0] + offset
+        c_ref = _blend(cubic, cubic_off, i, t, ref, hints, 0)[0] + offset
         return c_lo + min((c_ref - c_lo) / (ref - lo), 0.0) * (J - lo)
     if J > hi:
         c_hi, s_hi = _blend(cubic, cubic_off, i, t, hi, hints, 0)
-        return c_hi + min(s_hi, 0.0) * (J - hi)
-    return _blend(cubic, cubic_off, i, t, J, hints, 0)[0]
+        return c_hi + offset + min(s_hi, 0.0) * (J - hi)
+    return _blend(cubic, cubic_off, i, t, J, hints, 0)[0] + offset
 
 
 @numba.njit(**NO_REFCOUNT_JIT)
@@ -46,15 +47,15 @@ def acceleration(w, current, vp, motor, propeller, levels, cubic, cubic_off, own
                  hints):
     """RotorPlant.acceleration: d(omega)/dt [rad/s^2]; ``motor`` = (inertia, viscous
     friction, Coulomb friction, torque constant), ``propeller`` = (diameter, air density,
-    diameter^5 as Python computes it)."""
+    diameter^5 as Python computes it, the C_Q map's offset)."""
     inertia, viscous, coulomb, kt = motor[0], motor[1], motor[2], motor[3]
-    D, rho, D5 = propeller[0], propeller[1], propeller[2]
+    D, rho, D5, offset = propeller[0], propeller[1], propeller[2], propeller[3]
     n = w / (2.0 * math.pi)
     q = 0.0
     if n != 0.0:
         J = vp / (abs(n) * D)
-        q = extended(J, 60.0 * abs(n), levels, cubic, cubic_off, own, pair, hints) * rho \
-            * n * abs(n) * D5
+        q = extended(J, 60.0 * abs(n), offset, levels, cubic, cubic_off, own, pair, hints) \
+            * rho * n * abs(n) * D5
     drive = kt * current - q - viscous * w
     if w == 0.0:
         if abs(drive) <= coulomb:

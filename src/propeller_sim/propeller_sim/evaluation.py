@@ -35,6 +35,8 @@ class OffsetMap:
     def __init__(self, base, offset: float):
         self.base = base
         self.offset = float(offset)
+        #: the base map's packed curves: the plant's compiled step adds ``offset``
+        self.packed = getattr(base, "packed", None)
 
     def domain(self, rpm: float):
         return self.base.domain(rpm)

@@ -96,13 +96,18 @@ class RotorPlant:
         self.omega = omega0
         self.angle = 0.0
         self.substeps = substeps
-        # the compiled step's constants and scratch
-        self._map = propeller.torque_coefficient.packed
-        self._hints = new_hints(len(self._map.levels))
-        self._motor = np.array([motor.inertia, motor.viscous_friction, motor.coulomb_friction,
-                                motor.torque_constant])
-        self._propeller = np.array([propeller.diameter, propeller.air_density,
-                                    propeller.diameter ** 5])
+        # the compiled step's constants and scratch: for a map with packed curves (a
+        # CoefficientMap, or one shifted by a constant offset); any other map object
+        # steps in Python (_step_python, the same arithmetic)
+        cq = propeller.torque_coefficient
+        self._map = getattr(cq, "packed", None)
+        if self._map is not None:
+            self._hints = new_hints(len(self._map.levels))
+            self._motor = np.array([motor.inertia, motor.viscous_friction,
+                                    motor.coulomb_friction, motor.torque_constant])
+            self._propeller = np.array([propeller.diameter, propeller.air_density,
+                                        propeller.diameter ** 5,
+                                        float(getattr(cq, "offset", 0.0))])
         self._inflow = np.empty(3 * substeps)
 
     def acceleration(self, omega: float, current: float, inflow_velocity: float) -> float:
@@ -128,7 +133,29 @@ class RotorPlant:
             self._inflow[3 * k + 1] = inflow(s + 0.5 * h)
             self._inflow[3 * k + 2] = inflow(s + h)
         m = self._map
+        if m is None:
+            self._step_python(current, period)
+            return
         self.omega, self.angle = compiled_plant.step(
             self.omega, self.angle, float(current), self._inflow, period, self.substeps,
             self._motor, self._propeller, m.levels, m.cubic, m.cubic_off, m.own, m.pair,
             self._hints)
+
+    def _step_python(self, current: float, period: float) -> None:
+        """:meth:`step` in Python (the inflow already in ``_inflow``): the reference of
+        :func:`propeller_sim.compiled_plant.step`."""
+        h = period / self.substeps
+        w, th = self.omega, self.angle
+        f = self.acceleration
+        for k in range(self.substeps):
+            v0, vm, v1 = (float(x) for x in self._inflow[3 * k:3 * k + 3])
+            k1 = f(w, current, v0)
+            k2 = f(w + 0.5 * h * k1, current, vm)
+            k3 = f(w + 0.5 * h * k2, current, vm)
+            k4 = f(w + h * k3, current, v1)
+            w_new = w + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
+            th += h * (w + h * (k1 + k2 + k3) / 6.0)
+            if w != 0.0 and w_new * w < 0.0:  # stopping: Coulomb friction holds it at rest
+                w_new = 0.0
+            w = w_new
+        self.omega, self.angle = w, th

@@ -78,32 +78,26 @@ def test_a_rotor_without_power_windmills_in_the_wind(propeller):
 
 def test_the_compiled_step_is_the_rk4_of_acceleration(propeller):
     """RotorPlant.step (compiled) gives bit for bit the classical RK4 of the Python
-    acceleration() (eq. 1 with the continued C_Q), through reverse flow, windmilling,
-    a speed-dependent map's blend and a spin-down."""
-    cq = load_torque_coefficient("package://wind_vector_estimator/data/apce_9x7.5_uiuc.csv",
-                                 "table")
-    for prop in (propeller, PropellerModel(0.2, 1.2, cq.__class__.from_arrays(
-            "torque_coefficient", [0.0, 0.3, 0.6, 0.9] * 2,
-            [0.012, 0.011, 0.008, 0.004, 0.0125, 0.0113, 0.0083, 0.0042],
-            rpm=[2000.0] * 4 + [6000.0] * 4))):
-        plant = RotorPlant(MOTOR, prop, 300.0, substeps=4)
-        w, th, h = 300.0, 0.0, 1e-3 / 4
+    acceleration() (eq. 1 with the continued C_Q: _step_python), through reverse flow,
+    windmilling, a speed-dependent map's blend, a map shifted by a constant (the Monte
+    Carlo's plants) and a spin-down."""
+    from propeller_sim.evaluation import OffsetMap
+
+    cq = propeller.torque_coefficient
+    blended = cq.__class__.from_arrays(
+        "torque_coefficient", [0.0, 0.3, 0.6, 0.9] * 2,
+        [0.012, 0.011, 0.008, 0.004, 0.0125, 0.0113, 0.0083, 0.0042],
+        rpm=[2000.0] * 4 + [6000.0] * 4)
+    for cmap in (cq, blended, OffsetMap(cq, 4e-4)):
+        prop = PropellerModel(0.2, 1.2, cmap)
+        plant, reference = RotorPlant(MOTOR, prop, 300.0), RotorPlant(MOTOR, prop, 300.0)
         for k in range(10000):
-            on = k < 2000                              # then power off in still air: it stops
+            on = k < 2000                              # then power off in still air
             current = 0.9 if on else 0.0
             vp = 12.0 * math.sin(k * 2e-3) - 2.0 if on else 0.0  # from behind, windmilling
             slope = 100.0 if on else 0.0
             plant.step(current, lambda s, _v=vp, _a=slope: _v + _a * s, 1e-3)
-            for j in range(4):
-                s = j * h
-                f = plant.acceleration
-                v0, vm, v1 = vp + slope * s, vp + slope * (s + 0.5 * h), vp + slope * (s + h)
-                k1 = f(w, current, v0)
-                k2 = f(w + 0.5 * h * k1, current, vm)
-                k3 = f(w + 0.5 * h * k2, current, vm)
-                k4 = f(w + h * k3, current, v1)
-                w_new = w + h * (k1 + 2.0 * k2 + 2.0 * k3 + k4) / 6.0
-                th += h * (w + h * (k1 + k2 + k3) / 6.0)
-                w = 0.0 if w != 0.0 and w_new * w < 0.0 else w_new
-            assert (plant.omega, plant.angle) == (w, th), k
-        assert abs(w) < 1e-2   # spun down by the friction
+            reference._inflow[:] = plant._inflow  # noqa: SLF001 - the same sub-step inflows
+            reference._step_python(current, 1e-3)  # noqa: SLF001 - the Python reference
+            assert (plant.omega, plant.angle) == (reference.omega, reference.angle), k
+        assert abs(plant.omega) < 1e-2   # spun down by the friction
