@@ -35,9 +35,9 @@ def set_stamp(header, ns: int) -> None:
 def bus_voltage(value):
     """A message's bus voltage [V] as the estimator takes it: 0 is unknown (NaN). A float,
     or an array of them."""
-    if np.ndim(value):
-        return np.where(np.asarray(value, dtype=float) != 0.0, value, math.nan)
-    return value if value != 0.0 else math.nan
+    if isinstance(value, float):  # a MotorState's field (the per-sample path: kept cheap)
+        return value if value != 0.0 else math.nan
+    return np.where(np.asarray(value, dtype=float) != 0.0, value, math.nan)
 
 
 def motor_sample(msg) -> tuple[float, float, float, float]:

@@ -12,6 +12,7 @@ from wind_vector_estimator.core.fusion.paper_rls import (
     TwoRotorGeometry,
 )
 from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
+from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.testing.estimates import (
@@ -311,3 +312,52 @@ def test_batches_of_ten_rows_with_unequal_rotors_are_the_per_sample_path(correla
         twins(ref, out, fields, rtol=1e-9, atol=1e-9)
     assert {WindStatus.PARTIAL, WindStatus.DEGRADED, WindStatus.OK} <= set(
         out["status"].tolist())
+
+
+@pytest.mark.parametrize("model_correlation", [0.0, 0.4])
+def test_the_compiled_linear_recursion_equals_the_numpy_one(model_correlation):
+    """The linear case runs compiled (core/compiled/vector.py); the general numpy path of
+    update() (the Gauss-Newton step, exact for w = 1, psi = 0) is its reference: the same
+    numbers to rounding over a wind that turns, the rotors' statuses changing (a plane
+    only: PARTIAL; none usable: DEGRADED, INVALID), the lag gate (a step) and correlated
+    noise and model errors; update_batch equals update bit for bit."""
+    config = VectorConfig(HEX, NAMES6, model_correlation=model_correlation)
+    compiled, reference, batch = VectorFusion(config), VectorFusion(config), VectorFusion(config)
+    reference._linear = False  # noqa: SLF001 - the numpy per-sample path
+    A = np.array(HEX)
+    rng = np.random.default_rng(11)
+    rows = []
+    for k in range(1500):
+        q = np.array([8.0 * math.cos(k * 2e-3), 8.0 * math.sin(k * 2e-3),
+                      2.0 if k < 900 else 6.0])  # turning, then a step
+        status = [RotorStatus.OK] * 6
+        if 300 <= k < 400:
+            status[2] = status[3] = status[4] = status[5] = RotorStatus.SATURATED  # a plane
+        if 600 <= k < 620:
+            status = [RotorStatus.SATURATED] * 6                                   # none used
+        if 700 <= k < 710:
+            status = [RotorStatus.INVALID_INPUT] * 6
+        vp = A @ q + rng.normal(0, 0.05, 6)
+        ests = tuple(inflow_estimate(v, 4e-3, s, noise_variance=2.5e-3, model_error=0.05,
+                                     correlation=0.8) for v, s in zip(vp, status, strict=True))
+        rows.append(ests)
+        a, b = compiled.update(ests), reference.update(ests)
+        assert a.status == b.status and a.rotors_used == b.rotors_used, k
+        np.testing.assert_allclose(np.r_[a.speed, a.angle, a.velocity, a.azimuth, a.elevation],
+                                   np.r_[b.speed, b.angle, b.velocity, b.azimuth, b.elevation],
+                                   rtol=1e-9, atol=1e-9, err_msg=str(k))
+        np.testing.assert_allclose(
+            np.r_[a.velocity_covariance, a.speed_variance, a.angle_variance,
+                  a.azimuth_variance, a.elevation_variance],
+            np.r_[b.velocity_covariance, b.speed_variance, b.angle_variance,
+                  b.azimuth_variance, b.elevation_variance], rtol=1e-7, atol=1e-12,
+            err_msg=str(k))
+    out = batch.update_batch([{name: np.array([getattr(r[i], name) for r in rows])
+                               for name in RotorEstimate._fields} for i in range(6)])
+    assert set(out["status"].tolist()) >= {WindStatus.OK, WindStatus.PARTIAL,
+                                           WindStatus.DEGRADED, WindStatus.INVALID}
+    again = VectorFusion(config)
+    per_sample = [again.update(r) for r in rows]
+    assert out["speed"].tolist() == [s.speed for s in per_sample]
+    assert out["velocity_covariance"].tolist() == [list(s.velocity_covariance)
+                                                   for s in per_sample]

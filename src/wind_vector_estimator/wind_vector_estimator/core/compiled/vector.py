@@ -10,7 +10,15 @@ Per sample, with the rotors used now (status OK) and x_i = sigma_i w_i a_i::
     q = R^-1 S     Cov q = R^-1 (V_S + M R_m M') R^-1 (+ d d' where the lag d = R^-1 D
     fails the gate d' (2 Cov q + floor)^-1 d <= LAG_GATE)
 
-R^-1 through its Cholesky factor (as :mod:`..fusion.symmetric`); a sample with no rotor
+R^-1 through its Cholesky factor R = L L' (backward stable as LAPACK's, also for the badly
+conditioned R of rotors that observe only a plane)::
+
+    l00 = sqrt(r00)   l10 = r01 / l00   l20 = r02 / l00
+    l11 = sqrt(r11 - l10^2)   l21 = (r12 - l20 l10) / l11   l22 = sqrt(r22 - l20^2 - l21^2)
+    R^-1 = L^-T L^-1
+
+and the lag test's (2 Cov q + floor)^-1 by cofactors (2 Cov q may be indefinite by
+rounding where a direction is unobserved). A sample with no rotor
 used keeps R, S, D, V_S and m, moves the noise memories on (c_i = rho_i c_i) and holds
 the last numbers (DEGRADED, or INVALID when no rotor has any information). The outputs
 (:meth:`..fusion.vector.VectorFusion._publish`): the observed part of q and Cov q, the
@@ -37,7 +45,7 @@ _OK, _NO_AIRFLOW, _DEGRADED, _INVALID, _PARTIAL = 0, 1, 2, 4, 5
 
 @numba.njit(**JIT)
 def _cholesky_inverse(M, out):
-    """out = M^-1 of positive definite 3x3 M, as symmetric.cholesky then .inverse."""
+    """out = M^-1 = L^-T L^-1 of positive definite 3x3 M; returns L's entries."""
     l00 = math.sqrt(M[0, 0])
     l10, l20 = M[0, 1] / l00, M[0, 2] / l00
     l11 = math.sqrt(M[1, 1] - l10 * l10)
@@ -58,7 +66,7 @@ def _cholesky_inverse(M, out):
 
 @numba.njit(**JIT)
 def _cholesky_solve(L, b, x):
-    """x = M^-1 b by the triangular solves with M's factor L (symmetric.solve)."""
+    """x = M^-1 b by the two triangular solves with M's factor L."""
     l00, l10, l20, l11, l21, l22 = L
     y0 = b[0] / l00
     y1 = (b[1] - l10 * y0) / l11
