@@ -212,18 +212,22 @@ def colcon_build(mode: str, venv_python: Path, req_stamp: str, force: bool) -> N
 
 
 def warm_kernels(venv_python: Path, mode: str) -> None:
-    """Compile the core's numba kernels into their on-disk cache (``__pycache__`` beside
-    the installed modules), so nodes, wind_replay and tests load them instead of each
-    compiling them (several seconds) on first use."""
-    site = sorted((INSTALL / "wind_vector_estimator" / "lib").glob("python3*/site-packages"))
-    if not site:
-        fail("the built wind_vector_estimator package is not under install/")
+    """Compile the core's and the simulator's numba kernels into their on-disk cache
+    (``__pycache__`` beside the installed modules), so nodes, wind_replay and tests load
+    them instead of each compiling them (several seconds) on first use."""
+    sites = []
+    for package in ("wind_vector_estimator", "propeller_sim"):
+        site = sorted((INSTALL / package / "lib").glob("python3*/site-packages"))
+        if not site:
+            fail(f"the built {package} package is not under install/")
+        sites.append(str(site[-1]))
     env = build_env(mode)
-    env["PYTHONPATH"] = str(site[-1]) + (os.pathsep + env["PYTHONPATH"]
-                                         if env.get("PYTHONPATH") else "")
+    env["PYTHONPATH"] = os.pathsep.join(sites) + (os.pathsep + env["PYTHONPATH"]
+                                                  if env.get("PYTHONPATH") else "")
     start = time.monotonic()
     run([str(venv_python), "-c",
-         "from wind_vector_estimator.core.compiled.warmup import warm; warm()"], env=env)
+         "from wind_vector_estimator.core.compiled.warmup import warm; warm(); "
+         "from propeller_sim.warmup import warm as warm_simulator; warm_simulator()"], env=env)
     log(f"numba kernels compiled into their cache in {time.monotonic() - start:.1f} s")
 
 

@@ -52,6 +52,7 @@ from propeller_sim.sample_log import SampleLog, sample_stamp_ns
 from propeller_sim.simulator import Sample, Simulator
 from propeller_sim.truth import TruthDefinitions
 from propeller_sim.truth_topics import TruthTopics
+from propeller_sim.warmup import warm
 from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, WindEstimate
 from wind_vector_estimator.config.schema import RIG
 from wind_vector_estimator.core.timebase import seconds_from_ns
@@ -71,6 +72,7 @@ class PropellerSimNode(Node):
         self.config, self.settings = sim_config(values)
         self.node_settings = values
         self.sim = Simulator(self.config)
+        warm()  # the plant's compiled step loaded now, not with the first sample
         self.names = [r.name for r in self.config.rotors]
         self.truth_of = TruthDefinitions({r.name: r.axis for r in self.config.rotors},
                                          self.settings["truth_angle_rotors"])
