@@ -45,8 +45,8 @@ def run_stack(domain: int, out: Path, *args: str, timeout: float = 150.0):
 
 @pytest.fixture(scope="module")
 def paper_run(ros_domain_id, tmp_path_factory):
-    out = tmp_path_factory.mktemp("paper_multi")
-    code, stack = run_stack(ros_domain_id, out)
+    out = tmp_path_factory.mktemp("paper_grouped")
+    code, stack = run_stack(ros_domain_id, out, "--mode", "grouped")
     return out, code, stack
 
 
@@ -64,7 +64,7 @@ def test_stack_and_every_node_exit_0_without_errors(paper_run):
     assert code == 0, stack.stdout()[-3000:] + stack.stderr()[-3000:]
     stack.assert_clean_exit()
     logs = sorted((out / "logs").glob("*.stderr"))
-    # the default mode (grouped): the observers in one process, the fusion, the simulator
+    # grouped: the observers in one process, the fusion, the simulator
     assert {p.stem for p in logs} == {"observers", "fusion", "propeller_sim"}
     for log in logs:
         text = log.read_text()

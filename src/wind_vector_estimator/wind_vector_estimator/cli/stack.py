@@ -1,19 +1,19 @@
 """wind_stack: compose simulator + observers + fusion from one params YAML and run it.
 
     wind_stack --params-file config/paper.yaml [--params-file MORE.yaml]
-               [--mode grouped|multi|single] [--namespace NS] [--output DIR]
+               [--mode single|grouped|multi] [--namespace NS] [--output DIR]
                [--rate-factor X]
                [--no-sim | --sim-process] [--timeout S] [--world-wind] [--bag RUN.mcap]
                [--record-airflow] [--record-wrench]
 
-``--mode grouped`` (default) runs the observers of the vehicle as one process (one node
-per rotor, one executor, one DDS participant) and the fusion (and wind_world) each as
-another: what an 8-rotor vehicle at 1 kHz needs on a small computer, and cheaper than one
-process per observer for 2 rotors too (docs/benchmarks.md); ``multi`` runs one process
-per node; ``single`` composes every node in
-this process on one single-threaded executor (:class:`BatchExecutor`), wired directly
-(simulator -> observers -> fusion by function call; rclpy has no intra-process
-transport), still publishing every topic that has subscribers. ``--namespace``
+``--mode single`` (default) composes every node in this process on one single-threaded
+executor (:class:`BatchExecutor`), wired directly (simulator -> observers -> fusion by
+function call; rclpy has no intra-process transport), still publishing every topic that
+has subscribers: the least CPU and latency (docs/benchmarks.md: 8 rotors at 1 kHz in 10 ms
+batches, the estimator 34 % of a core, p50 2.7 ms, against 81 % and 7.1 ms grouped).
+``--mode grouped`` runs the observers of the vehicle as one process (one node per rotor,
+one executor, one DDS participant) and the fusion (and wind_world) each as another;
+``multi`` runs one process per node. ``--namespace``
 puts the whole graph under a namespace so several vehicles can run side by side.
 ``--sim-process`` (single mode) runs the simulator in its own process instead, so the
 composed estimator takes the motor samples over DDS as it would from a real driver.
@@ -397,9 +397,9 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="wind_stack", description=__doc__.split("\n")[0])
     parser.add_argument("--params-file", action="append", required=True,
                         help="ROS 2 params YAML (repeatable; resolved as rcl does)")
-    parser.add_argument("--mode", choices=("grouped", "multi", "single"), default="grouped",
-                        help="the observers in one process and the fusion in another "
-                        "(default), one process per node, or all nodes in this process")
+    parser.add_argument("--mode", choices=("single", "grouped", "multi"), default="single",
+                        help="all nodes in this process (default), the observers in one "
+                        "process and the fusion in another, or one process per node")
     parser.add_argument("--namespace", default="", help="namespace of the whole graph")
     parser.add_argument("--output", help="record the run here; write fig7.png and results.md")
     parser.add_argument("--record-airflow", action="store_true",
