@@ -10,6 +10,8 @@ import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
+from wind_vector_estimator.ros.runtime.executor import BatchExecutor, unsupported_reason
+
 
 def reliable_qos(depth: int = 1000) -> QoSProfile:
     return QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=depth,
@@ -28,7 +30,11 @@ class Probe:
         self.context = rclpy.Context()
         rclpy.init(context=self.context, domain_id=domain_id)
         self.node = rclpy.create_node(name, context=self.context)
-        self.executor = SingleThreadedExecutor(context=self.context)
+        # the nodes' executor where it runs (it drains every subscription per wake-up:
+        # the probe takes several 1 kHz topics in the process that also publishes the
+        # test's samples, and rclpy's executor lost messages there on a busy machine)
+        self.executor = BatchExecutor(context=self.context) if unsupported_reason() is None \
+            else SingleThreadedExecutor(context=self.context)
         self.executor.add_node(self.node)
         self._lock = threading.Lock()
         self._messages: dict[str, list] = defaultdict(list)
