@@ -187,14 +187,18 @@ class FusionNode(Node):
             self.received[b.rotor] += len(stamps)
         for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
             self.counts[WindStatus(int(status))] += int(n)
-        due = [k for k, ns in enumerate(stamps.tolist()) if self.output.due(ns)]
-        wrench = None
+        due = [(k, int(stamps[k])) for k, ns in enumerate(stamps.tolist())
+               if self.output.due(ns)]
+        samples = [sample_at(wind, k) for k, _ in due]
+        for sample, (_, ns) in zip(samples, due, strict=True):  # the wind first
+            self._publish_wind(sample, ns)
+        wrench = [None] * len(due)
         if self.wrench_pubs is not None:
             wrench = self.vehicle.wrench_aligned(stamps, {
-                b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches}, due)
-        for j, k in enumerate(due):
-            self._publish_due(sample_at(wind, k), int(stamps[k]),
-                              None if wrench is None else wrench[j])
+                b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches},
+                [k for k, _ in due])
+        for sample, (_, ns), w in zip(samples, due, wrench, strict=True):
+            self._publish_vehicle(sample, ns, w)
 
     def _take(self, rotor: str, ns: int, est, thrust: float, thrust_variance: float,
               counter_torque_variance: float, thrust_available: bool, now: float) -> None:
@@ -213,15 +217,20 @@ class FusionNode(Node):
         self.counts[WindStatus(sample.status)] += 1
         if not self.output.due(ns):
             return
+        self._publish_wind(sample, ns)
         wrench = None
         if self.wrench_pubs is not None:
             wrench = self.vehicle.wrench_at(ns, sample.status == WindStatus.STALE)
-        self._publish_due(sample, ns, wrench)
+        self._publish_vehicle(sample, ns, wrench)
 
-    def _publish_due(self, sample, ns: int, wrench) -> None:
-        """The wind, twist, wrench (given: (status, wrench, covariance)) and force of one
-        published stamp."""
+    def _publish_wind(self, sample, ns: int) -> None:
+        """The wind of one published stamp (first: a controller waits for it)."""
         self.pub.publish(wind_msg(sample, ns, self.frame))
+        self.published += 1
+
+    def _publish_vehicle(self, sample, ns: int, wrench) -> None:
+        """The wrench (given: (status, wrench, covariance)), force and twist of one
+        published stamp."""
         if wrench is not None:
             for pub, msg in zip(self.wrench_pubs, wrench_msgs(*wrench, ns, self.frame),
                                 strict=True):
@@ -234,7 +243,6 @@ class FusionNode(Node):
                 pub.publish(msg)
         if self.twist is not None and self.twist.has_subscribers():
             self.twist.emit(twist_msg(sample, ns, self.frame))
-        self.published += 1
 
     def destroy_node(self):
         pairer = self.core.pairer
