@@ -187,8 +187,7 @@ class FusionNode(Node):
             self.received[b.rotor] += len(stamps)
         for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
             self.counts[WindStatus(int(status))] += int(n)
-        due = [(k, int(stamps[k])) for k, ns in enumerate(stamps.tolist())
-               if self.output.due(ns)]
+        due = [(k, ns) for k, ns in enumerate(stamps.tolist()) if self.output.due(ns)]
         samples = [sample_at(wind, k) for k, _ in due]
         for sample, (_, ns) in zip(samples, due, strict=True):  # the wind first
             self._publish_wind(sample, ns)
