@@ -2,7 +2,7 @@
 # docs/benchmarks.md): use after a vehicle file, e.g.
 #   wind_stack --params-file config/vehicles/octorotor.yaml \
 #              --params-file config/scenarios/octorotor_f4.yaml \
-#              --params-file config/realtime.yaml --mode grouped
+#              --params-file config/realtime.yaml --sim-process
 # The motor samples come in 10 ms batches (wind_msgs/MotorStateBatch; a real driver sends
 # them itself, the simulator here), and the fusion publishes the wind, the propulsion
 # wrench and the wind force at 100 Hz (every stamp is still fused: the same numbers at
