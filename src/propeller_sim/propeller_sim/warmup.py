@@ -9,14 +9,12 @@ due meanwhile.
 
 from __future__ import annotations
 
-_warmed = False
+import functools
 
 
+@functools.cache
 def warm() -> None:
     """Step a small plant once (once per process)."""
-    global _warmed
-    if _warmed:
-        return
     from propeller_sim.plant import PropellerModel, RotorPlant
     from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
     from wind_vector_estimator.core.rotor.observer import MotorParameters
@@ -26,7 +24,6 @@ def warm() -> None:
     plant = RotorPlant(MotorParameters(7.2e-5, 6.0e-6, 1.5e-3, 30.2e-3),
                        PropellerModel(0.2, 1.2, cq), omega0=300.0)
     plant.step(0.5, lambda s: 2.0, 1e-3)
-    _warmed = True
 
 
 if __name__ == "__main__":

@@ -2,17 +2,23 @@
 
 ``tools/bootstrap.py`` runs :func:`warm` after each build; every process after it (nodes,
 wind_replay, tests) loads the compiled code from the cache instead of compiling it
-(several seconds). The inputs have the types of the real calls (float64 C arrays, int64
-offsets, a bool, floats and ints), so the cached specialisations are the ones used.
+(several seconds). The nodes call :func:`warm` when they start (once per process, about
+0.3 s), so that the loading does not fall on their first samples. The inputs have the
+types of the real calls (float64 C arrays, int64 offsets, a bool, floats and ints), so the
+cached specialisations are the ones used.
 """
 
 from __future__ import annotations
 
+import functools
+
 import numpy as np
 
 
+@functools.cache
 def warm() -> None:
-    """Call each kernel of :mod:`wind_vector_estimator.core.compiled` once."""
+    """Call each kernel of :mod:`wind_vector_estimator.core.compiled` once (once per
+    process)."""
     from wind_vector_estimator.core.propeller.characteristic import CoefficientMap
     from wind_vector_estimator.core.rotor.estimator import RotorEstimator
     from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel

@@ -71,6 +71,8 @@ class BatchGate:
 
     def flush(self) -> list[HeldBatch]:
         """Everything queued, in arrival order (for the per-sample pairing)."""
+        if not self._order:  # the usual case of per-sample input: nothing to do
+            return []
         out = self._order
         self._order = []
         for q in self._queues.values():

@@ -56,6 +56,7 @@ from wind_vector_estimator.config.build import (
     rotor_geometry,
 )
 from wind_vector_estimator.config.schema import FUSION, FUSION_NODE, RIG, fusion_parameters
+from wind_vector_estimator.core.compiled.warmup import warm
 from wind_vector_estimator.core.fusion.base import sample_at
 from wind_vector_estimator.core.fusion.batch_gate import Aligned, HeldBatch
 from wind_vector_estimator.core.fusion.output_period import OutputPeriod
@@ -76,7 +77,6 @@ from wind_vector_estimator.ros.conversions import (
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
-from wind_vector_estimator.ros.runtime.kernels import load_kernels
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -102,7 +102,7 @@ class FusionNode(Node):
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
-        load_kernels()  # before the first sample, not with it
+        warm()  # the compiled kernels loaded before the first sample, not with it
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
         self.pub = self.create_publisher(WindEstimate, "wind", qos)

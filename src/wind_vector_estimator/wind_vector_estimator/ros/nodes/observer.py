@@ -24,6 +24,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from wind_msgs.msg import MotorState, MotorStateBatch, RotorAirflow, RotorAirflowBatch
 from wind_vector_estimator.config.build import rotor_setup
 from wind_vector_estimator.config.schema import OBSERVER_NODE, observer_parameters
+from wind_vector_estimator.core.compiled.warmup import warm
 from wind_vector_estimator.core.rotor.thrust import ThrustModel
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.core.timebase import seconds
@@ -37,7 +38,6 @@ from wind_vector_estimator.ros.conversions import (
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
-from wind_vector_estimator.ros.runtime.kernels import load_kernels
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -58,7 +58,7 @@ class ObserverNode(Node):
         setup = rotor_setup(values, rotor)
         self.rotor = rotor
         self.estimator = setup.estimator()
-        load_kernels()  # before the first sample, not with it
+        warm()  # the compiled kernels loaded before the first sample, not with it
         self.thrust = ThrustModel(setup.thrust)
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
