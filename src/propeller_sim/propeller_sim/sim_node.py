@@ -5,7 +5,8 @@ dropped or reordered, a late timer publishes the backlog):
 
 * ``<rotor>/motor_state`` (wind_msgs/MotorState): current, encoder speed and angle; with
   ``batch_size`` N > 1 instead ``<rotor>/motor_state/batch`` (wind_msgs/MotorStateBatch),
-  N consecutive samples per message, published when the N-th is due;
+  N consecutive samples per message, published when the N-th is due (the node then
+  wakes once per batch and steps its N samples at once);
 * ``<rotor>/airflow_truth`` (wind_msgs/RotorAirflow): true counter-torque, V_p, J, C_Q;
 * ``wind_truth`` (wind_msgs/WindEstimate): the truth in the estimate's definitions
   (:mod:`propeller_sim.truth`): speed, angle (in the plane of the first two rotors of
@@ -112,7 +113,10 @@ class PropellerSimNode(Node):
         rate = self.settings["rate_factor"]
         self.pacer = Pacer(rate, period=self.config.period,
                            max_burst=self.node_settings["max_burst"])
-        self.timer = self.create_timer(min(self.config.period / rate, 0.001), self.tick)
+        # batched, one wake per batch (it steps the batch's samples when its last is
+        # due): a wake of the executor costs 0.1-0.2 ms, 10-20 % of a core at 1 kHz
+        self.timer = self.create_timer(min(self.config.period / rate, 0.001) * batch,
+                                       self.tick)
         self.get_logger().info(
             f"{len(self.names)} rotors, {self.total} samples of {self.config.period * 1e3:g} ms "
             f"({self.settings['duration']:g} s) at {rate:g}x real time")

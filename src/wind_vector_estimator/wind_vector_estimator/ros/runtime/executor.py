@@ -5,12 +5,17 @@ rclpy's SingleThreadedExecutor (7.1) rebuilds its wait set in Python on every
 per message on a small machine: at 1 kHz that alone is 10-30 % of a core per topic.
 :class:`BatchExecutor` keeps the node's subscriptions and timers, waits on one reused
 wait set, and on every wake-up takes *every* message waiting on *every*
-subscription (an empty take costs about 1 us, a wait about 100 us, so messages that
-arrived on other topics during the wake share it) and runs every ready timer, in
-that order, in this thread. Everything
-else (services such as the parameter services, QoS event handlers, guard conditions
-of other waitables) is served by the standard executor at least every
-``housekeeping_period`` seconds and whenever one of its guard conditions fires.
+subscription (an empty take costs about 2 us, a wait 100 us or more with a vehicle's
+subscriptions, so messages that arrived on other topics during the wake share it),
+takes again while a pass over the subscriptions found messages (at most
+:data:`REPOLL_PASSES` more: the messages that arrived while the callbacks ran, such as
+the other rotors' batches of a stamp, without a wait each), and runs every ready timer,
+in that order, in this thread. Everything else (services such as the parameter services,
+QoS event handlers, guard conditions of other waitables) is served by the standard
+executor at least every ``housekeeping_period`` seconds (default 1 s: a service call
+waits up to that long) and whenever one of its guard conditions fires. The standard
+executor's pass costs 1-2 ms with a vehicle's nodes (it builds its wait set of every
+entity in Python), a delay for the estimates of the cycle it falls in.
 
 Callbacks run in the order: subscriptions (each drained, in its arrival order), then
 ready timers. Message order within a topic is preserved.
@@ -36,6 +41,9 @@ TESTED_RCLPY = ("7.1",)
 #: The private attributes the fast path relies on.
 _EXECUTOR_INTERNALS = ("_guard", "_sigint_gc", "_context")
 _SUBSCRIPTION_INTERNALS = ("handle", "msg_type", "raw", "callback", "_callback_type")
+#: Passes over the subscriptions after the first of a wake, while the pass before took a
+#: message (bounded: timers and guard conditions are seen at the next wait).
+REPOLL_PASSES = 3
 
 
 def rclpy_version() -> str | None:
@@ -80,7 +88,7 @@ def make_executor(logger=None, version: str | None = None) -> Executor:
 class BatchExecutor(SingleThreadedExecutor):
     """Drop-in SingleThreadedExecutor with a fast path for subscriptions and timers."""
 
-    def __init__(self, *, context=None, housekeeping_period: float = 0.1):
+    def __init__(self, *, context=None, housekeeping_period: float = 1.0):
         super().__init__(context=context)
         self.housekeeping_period = housekeeping_period
         self._next_housekeeping = 0.0
@@ -139,6 +147,21 @@ class BatchExecutor(SingleThreadedExecutor):
         ws.wait(timeout_ns)
         if ws.get_ready_entities("guard_condition"):
             self._next_housekeeping = 0.0  # let the standard executor see the guard
+        if self._take_all():
+            for _ in range(REPOLL_PASSES):
+                if not self._take_all():
+                    break
+        for ptr in ws.get_ready_entities("timer"):
+            timer = self._timer_by_ptr.get(ptr)
+            if timer is None:
+                continue
+            timer.handle.call_timer()
+            timer.callback()
+
+    def _take_all(self) -> bool:
+        """Take every waiting message of every subscription, running its callback (each
+        subscription drained in turn); whether any was taken."""
+        taken = False
         for sub in self._subs:
             take, msg_type, raw = sub.handle.take_message, sub.msg_type, sub.raw
             callback, only = sub.callback, self._message_only[sub.handle.pointer]
@@ -146,13 +169,9 @@ class BatchExecutor(SingleThreadedExecutor):
                 got = take(msg_type, raw)
                 if got is None:
                     break
+                taken = True
                 if only:
                     callback(got[0])
                 else:
                     callback(*got)
-        for ptr in ws.get_ready_entities("timer"):
-            timer = self._timer_by_ptr.get(ptr)
-            if timer is None:
-                continue
-            timer.handle.call_timer()
-            timer.callback()
+        return taken
