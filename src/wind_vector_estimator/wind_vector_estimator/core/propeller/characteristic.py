@@ -44,6 +44,7 @@ from wind_vector_estimator.core.compiled.coefficients import (
     new_hints,
     pack,
 )
+from wind_vector_estimator.core.propeller import fit_cache
 from wind_vector_estimator.core.propeller import smoothing as sm
 from wind_vector_estimator.core.propeller.hermite import MonotoneCubic, SegmentTracker
 
@@ -334,15 +335,11 @@ class CoefficientMap:
                     "estimate its scatter; for an exact (hand-written) table set "
                     "torque_coefficient_smoothing: none")
             data.append((rpm, rows, J, c, np.where(J == 0.0, static_weight, 1.0)))
-        penalty = sm.choose_penalty([(J, c, w) for _, _, J, c, w in data])
+        fits = fit_cache.cached_fits([(J, c, w) for _, _, J, c, w in data],
+                                     lambda: self._fits(data, one_d))
         curves = []
-        for rpm, rows, J, c, w in data:
+        for (rpm, rows, J, c, w), fit in zip(data, fits, strict=True):
             speed = "" if one_d else f" at {rpm:g} rpm"
-            try:
-                fit = sm.fit_curve(J, c, w, penalty)
-            except ValueError as exc:
-                raise TableError(f"{self.name} table{speed} ({rows[0].where} .. "
-                                 f"{rows[-1].where}): {exc}") from None
             Jm, cm, wm = sm.merge_close(J, c, w)
             if len(Jm) < 2:
                 raise TableError(f"{self.name} table{speed}: all points within 0.01 in J")
@@ -351,6 +348,20 @@ class CoefficientMap:
             curves.append(Curve(rpm, [Point(rpm, float(x), float(y), where) for x, y in
                                       zip(Jm, values, strict=True)], self.name, True, fit, J))
         return curves
+
+    def _fits(self, data, one_d) -> list[sm.CurveFit]:
+        """The monotone fits of the curves ``data`` [(rpm, rows, J, C, w)] with one
+        penalty for the table (:mod:`smoothing`; :mod:`fit_cache` stores them)."""
+        penalty = sm.choose_penalty([(J, c, w) for _, _, J, c, w in data])
+        fits = []
+        for rpm, rows, J, c, w in data:
+            try:
+                fits.append(sm.fit_curve(J, c, w, penalty))
+            except ValueError as exc:
+                speed = "" if one_d else f" at {rpm:g} rpm"
+                raise TableError(f"{self.name} table{speed} ({rows[0].where} .. "
+                                 f"{rows[-1].where}): {exc}") from None
+        return fits
 
     def _pair_limits(self, a: Curve, b: Curve) -> tuple[float, float, float, float]:
         """(J_min, branch_lo, branch_hi, J_max) of the blend of curves a and b: on their

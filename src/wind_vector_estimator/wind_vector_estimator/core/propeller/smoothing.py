@@ -47,6 +47,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+#: Version of the fit: bump it when the fit's numbers may change (it keys the stored
+#: fits of :mod:`fit_cache`, together with this file's bytes and the constants below).
+FIT_VERSION = 1
 #: Node spacing of the slope spline [-]: the penalty smooths, the spacing only bounds
 #: how sharp a knee can be.
 SPACING = 0.02
