@@ -47,7 +47,6 @@ from dataclasses import dataclass, field
 from typing import ClassVar
 
 import numpy as np
-from scipy.linalg import expm, solve_discrete_lyapunov
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.compiled.coefficients import kernel_array
@@ -209,6 +208,8 @@ class ObserverModel:
 
     @classmethod
     def from_config(cls, config: ObserverConfig) -> ObserverModel:
+        from scipy.linalg import expm  # here: a node without observers skips scipy.linalg (0.1 s)
+
         m, T = config.motor, config.sample_period
         J = m.inertia
         a = -m.viscous_friction / J
@@ -276,6 +277,8 @@ class ObserverModel:
         Lyapunov equation gives Sigma of the (augmented) state; C(0) = G Sigma G' + D D'
         var_a, C(m) = G Phi^(m-1) N, so X = lambda G (I - lambda Phi)^-1 N.
         """
+        from scipy.linalg import solve_discrete_lyapunov
+
         cfg = self.config
         T, J = cfg.sample_period, cfg.motor.inertia
         n = len(self.M_scaled)
