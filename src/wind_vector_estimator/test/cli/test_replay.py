@@ -263,3 +263,24 @@ def test_the_wind_force_in_parts_on_threads_is_one_call():
     parts = _in_parts(vehicle.force_batch, wind, rows=700)
     for a, b in zip(whole, parts, strict=True):
         assert np.array_equal(a, b)
+
+
+def test_the_stored_propeller_fits_give_the_numbers_of_fresh_fits(params, tmp_path,
+                                                                  monkeypatch):
+    """The C_Q fits from the cache (core.propeller.fit_cache): the same bytes out as
+    without a cache, the first run storing them and the second reading them."""
+    from wind_vector_estimator.config import build
+    from wind_vector_estimator.core.propeller import smoothing
+
+    write_log(tmp_path / "log.csv", n=400)
+    cache = tmp_path / "cache"
+    outs = []
+    for run, where in enumerate(("off", str(cache), str(cache))):  # fresh, stored, read
+        monkeypatch.setenv("WINDVEC_CACHE_DIR", where)
+        monkeypatch.setattr(build, "_TABLE_CACHE", {})  # the maps of this process
+        if run == 2:
+            monkeypatch.setattr(smoothing, "fit_curve", None)  # no fit: read back
+        replay([str(params)], str(tmp_path / "log.csv"), str(tmp_path / f"est{run}.csv"))
+        outs.append((tmp_path / f"est{run}.csv").read_bytes())
+    assert outs[0] == outs[1] == outs[2]
+    assert len(list((cache / "curve-fits").glob("*.npz"))) == 1
