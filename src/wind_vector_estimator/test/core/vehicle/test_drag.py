@@ -82,8 +82,8 @@ def test_the_two_branches_agree_at_the_switch():
 
 def test_the_pairwise_sum_over_the_points_is_the_plain_mean():
     """Eq. D3 is summed over the antithetic pairs (drag._over_points): the plain mean over
-    all the points, to rounding (relative to sqrt(C_ii C_jj)), also with an unobserved
-    direction."""
+    all the points v + S^(1/2) z_s (the symmetric root), to rounding (relative to
+    sqrt(C_ii C_jj)), also with an unobserved direction."""
     from wind_vector_estimator.core.vehicle.drag import _Z, _over_points
 
     rng = np.random.default_rng(9)
@@ -94,8 +94,8 @@ def test_the_pairwise_sum_over_the_points_is_the_plain_mean():
     S[::3] += 1e6 * np.diag([0.0, 0.0, 1.0])
     g0 = np.linalg.norm(vel, axis=1)[:, None] * vel
     vals, vecs = np.linalg.eigh(S)
-    half = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]
-    pts = vel[:, None, :] + _Z @ np.swapaxes(half, 1, 2)
+    root = (vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]) @ np.swapaxes(vecs, 1, 2)
+    pts = vel[:, None, :] + _Z @ root
     d = np.linalg.norm(pts, axis=2)[:, :, None] * pts - g0[:, None, :]
     want = np.swapaxes(d, 1, 2) @ d / len(_Z)
     got = _over_points(vel, S, g0)

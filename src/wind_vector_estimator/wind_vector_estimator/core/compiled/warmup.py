@@ -51,6 +51,7 @@ def warm() -> None:
     t = 1e-3 * np.arange(3)
     estimator.process_batch(t, np.full(3, 0.85), np.full(3, 261.8), 261.8 * t)
     warm_fusion()
+    warm_drag()
 
 
 def warm_fusion() -> None:
@@ -61,6 +62,17 @@ def warm_fusion() -> None:
     fusion = VectorFusion(VectorConfig(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)), ("a", "b")))
     fusion.update([RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0,
                                  0.5)] * 2)
+
+
+def warm_drag() -> None:
+    """The drag force (:mod:`.drag`): a batch with both branches (eqs. D2, D3), one
+    sample."""
+    from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
+
+    drag = DragModel(DragConfig((0.02, 0.03, 0.05)))
+    S = np.tile(0.01 * np.eye(3).ravel(), (2, 1))
+    drag.force(np.array([[5.0, 0.0, 0.0], [0.1, 0.0, 0.0]]), S)
+    drag.force_one((0.1, 0.0, 0.0), tuple(S[0]))
 
 
 if __name__ == "__main__":

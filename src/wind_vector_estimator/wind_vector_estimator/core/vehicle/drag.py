@@ -25,11 +25,20 @@ K = diag(rho c / 2):
     v_s = v_hat + S^(1/2) z_s,  MSE = K [1/M sum_s (g(v_s) - g(v_hat))(...)^T] K   (eq. D3)
 
   with z_s :data:`POINTS` antithetic quasi-random standard normal points whose sample
-  covariance is exactly I. At v_hat = 0 it gives E|v|^2 v_k^2 (5 sigma^4 per axis for
-  S = sigma^2 I).
+  covariance is exactly I, and S^(1/2) = V diag(sqrt(max(lambda, 0))) V^T the symmetric
+  root of S = V diag(lambda) V^T: unlike V diag(sqrt(lambda)) (any root R R^T = S gives
+  points of covariance S), it is unique, whatever the eigenvectors' signs or the basis
+  of a repeated eigenvalue (S = sigma^2 I), which depend on the eigen-solver (LAPACK's
+  build, or the kernel's Jacobi rotations); so the points, and the covariance, are the
+  same online, offline and on any machine. At v_hat = 0 it gives E|v|^2 v_k^2
+  (5 sigma^4 per axis for S = sigma^2 I).
 
 The result is capped at the unobserved variance (1e6 N^2) per component (an unobserved
 direction of v gives an unobserved force), correlations kept.
+
+:meth:`DragModel.force` and :meth:`DragModel.force_one` run the compiled kernel
+(:mod:`..compiled.drag`, row by row); :func:`_force_numpy` is the same in numpy array
+operations, the reference the tests compare the kernel with.
 """
 
 from __future__ import annotations
@@ -40,6 +49,8 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.compiled.drag import PAIR_ROWS, WORK_SHAPE, drag_kernel
+from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
 from wind_vector_estimator.core.vehicle.covariance import capped
 from wind_vector_estimator.core.vehicle.drag_points import SOBOL_NORMAL
 
@@ -103,29 +114,57 @@ class DragModel:
 
     def force(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
         """(force (M, 3) [N], covariance (M, 3, 3) [N^2]) of velocities (M, 3) [m/s] and
-        their covariances (M, 9) row-major or (M, 3, 3) [m^2/s^2]."""
-        vel = np.atleast_2d(np.asarray(velocity, dtype=float))
-        S = np.asarray(velocity_covariance, dtype=float).reshape(len(vel), 3, 3)
-        k = self.k
-        speed2 = np.sum(vel * vel, axis=1)
-        g0 = np.sqrt(speed2)[:, None] * vel
-        analytic = speed2 >= ANALYTIC_RATIO * np.trace(S, axis1=1, axis2=2)
-        analytic &= speed2 > 0.0
-        mse = np.empty((len(vel), 3, 3))
-        if analytic.any():
-            mse[analytic] = _second_order(vel[analytic], S[analytic])
-        rest = np.flatnonzero(~analytic)
-        for start in range(0, len(rest), CHUNK):
-            rows = rest[start:start + CHUNK]
-            mse[rows] = _over_points(vel[rows], S[rows], g0[rows])
-        mse = mse * k[None, :, None] * k[None, None, :]
-        return k * g0, capped(mse)
+        their covariances (M, 9) row-major or (M, 3, 3) [m^2/s^2] (compiled:
+        :func:`..compiled.drag.drag_kernel`, the arithmetic of :func:`_force_numpy` row
+        by row)."""
+        vel = np.array(velocity, dtype=float, ndmin=2)
+        if not vel.flags.c_contiguous:
+            vel = np.ascontiguousarray(vel)
+        S = np.array(velocity_covariance, dtype=float).reshape(len(vel), 9)
+        f = np.empty((len(vel), 3))
+        cov = np.empty((len(vel), 3, 3))
+        drag_kernel(vel, S, self.k, _HALF, ANALYTIC_RATIO, UNOBSERVED_VARIANCE,
+                    np.empty(WORK_SHAPE), np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
+        return f, cov
 
     def force_one(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`force` of one sample: (force (3,), covariance (3, 3))."""
-        f, cov = self.force(np.asarray(velocity, float)[None],
-                            np.asarray(velocity_covariance, float)[None])
+        f = np.empty((1, 3))
+        cov = np.empty((1, 3, 3))
+        drag_kernel(np.array(velocity, dtype=float).reshape(1, 3),
+                    np.array(velocity_covariance, dtype=float).reshape(1, 9), self.k, _HALF,
+                    ANALYTIC_RATIO, UNOBSERVED_VARIANCE, np.empty(WORK_SHAPE),
+                    np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
         return f[0], cov[0]
+
+
+def _force_numpy(k: np.ndarray, velocity, velocity_covariance
+                 ) -> tuple[np.ndarray, np.ndarray]:
+    """:meth:`DragModel.force` in numpy array operations, ``k`` = rho c / 2 (the
+    reference of the compiled kernel, which the tests compare it with)."""
+    vel = np.atleast_2d(np.asarray(velocity, dtype=float))
+    S = np.asarray(velocity_covariance, dtype=float).reshape(len(vel), 3, 3)
+    speed2 = np.sum(vel * vel, axis=1)
+    g0 = np.sqrt(speed2)[:, None] * vel
+    analytic = speed2 >= ANALYTIC_RATIO * np.trace(S, axis1=1, axis2=2)
+    analytic &= speed2 > 0.0
+    mse = np.empty((len(vel), 3, 3))
+    if analytic.any():
+        mse[analytic] = _second_order(vel[analytic], S[analytic])
+    rest = np.flatnonzero(~analytic)
+    for start in range(0, len(rest), CHUNK):
+        rows = rest[start:start + CHUNK]
+        mse[rows] = _over_points(vel[rows], S[rows], g0[rows])
+    mse = mse * k[None, :, None] * k[None, None, :]
+    return k * g0, capped(mse)
+
+
+def _symmetric_root(S: np.ndarray) -> np.ndarray:
+    """S^(1/2) = V diag(sqrt(max(lambda, 0))) V' of the symmetric parts of S (m, 3, 3)
+    (LAPACK's eigh): the unique symmetric positive semi-definite root, whatever the
+    eigenvectors' signs or the basis of a repeated eigenvalue."""
+    vals, vecs = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
+    return (vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]) @ np.swapaxes(vecs, 1, 2)
 
 
 def _second_order(vel: np.ndarray, S: np.ndarray) -> np.ndarray:
@@ -156,9 +195,7 @@ def _over_points(vel: np.ndarray, S: np.ndarray, g0: np.ndarray) -> np.ndarray:
 
     over the M/2 pairs: one set of M/2 vectors w per row instead of M points (the same
     mean to rounding: the terms cancel by at most |v|^2 / tr S < 25 here)."""
-    vals, vecs = np.linalg.eigh(0.5 * (S + np.swapaxes(S, 1, 2)))
-    root = vecs * np.sqrt(np.maximum(vals, 0.0))[:, None, :]     # S^(1/2) (one root)
-    w = root @ _HALF                                             # (m, 3, M/2)
+    w = _symmetric_root(S) @ _HALF                               # (m, 3, M/2)
     vw = np.einsum("mk,mks->ms", vel, w)
     base = np.sum(vel * vel, axis=1)[:, None] + np.einsum("mks,mks->ms", w, w)
     plus2 = base + 2.0 * vw                                      # s+^2
