@@ -216,3 +216,21 @@ def test_non_finite_input_gives_nan_not_an_exception():
     assert np.all(np.isfinite(f)) and np.all(np.isnan(cov))
     f, cov = model.force_one([np.nan, 0.0, 0.0], 0.01 * np.eye(3))
     assert np.all(np.isnan(f)) and np.all(np.isnan(cov))
+
+
+def test_any_layout_is_taken_and_a_wrong_shape_refused():
+    rng = np.random.default_rng(13)
+    S = covariances("well_conditioned", rng, 20)
+    v = velocities(S, rng)
+    model = DragModel(DragConfig(AREAS, 1.2))
+    f, cov = model.force(v, S)
+    f_t, cov_t = model.force(np.asfortranarray(v), np.asfortranarray(S.reshape(-1, 9)))
+    assert np.array_equal(f, f_t) and np.array_equal(cov, cov_t)
+    wide = np.zeros((len(v), 6))
+    wide[:, ::2] = v
+    f_s, cov_s = model.force(wide[:, ::2], S)   # a strided view
+    assert np.array_equal(f, f_s) and np.array_equal(cov, cov_s)
+    with pytest.raises(ValueError, match=r"\(M, 3\)"):
+        model.force(v[:, :2], S)
+    with pytest.raises(ValueError):
+        model.force(v, S[:, :2])

@@ -10,7 +10,7 @@ S^(1/2) is the symmetric root V diag(sqrt(max(lambda, 0))) V' of (S + S') / 2, t
 eigen-decomposition by cyclic Jacobi rotations (:func:`symmetric_root`): the one root
 that does not depend on the eigenvectors' signs or on the basis of a repeated
 eigenvalue, so every machine (and the numpy reference, through LAPACK's eigh) has the
-same points. A rotation of the pair (p, q) (Rutishauser's form, t = tan of the angle
+same points, to rounding. A rotation of the pair (p, q) (Rutishauser's form, t = tan of the angle
 that zeroes a_pq, the smaller root)::
 
     theta = (a_qq - a_pp) / (2 a_pq),  t = sign(theta) / (|theta| + sqrt(theta^2 + 1))

@@ -106,7 +106,7 @@ class DragConfig:
 
 
 class DragModel:
-    """Eqs. D1-D2 over rows of air velocities."""
+    """Eqs. D1-D3 over rows of air velocities."""
 
     def __init__(self, config: DragConfig):
         self.config = config
@@ -117,10 +117,10 @@ class DragModel:
         their covariances (M, 9) row-major or (M, 3, 3) [m^2/s^2] (compiled:
         :func:`..compiled.drag.drag_kernel`, the arithmetic of :func:`_force_numpy` row
         by row)."""
-        vel = np.array(velocity, dtype=float, ndmin=2)
-        if not vel.flags.c_contiguous:
-            vel = np.ascontiguousarray(vel)
-        S = np.array(velocity_covariance, dtype=float).reshape(len(vel), 9)
+        vel = np.array(velocity, dtype=float, order="C", ndmin=2)
+        if vel.ndim != 2 or vel.shape[1] != 3:
+            raise ValueError(f"velocity of shape {np.shape(velocity)}: give (M, 3) [m/s]")
+        S = np.array(velocity_covariance, dtype=float, order="C").reshape(len(vel), 9)
         f = np.empty((len(vel), 3))
         cov = np.empty((len(vel), 3, 3))
         drag_kernel(vel, S, self.k, _HALF, ANALYTIC_RATIO, UNOBSERVED_VARIANCE,
