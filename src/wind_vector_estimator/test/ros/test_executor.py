@@ -7,6 +7,7 @@ from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Int32
 
 from wind_vector_estimator.ros.runtime import executor as ex
+from wind_vector_estimator.ros.runtime.deferred import Deferred
 
 
 class Logger:
@@ -71,5 +72,52 @@ def test_batch_executor_delivers_every_message_in_order(ros_domain_id):
                 break
         assert got == list(range(50))
         node.destroy_node()
+    finally:
+        rclpy.try_shutdown()
+
+
+def test_deferred_work_runs_after_the_pass_that_delivered_the_message(ros_domain_id):
+    """The fusion's vehicle outputs wait until a subscriber in the process took the wind
+    (ros.runtime.deferred): the message published in a callback is taken in the same
+    pass, then the deferred work runs, before the next wait."""
+    rclpy.init(domain_id=ros_domain_id)
+    try:
+        events = []
+        talker = rclpy.create_node("deferral_talker")
+        talker.deferred = Deferred()
+        out = talker.create_publisher(Int32, "deferral_out", 10)
+
+        def on_in(msg):
+            talker.deferred.run()
+            out.publish(Int32(data=msg.data))
+            events.append(("published", msg.data))
+            talker.deferred.later(lambda: events.append(("deferred", msg.data)))
+
+        talker.create_subscription(Int32, "deferral_in", on_in, 10)
+        listener = rclpy.create_node("deferral_listener")
+        listener.create_subscription(Int32, "deferral_out",
+                                     lambda m: events.append(("taken", m.data)), 10)
+        source = listener.create_publisher(Int32, "deferral_in", 10)
+        executor = ex.make_executor(logging.getLogger())
+        executor.add_node(talker)
+        executor.add_node(listener)
+        for _ in range(100):
+            executor.spin_once(timeout_sec=0.02)
+            if source.get_subscription_count() and out.get_subscription_count():
+                break
+        assert talker.deferred.drained
+        source.publish(Int32(data=7))
+        for _ in range(100):
+            executor.spin_once(timeout_sec=0.02)
+            if ("deferred", 7) in events:
+                break
+        assert events == [("published", 7), ("taken", 7), ("deferred", 7)]
+        executor.remove_node(talker)  # lets go of the queue: work runs at once again
+        assert not talker.deferred.drained
+        talker.deferred.later(lambda: events.append(("now", 0)))
+        assert events[-1] == ("now", 0)
+        executor.shutdown()
+        talker.destroy_node()
+        listener.destroy_node()
     finally:
         rclpy.try_shutdown()

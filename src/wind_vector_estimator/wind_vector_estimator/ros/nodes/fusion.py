@@ -23,6 +23,11 @@ on every output below; every stamp is still fused):
 * ``/diagnostics`` (diagnostic_msgs/DiagnosticArray, 1 Hz wall time): status, input
   rates, paired / unpaired / late samples, and the last error.
 
+A stamp's wind goes out first. Of rows fused together (aligned batches), the wrench,
+force and twist are computed after the executor's pass in which the wind was published
+(:mod:`ros.runtime.deferred`), so a subscriber in the same process takes the wind
+without waiting for them (about 1 ms for eight rotors); the numbers are the same.
+
 A rotor whose samples stop (``stale_timeout`` behind the others' newest sample and
 silent for ``stale_timeout`` of wall time, from the middleware's reception stamps) or
 skip a stamp gives a STALE estimate at each of the other rotors' stamps it misses, with
@@ -77,6 +82,7 @@ from wind_vector_estimator.ros.conversions import (
 )
 from wind_vector_estimator.ros.diagnostics import MATCHED, DiagnosticsPublisher
 from wind_vector_estimator.ros.parameters import declare
+from wind_vector_estimator.ros.runtime.deferred import Deferred
 from wind_vector_estimator.ros.runtime.outlet import Outlet
 from wind_vector_estimator.ros.runtime.runner import run
 
@@ -102,6 +108,7 @@ class FusionNode(Node):
         self.config = pipeline_config(values)
         self.frame = values["body_frame"]
         self.core = WindPipeline(self.config)
+        self.deferred = Deferred()  # the vehicle outputs of aligned rows (see above)
         warm()  # the compiled kernels loaded before the first sample, not with it
         qos = QoSProfile(history=HistoryPolicy.KEEP_LAST, depth=node["qos_depth"],
                          reliability=ReliabilityPolicy.RELIABLE)
@@ -144,6 +151,7 @@ class FusionNode(Node):
         middleware received it (``info``: rclpy's MessageInfo), not when this callback
         runs: a fusion busy with a backlog must not take a rotor whose messages wait in
         its queue for a silent one. Wired directly (composed mode): now."""
+        self.deferred.run()
         self._take_held(self.core.gate.flush())  # batches held before it go first
         self._take(rotor, stamp_ns(msg.header), rotor_estimate(msg), msg.thrust,
                    msg.thrust_variance, msg.counter_torque_variance, msg.thrust_available,
@@ -167,11 +175,14 @@ class FusionNode(Node):
         payload, no message). When every fused rotor has sent a batch of the same stamps
         they are fused together as rows (:mod:`core.fusion.batch_gate`); otherwise each
         sample is paired as a RotorAirflow would be."""
+        self.deferred.run()
         now = arrival(None) if now is None else now
         fused, rest = self.core.on_batch(HeldBatch(rotor, batch.stamps, batch, now))
         for aligned, wind in fused:
             self._publish_aligned(aligned, wind)
-        self._take_held(rest)
+        if rest:
+            self.deferred.run()  # the vehicle's numbers in the order of the samples
+            self._take_held(rest)
 
     def _take_held(self, held: list[HeldBatch]) -> None:
         for b in held:
@@ -191,9 +202,13 @@ class FusionNode(Node):
         samples = [sample_at(wind, k) for k, _ in due]
         for sample, (_, ns) in zip(samples, due, strict=True):  # the wind first
             self._publish_wind(sample, ns)
+        self.deferred.later(lambda: self._vehicle_aligned(aligned, samples, due))
+
+    def _vehicle_aligned(self, aligned: Aligned, samples: list, due: list) -> None:
+        """The wrench, force and twist of the published stamps of aligned rows."""
         wrench = [None] * len(due)
         if self.wrench_pubs is not None:
-            wrench = self.vehicle.wrench_aligned(stamps, {
+            wrench = self.vehicle.wrench_aligned(aligned.stamps, {
                 b.rotor: {**b.item.estimates, **b.item.loads} for b in aligned.batches},
                 [k for k, _ in due])
         for sample, (_, ns), w in zip(samples, due, wrench, strict=True):
@@ -244,6 +259,7 @@ class FusionNode(Node):
             self.twist.emit(twist_msg(sample, ns, self.frame))
 
     def destroy_node(self):
+        self.deferred.run()
         pairer = self.core.pairer
         self.get_logger().info(
             f"received {self.received}, paired {pairer.paired}, unpaired "

@@ -10,12 +10,16 @@ subscriptions, so messages that arrived on other topics during the wake share it
 takes again while a pass over the subscriptions found messages (at most
 :data:`REPOLL_PASSES` more: the messages that arrived while the callbacks ran, such as
 the other rotors' batches of a stamp, without a wait each), and runs every ready timer,
-in that order, in this thread. Everything else (services such as the parameter services,
-QoS event handlers, guard conditions of other waitables) is served by the standard
-executor at least every ``housekeeping_period`` seconds (default 1 s: a service call
-waits up to that long) and whenever one of its guard conditions fires. The standard
-executor's pass costs 1-2 ms with a vehicle's nodes (it builds its wait set of every
-entity in Python), a delay for the estimates of the cycle it falls in.
+in that order, in this thread. After each pass it runs the work the nodes' callbacks
+deferred (:mod:`.deferred`: the fusion's vehicle outputs, after the wind it published
+has been taken by this process's subscribers).
+
+Everything else (services such as the parameter services, QoS event handlers, guard
+conditions of other waitables) is served by the standard executor at least every
+``housekeeping_period`` seconds (default 1 s: a service call waits up to that long) and
+whenever one of its guard conditions fires. The standard executor's pass costs 1-2 ms
+with a vehicle's nodes (it builds its wait set of every entity in Python), a delay for
+the estimates of the cycle it falls in.
 
 Callbacks run in the order: subscriptions (each drained, in its arrival order), then
 ready timers. Message order within a topic is preserved.
@@ -35,6 +39,8 @@ from pathlib import Path
 from rclpy.executors import Executor, SingleThreadedExecutor
 from rclpy.impl.implementation_singleton import rclpy_implementation as _rclpy
 from rclpy.subscription import Subscription
+
+from wind_vector_estimator.ros.runtime.deferred import Deferred
 
 #: rclpy release series the fast path was written and tested against.
 TESTED_RCLPY = ("7.1",)
@@ -94,6 +100,7 @@ class BatchExecutor(SingleThreadedExecutor):
         self._next_housekeeping = 0.0
         self._signature = None
         self._wait_set = None
+        self._deferred: list[Deferred] = []
 
     def _entities(self):
         subs, timers = [], []
@@ -104,10 +111,12 @@ class BatchExecutor(SingleThreadedExecutor):
 
     def _refresh(self) -> None:
         subs, timers = self._entities()
-        signature = (tuple(id(s) for s in subs), tuple(id(t) for t in timers))
+        signature = (tuple(id(s) for s in subs), tuple(id(t) for t in timers),
+                     tuple(id(n) for n in self.get_nodes()))
         if signature == self._signature:
             return
         self._signature = signature
+        self._attach_deferred()
         self._subs = subs
         self._timers = timers
         missing = sorted({a for s in subs for a in _SUBSCRIPTION_INTERNALS if not hasattr(s, a)})
@@ -121,7 +130,34 @@ class BatchExecutor(SingleThreadedExecutor):
         self._wait_set = _rclpy.WaitSet(len(subs), len(self._guards), len(timers), 0, 0, 0,
                                         self._context.handle)
 
+    def _attach_deferred(self) -> None:
+        """Drain the deferred work of the nodes held (and let go of the others')."""
+        queues = [q for q in (getattr(n, "deferred", None) for n in self.get_nodes())
+                  if isinstance(q, Deferred)]
+        for q in self._deferred:
+            if all(q is not held for held in queues):
+                q.run()
+                q.drained = False
+        for q in queues:
+            q.drained = True
+        self._deferred = queues
+
+    def _run_deferred(self) -> None:
+        for q in self._deferred:
+            q.run()
+
+    def remove_node(self, node) -> None:
+        queue = getattr(node, "deferred", None)
+        if isinstance(queue, Deferred):
+            queue.run()
+            queue.drained = False
+        super().remove_node(node)
+
     def shutdown(self, timeout_sec: float | None = None) -> bool:
+        for q in self._deferred:
+            q.run()
+            q.drained = False
+        self._deferred = []
         self._wait_set = None
         self._signature = None
         return super().shutdown(timeout_sec)
@@ -131,6 +167,7 @@ class BatchExecutor(SingleThreadedExecutor):
         if now >= self._next_housekeeping:
             self._next_housekeeping = now + self.housekeeping_period
             super().spin_once(timeout_sec=0)  # services, events, other waitables
+            self._run_deferred()
         self._refresh()
         ws = self._wait_set
         ws.clear_entities()
@@ -148,15 +185,18 @@ class BatchExecutor(SingleThreadedExecutor):
         if ws.get_ready_entities("guard_condition"):
             self._next_housekeeping = 0.0  # let the standard executor see the guard
         if self._take_all():
+            self._run_deferred()
             for _ in range(REPOLL_PASSES):
                 if not self._take_all():
                     break
+                self._run_deferred()
         for ptr in ws.get_ready_entities("timer"):
             timer = self._timer_by_ptr.get(ptr)
             if timer is None:
                 continue
             timer.handle.call_timer()
             timer.callback()
+        self._run_deferred()
 
     def _take_all(self) -> bool:
         """Take every waiting message of every subscription, running its callback (each
