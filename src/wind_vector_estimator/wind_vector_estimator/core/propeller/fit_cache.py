@@ -83,22 +83,22 @@ def _environment() -> bytes:
     return repr((np.__version__, scipy_version, platform.machine(), features)).encode()
 
 
-def _settings() -> bytes:
-    """The fit's version, code and every setting of :mod:`smoothing`."""
-    constants = {k: getattr(sm, k) for k in dir(sm) if k.isupper()}
+def _settings() -> list[bytes]:
+    """The fit's version, code and every setting of :mod:`smoothing` (its constants)."""
     parts = [repr(sm.FIT_VERSION).encode(), Path(sm.__file__).read_bytes()]
-    for name in sorted(constants):
-        value = constants[name]
+    for name in sorted(k for k in dir(sm) if k.isupper()):
+        value = getattr(sm, name)
         parts.append(name.encode())
-        parts.append(np.ascontiguousarray(value, dtype=float).tobytes()
+        parts.append(np.ascontiguousarray(value, dtype=np.float64).tobytes()
                      if isinstance(value, np.ndarray) else repr(value).encode())
-    return b"\0".join(parts)
+    return parts
 
 
 def fit_key(curves: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]]) -> str:
-    """The SHA-256 (hex) of the fits of ``curves`` [(J, C, w)] (module docstring)."""
+    """The SHA-256 (hex) of the fits of ``curves`` [(J, C, w)] (module docstring); every
+    part is preceded by its length, so no two inputs give the same bytes."""
     h = hashlib.sha256()
-    for part in (_settings(), _environment()):
+    for part in (*_settings(), _environment()):
         h.update(len(part).to_bytes(8, "little"))
         h.update(part)
     h.update(len(curves).to_bytes(8, "little"))
