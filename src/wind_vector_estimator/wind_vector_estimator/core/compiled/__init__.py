@@ -7,6 +7,10 @@
 * :mod:`.estimator`: a rotor estimator's run of regular samples (gate, observer, inflow,
   status), what ``RotorEstimator.process_batch`` runs.
 * :mod:`.thrust`: the rotor thrust and its variance (eqs. 2, T1, T2) over arrays.
+* :mod:`.vector`: the linear vector fusion (recursion, lag gate, outputs), sample after
+  sample.
+* :mod:`.drag`: the drag force on the body and its covariance (eqs. D1-D3), row by
+  row, with the 3x3 symmetric root of eq. D3 by Jacobi rotations.
 
 Every kernel is ``numba.njit`` with the options of :data:`.coefficients.JIT` (cached, no
 GIL, no fastmath; the rotor kernels also without array reference counting,

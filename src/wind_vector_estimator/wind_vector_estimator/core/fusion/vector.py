@@ -380,11 +380,10 @@ class VectorFusion:
         :meth:`update` per sample."""
         if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
             return self._update_loop(estimates)
-        rows = {name: np.ascontiguousarray(np.column_stack(
-            [np.asarray(f[name], dtype=float) for f in estimates]))
-            for name in _KERNEL_FIELDS[1:]}
-        rows["status"] = np.ascontiguousarray(np.column_stack(
-            [np.asarray(f["status"]) for f in estimates]).astype(np.uint8))
+        # (n, N) C arrays: one row per sample, one column per rotor
+        rows = {name: np.array([f[name] for f in estimates], dtype=float).T.copy()
+                for name in _KERNEL_FIELDS[1:]}
+        rows["status"] = np.array([f["status"] for f in estimates], dtype=np.uint8).T.copy()
         out = self._run_linear(rows)
         if len(out["status"]):
             self.last = last_sample(out)

@@ -124,8 +124,10 @@ class BatchExecutor(SingleThreadedExecutor):
             raise RuntimeError(f"rclpy subscriptions have no {', '.join(missing)}: use "
                                "make_executor(), which falls back to SingleThreadedExecutor")
         self._timer_by_ptr = {t.handle.pointer: t for t in timers}
-        self._message_only = {s.handle.pointer: s._callback_type is
-                              Subscription.CallbackType.MessageOnly for s in subs}
+        # per subscription, what a take needs (looked up once, not on every pass)
+        self._takes = [(s.handle.take_message, s.msg_type, s.raw, s.callback,
+                        s._callback_type is Subscription.CallbackType.MessageOnly)
+                       for s in subs]
         self._guards = [self._guard, self._sigint_gc]
         self._wait_set = _rclpy.WaitSet(len(subs), len(self._guards), len(timers), 0, 0, 0,
                                         self._context.handle)
@@ -202,9 +204,7 @@ class BatchExecutor(SingleThreadedExecutor):
         """Take every waiting message of every subscription, running its callback (each
         subscription drained in turn); whether any was taken."""
         taken = False
-        for sub in self._subs:
-            take, msg_type, raw = sub.handle.take_message, sub.msg_type, sub.raw
-            callback, only = sub.callback, self._message_only[sub.handle.pointer]
+        for take, msg_type, raw, callback, only in self._takes:
             while True:
                 got = take(msg_type, raw)
                 if got is None:
