@@ -3,6 +3,9 @@ that cannot be read or written falls back to the fit."""
 
 import dataclasses
 import math
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -190,3 +193,14 @@ def test_the_package_tests_do_not_write_into_the_users_cache():
     cache is off)."""
     root = fit_cache.cache_dir()
     assert root is None or "windvec-test-cache-" in root.name
+
+
+def test_a_hit_does_not_import_scipy_optimize(tmp_path):
+    """The start-up cost the cache removes: a process that reads the fits does not
+    import scipy.optimize (0.3 s); the one that stores them does."""
+    code = ("import sys; from wind_vector_estimator.core.propeller.uiuc import load_uiuc; "
+            "load_uiuc(sys.argv[1]); print('scipy.optimize' in sys.modules)")
+    env = {**os.environ, fit_cache.CACHE_ENV: str(tmp_path)}
+    runs = [subprocess.run([sys.executable, "-c", code, str(DATA)], env=env, check=True,
+                           capture_output=True, text=True).stdout.strip() for _ in range(2)]
+    assert runs == ["True", "False"]
