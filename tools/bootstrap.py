@@ -229,6 +229,10 @@ def warm_kernels(venv_python: Path, mode: str) -> None:
          "from wind_vector_estimator.core.compiled.warmup import warm; warm(); "
          "from propeller_sim.warmup import warm as warm_simulator; warm_simulator()"], env=env)
     log(f"numba kernels compiled into their cache in {time.monotonic() - start:.1f} s")
+    # the installed modules' bytecode too: with PYTHONDONTWRITEBYTECODE set (as on these
+    # machines) no process writes it, and each would compile ~75 modules (~0.1 s) at start
+    every_site = [str(s) for s in sorted(INSTALL.glob("*/lib/python3*/site-packages"))]
+    run([str(venv_python), "-m", "compileall", "-q", *every_site], env=env)
 
 
 def main() -> None:
