@@ -124,13 +124,13 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
         q, R, S, VS, c, m, D, unobserved, rank, geometry_rank, dead_zone, plane, last,
         o_status, o_mask, o_speed, o_angle, o_vel, o_cov, o_var_v, o_var_a, o_az, o_el,
         o_var_az, o_var_el):
-    """The samples k of arrays (n, N) in turn (see the module docstring; ``r_model``: the
-    rotors' model-error correlation r of R_m); the state q, R,
-    S, VS, c, m, D updated in place; ``unobserved`` (n, 3, 3) and ``rank`` (n,) of each
+    """The samples k of arrays (N, n) (rotor i's samples in row i) in turn (see the
+    module docstring; ``r_model``: the rotors' model-error correlation r of R_m); the
+    state q, R, S, VS, c, m, D updated in place; ``unobserved`` (n, 3, 3) and ``rank`` (n,) of each
     sample's used rotors; ``plane`` (2, 3) the basis (b, p) of the angle's plane, or
     (0, 3) for none; ``last`` the speed, angle, velocity (3), azimuth and elevation of the
     sample before (for held ones); the outputs o_* (n, ...) written."""
-    n, N = status.shape
+    N, n = status.shape
     Rinv, cov, inner, tmp, full = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
                                    np.empty((3, 3)), np.empty((3, 3)))
     T, Tinv, P, H, cov_o = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
@@ -144,16 +144,16 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
     for k in range(n):
         mask = 0
         for i in range(N):
-            use[i] = measured[status[k, i]]
+            use[i] = measured[status[i, k]]
             if use[i]:
                 mask |= 1 << i
         if mask == 0:
             for i in range(N):
                 for j in range(3):
-                    c[i, j] = rho[k, i] * c[i, j]
+                    c[i, j] = rho[i, k] * c[i, j]
             every = True
             for i in range(N):
-                every = every and unusable[status[k, i]]
+                every = every and unusable[status[i, k]]
             o_status[k] = _INVALID if every else _DEGRADED
             o_mask[k] = 0
             o_speed[k], o_angle[k] = held[0], held[1]
@@ -166,8 +166,8 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
         # the rows of the used rotors
         for i in range(N):
             if use[i]:
-                w[i] = 1.0 / max(var[k, i], MIN_VARIANCE)
-                x[i] = math.sqrt(noise_var[k, i]) * w[i]
+                w[i] = 1.0 / max(var[i, k], MIN_VARIANCE)
+                x[i] = math.sqrt(noise_var[i, k]) * w[i]
             else:
                 w[i] = 0.0
                 x[i] = 0.0
@@ -178,8 +178,8 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
             d_add = 0.0
             for i in range(N):
                 if use[i]:
-                    s_add += w[i] * z[k, i] * A[i, a]
-                    d_add += w[i] * (z[k, i] - pred[i]) * A[i, a]
+                    s_add += w[i] * z[i, k] * A[i, a]
+                    d_add += w[i] * (z[i, k] - pred[i]) * A[i, a]
             S[a] = lam * S[a] + s_add
             D[a] = lam * D[a] + d_add
             for b in range(a, 3):
@@ -189,7 +189,7 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
                 for i in range(N):
                     if use[i]:
                         r_add += w[i] * A[i, a] * A[i, b]
-                        cross += rho[k, i] * x[i] * (c[i, a] * A[i, b] + c[i, b] * A[i, a])
+                        cross += rho[i, k] * x[i] * (c[i, a] * A[i, b] + c[i, b] * A[i, a])
                         xx += x[i] * x[i] * A[i, a] * A[i, b]
                 value = lam * R[a, b]
                 if a == b:
@@ -198,8 +198,8 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
                 VS[a, b] = VS[b, a] = lam * lam * VS[a, b] + lam * cross + xx
         for i in range(N):
             for j in range(3):
-                c[i, j] = lam * rho[k, i] * c[i, j] + x[i] * A[i, j]
-                m[i, j] = lam * m[i, j] + (mu[k, i] * w[i] * A[i, j] if use[i] else 0.0)
+                c[i, j] = lam * rho[i, k] * c[i, j] + x[i] * A[i, j]
+                m[i, j] = lam * m[i, j] + (mu[i, k] * w[i] * A[i, j] if use[i] else 0.0)
         L = _cholesky_inverse(R, Rinv)
         _cholesky_solve(L, S, q)
         # Cov q = R^-1 (V_S + M R_m M') R^-1, symmetrised; with R_m = (1 - r) I + r 1 1':

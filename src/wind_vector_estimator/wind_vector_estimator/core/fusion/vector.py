@@ -315,7 +315,7 @@ class VectorFusion:
     def update(self, estimates) -> WindSample:
         """Fuse the fused rotors' estimates (RotorEstimate, in the configured order)."""
         if self._linear:  # the compiled recursion, one sample (as update_batch)
-            rows = {name: np.array([[getattr(e, name) for e in estimates]]) for name in
+            rows = {name: np.array([[getattr(e, name)] for e in estimates]) for name in
                     _KERNEL_FIELDS}
             rows["status"] = rows["status"].astype(np.uint8)
             self.last = sample_at(self._run_linear(rows), 0)
@@ -380,21 +380,21 @@ class VectorFusion:
         :meth:`update` per sample."""
         if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
             return self._update_loop(estimates)
-        # (n, N) C arrays: one row per sample, one column per rotor
-        rows = {name: np.array([f[name] for f in estimates], dtype=float).T.copy()
+        # (N, n) C arrays: one row per rotor (its samples), as the kernel reads them
+        rows = {name: np.array([f[name] for f in estimates], dtype=float)
                 for name in _KERNEL_FIELDS[1:]}
-        rows["status"] = np.array([f["status"] for f in estimates], dtype=np.uint8).T.copy()
+        rows["status"] = np.array([f["status"] for f in estimates], dtype=np.uint8)
         out = self._run_linear(rows)
         if len(out["status"]):
             self.last = last_sample(out)
         return out
 
     def _run_linear(self, rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
-        """The compiled linear recursion (:mod:`..compiled.vector`) over rows (n, N) named
+        """The compiled linear recursion (:mod:`..compiled.vector`) over arrays (N, n) named
         as RotorEstimate; the state updated; the outputs named as WindSample."""
         status = rows["status"]
-        n = len(status)
-        masks = _MEASURED_TABLE[status].astype(np.int64) @ self._bits
+        n = status.shape[1]
+        masks = self._bits @ _MEASURED_TABLE[status].astype(np.int64)
         unobserved = np.zeros((n, 3, 3))
         rank = np.full(n, 3, dtype=np.int64)
         for mask in (masks[:1] if n and (masks == masks[0]).all() else np.unique(masks)):
