@@ -11,6 +11,7 @@ unobserved variances when no estimate can be made (a rotor missing).
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from typing import NamedTuple, Protocol
 
 import numpy as np
@@ -84,12 +85,27 @@ def checked(estimate):
     return e._replace(status=int(RotorStatus.INVALID_INPUT), **_BAD_NUMBERS)
 
 
+_CHECKED = ("inflow_velocity", "inflow_velocity_variance", "inflow_velocity_noise_variance",
+            "inflow_velocity_model_error", "inflow_velocity_correlation", "angular_velocity")
+
+
+def checked_batches(estimates: Sequence[dict[str, np.ndarray]]
+                    ) -> list[dict[str, np.ndarray]]:
+    """:func:`checked_batch` of every rotor's arrays (of one length): one check over them
+    all stacked (the usual case: every number usable), each rotor's only if one is not."""
+    try:
+        good = _good(*(np.array([e[k] for e in estimates], dtype=float) for k in _CHECKED))
+    except ValueError:  # arrays of different lengths: each on its own
+        good = np.zeros(1, dtype=bool)
+    if good.all():
+        return list(estimates)
+    return [checked_batch(e) for e in estimates]
+
+
 def checked_batch(estimate: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
     """:func:`checked` over arrays (a new dict where a row is replaced)."""
     e = estimate
-    good = _good(*(np.asarray(e[k], dtype=float) for k in (
-        "inflow_velocity", "inflow_velocity_variance", "inflow_velocity_noise_variance",
-        "inflow_velocity_model_error", "inflow_velocity_correlation", "angular_velocity")))
+    good = _good(*(np.asarray(e[k], dtype=float) for k in _CHECKED))
     if good.all():
         return e
     out = dict(e)

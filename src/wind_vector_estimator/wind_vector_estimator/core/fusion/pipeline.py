@@ -19,7 +19,13 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
-from wind_vector_estimator.core.fusion.base import WindSample, checked, checked_batch, hold_batch
+from wind_vector_estimator.core.fusion.base import (
+    WindSample,
+    checked,
+    checked_batch,
+    checked_batches,
+    hold_batch,
+)
 from wind_vector_estimator.core.fusion.batch_gate import Aligned, BatchGate, HeldBatch
 from wind_vector_estimator.core.fusion.notch import NotchConfig, TrackingNotch
 from wind_vector_estimator.core.fusion.pairing import Missing, Paired, SamplePairer
@@ -233,13 +239,15 @@ class WindPipeline:
             stop = start + int(jumps[0]) if len(jumps) else n
             late = stamps[start:stop] <= before[:stop - start]
             seg = self._run_segment(slice(start, stop), late, estimates)
+            fresh = stamps[start:stop][~late]
+            if len(fresh):
+                self.pairer.last_emitted = int(fresh.max())
+            if start == 0 and stop == n:  # one run over every row (the usual case)
+                return seg
             if out is None:
                 out = {k: np.empty((n,) + a.shape[1:], dtype=a.dtype) for k, a in seg.items()}
             for k, a in seg.items():
                 out[k][start:stop] = a
-            fresh = stamps[start:stop][~late]
-            if len(fresh):
-                self.pairer.last_emitted = int(fresh.max())
             start = stop
         if out is None:
             out = self._run_segment(slice(0, 0), np.zeros(0, bool), estimates)
@@ -249,7 +257,7 @@ class WindPipeline:
         before = self.method.last
         if not late.any() and seg.start == 0 and seg.stop == len(late) == len(
                 estimates[0]["status"]):  # the whole arrays: no copies, no new dicts
-            rows = [checked_batch(e) for e in estimates]
+            rows = checked_batches(estimates)
         else:  # the estimate's fields (not the loads the arrays may carry too)
             keep = slice(None) if not late.any() else ~late
             rows = [checked_batch({k: e[k][seg][keep] for k in RotorEstimate._fields})

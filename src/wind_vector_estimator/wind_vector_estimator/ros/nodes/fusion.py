@@ -194,14 +194,14 @@ class FusionNode(Node):
     def _publish_aligned(self, aligned: Aligned, wind: dict) -> None:
         """Every rotor's batch at the same stamps, fused as rows: the due stamps out."""
         stamps = aligned.stamps
-        for b in aligned.batches:
-            self.received[b.rotor] += len(stamps)
-        for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
-            self.counts[WindStatus(int(status))] += int(n)
         due = [(k, ns) for k, ns in enumerate(stamps.tolist()) if self.output.due(ns)]
         samples = [sample_at(wind, k) for k, _ in due]
         for sample, (_, ns) in zip(samples, due, strict=True):  # the wind first
             self._publish_wind(sample, ns)
+        for b in aligned.batches:
+            self.received[b.rotor] += len(stamps)
+        for status, n in zip(*np.unique(wind["status"], return_counts=True), strict=True):
+            self.counts[WindStatus(int(status))] += int(n)
         self.deferred.later(lambda: self._vehicle_aligned(aligned, samples, due))
 
     def _vehicle_aligned(self, aligned: Aligned, samples: list, due: list) -> None:
