@@ -120,22 +120,22 @@ class DragModel:
         vel = np.array(velocity, dtype=float, order="C", ndmin=2)
         if vel.ndim != 2 or vel.shape[1] != 3:
             raise ValueError(f"velocity of shape {np.shape(velocity)}: give (M, 3) [m/s]")
-        S = np.array(velocity_covariance, dtype=float, order="C").reshape(len(vel), 9)
+        return self._kernel(vel, np.array(velocity_covariance, dtype=float,
+                                          order="C").reshape(len(vel), 9))
+
+    def force_one(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`force` of one sample: (force (3,), covariance (3, 3))."""
+        f, cov = self._kernel(np.array(velocity, dtype=float).reshape(1, 3),
+                              np.array(velocity_covariance, dtype=float).reshape(1, 9))
+        return f[0], cov[0]
+
+    def _kernel(self, vel: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """The kernel on C arrays (M, 3) and (M, 9)."""
         f = np.empty((len(vel), 3))
         cov = np.empty((len(vel), 3, 3))
         drag_kernel(vel, S, self.k, _HALF, ANALYTIC_RATIO, UNOBSERVED_VARIANCE,
                     np.empty(WORK_SHAPE), np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
         return f, cov
-
-    def force_one(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`force` of one sample: (force (3,), covariance (3, 3))."""
-        f = np.empty((1, 3))
-        cov = np.empty((1, 3, 3))
-        drag_kernel(np.array(velocity, dtype=float).reshape(1, 3),
-                    np.array(velocity_covariance, dtype=float).reshape(1, 9), self.k, _HALF,
-                    ANALYTIC_RATIO, UNOBSERVED_VARIANCE, np.empty(WORK_SHAPE),
-                    np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
-        return f[0], cov[0]
 
 
 def _force_numpy(k: np.ndarray, velocity, velocity_covariance
