@@ -75,10 +75,12 @@ def motor_batch_arrays(msg) -> tuple[np.ndarray, ...]:
     Raises :class:`MalformedBatchError` if the arrays' lengths disagree."""
     n = len(msg.stamp_offset)
     angle, voltage = msg.angle, msg.voltage
-    _check_lengths(n, {"current": len(msg.current),
-                       "angular_velocity": len(msg.angular_velocity),
-                       "angle": len(angle) or n, "voltage": len(voltage) or n},
-                   " (angle and voltage may be empty)")
+    if not (len(msg.current) == len(msg.angular_velocity) == n
+            and len(angle) in (0, n) and len(voltage) in (0, n)):
+        _check_lengths(n, {"current": len(msg.current),
+                           "angular_velocity": len(msg.angular_velocity),
+                           "angle": len(angle) or n, "voltage": len(voltage) or n},
+                       " (angle and voltage may be empty)")
     stamps = stamp_ns(msg.header) + np.asarray(msg.stamp_offset, dtype=np.int64)
     return (stamps, seconds_from_ns_array(stamps), np.asarray(msg.current, dtype=float),
             np.asarray(msg.angular_velocity, dtype=float),

@@ -70,7 +70,7 @@ class ObserverNode(Node):
             self.sub = self.create_subscription(MotorState, "motor_state", self.on_sample, qos)
             self.batch_sub = self.create_subscription(MotorStateBatch, "motor_state/batch",
                                                       self.on_batch, qos)
-        self.counts = [0] * (max(RotorStatus) + 1)
+        self.counts = np.zeros(max(RotorStatus) + 1, dtype=np.int64)  # samples per status
         self.batches = 0
         self.malformed = 0
         self.last_error = ""
@@ -102,8 +102,7 @@ class ObserverNode(Node):
             return
         self.batches += 1
         est = self.estimator.process_batch(t, current, omega, angle, voltage)
-        for status, n in enumerate(np.bincount(est["status"], minlength=len(self.counts))):
-            self.counts[status] += int(n)
+        self.counts += np.bincount(est["status"], minlength=len(self.counts))
         loads = self.thrust.loads_batch(est["angular_velocity"], est["advance_ratio"],
                                         est["inflow_velocity_variance"], est["status"])
         # composed, the fusion takes the numbers (payload); a message is built for the topic
