@@ -208,14 +208,23 @@ def test_force_one_is_the_batch_row_bit_for_bit():
         assert f1.shape == (3,) and c1.shape == (3, 3)
 
 
-def test_non_finite_input_gives_nan_not_an_exception():
-    """The kernel returns NaN for a non-finite velocity or covariance (numpy's eigh raised
-    LinAlgError on a non-finite S); the force of a finite v stays finite."""
+def test_non_finite_input_gives_an_unobserved_force_not_a_nan_or_an_exception():
+    """A non-finite velocity or covariance (numpy's eigh raised LinAlgError on a
+    non-finite S): no NaN out; the force of a finite v stays, its covariance unobserved;
+    a non-finite v gives 0 N, unobserved; the other rows are untouched."""
     model = DragModel(DragConfig(AREAS, 1.2))
+    unobserved = 1e6 * np.eye(3)
     f, cov = model.force_one([1.0, 0.0, 0.0], np.full(9, np.nan))
-    assert np.all(np.isfinite(f)) and np.all(np.isnan(cov))
+    assert np.array_equal(f, model.force_one([1.0, 0.0, 0.0], 0.01 * np.eye(3))[0])
+    assert np.array_equal(cov, unobserved)
     f, cov = model.force_one([np.nan, 0.0, 0.0], 0.01 * np.eye(3))
-    assert np.all(np.isnan(f)) and np.all(np.isnan(cov))
+    assert np.array_equal(f, np.zeros(3)) and np.array_equal(cov, unobserved)
+    v = np.array([[1.0, 2.0, 0.0], [np.inf, 0.0, 0.0], [0.5, 0.0, 0.1]])
+    S = np.stack([0.01 * np.eye(3)] * 3)
+    f, cov = model.force(v, S)
+    f0, cov0 = model.force(v[[0, 2]], S[[0, 2]])
+    assert np.array_equal(f[[0, 2]], f0) and np.array_equal(cov[[0, 2]], cov0)
+    assert np.array_equal(f[1], np.zeros(3)) and np.array_equal(cov[1], unobserved)
 
 
 def test_any_layout_is_taken_and_a_wrong_shape_refused():

@@ -130,11 +130,18 @@ class DragModel:
         return f[0], cov[0]
 
     def _kernel(self, vel: np.ndarray, S: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """The kernel on C arrays (M, 3) and (M, 9)."""
+        """The kernel on C arrays (M, 3) and (M, 9). Numbers that are not finite (the
+        fusion gives none) give no NaN out: a row whose force is not finite gets 0 N, and
+        it or a row whose covariance is not finite the unobserved variance (1e6 N^2)."""
         f = np.empty((len(vel), 3))
         cov = np.empty((len(vel), 3, 3))
         drag_kernel(vel, S, self.k, _HALF, ANALYTIC_RATIO, UNOBSERVED_VARIANCE,
                     np.empty(WORK_SHAPE), np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
+        bad_f = ~np.isfinite(f).all(axis=1)
+        bad = bad_f | ~np.isfinite(cov).all(axis=(1, 2))
+        if bad.any():
+            f[bad_f] = 0.0
+            cov[bad] = UNOBSERVED_VARIANCE * np.eye(3)
         return f, cov
 
 
