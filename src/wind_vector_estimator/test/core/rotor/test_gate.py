@@ -1,6 +1,5 @@
 import math
 
-import numpy as np
 import pytest
 
 from wind_vector_estimator.core.rotor.gate import NEW_RUN, InputLimits
@@ -21,31 +20,23 @@ def test_periods_place_samples_by_stamp():
     assert lim.periods(math.nan, 1.0, T) is None
 
 
-def test_batch_twins_agree_with_the_per_sample_rules():
+def test_usable_samples_and_speed_jumps():
     lim = InputLimits(max_current=10.0, max_speed=1000.0)
-    current = np.array([0.5, math.nan, 11.0, -9.0, 0.1, 0.2])
-    omega = np.array([100.0, 100.0, 100.0, -999.0, math.inf, 1001.0])
-    angle = np.array([0.0, 1.0, 2.0, 3.0, 4.0, math.nan])
-    per_sample = [lim.usable(*x) for x in zip(current, omega, angle, strict=True)]
-    assert lim.usable_batch(current, omega, angle).tolist() == per_sample == \
+    current = [0.5, math.nan, 11.0, -9.0, 0.1, 0.2]
+    omega = [100.0, 100.0, 100.0, -999.0, math.inf, 1001.0]
+    angle = [0.0, 1.0, 2.0, 3.0, 4.0, math.nan]
+    assert [lim.usable(*x) for x in zip(current, omega, angle, strict=True)] == \
         [True, False, False, True, False, False]
-    t = np.array([0.0, 0.001, 0.002, 0.004, 0.003, 0.0031, 0.04])
-    regular = lim.regular_batch(t, T)
-    assert regular.tolist() == [False] + [lim.periods(b, a, T) == 1
-                                          for a, b in zip(t, t[1:], strict=False)]
-    assert lim.jumped(np.array([0.0, 150.0, math.nan]), np.zeros(3)).tolist() == \
-        [False, True, True]
     assert lim.jumped(150.0, 0.0) and not lim.jumped(99.0, 0.0)
+    assert lim.jumped(math.nan, 0.0)
 
 
 def test_a_needed_voltage_must_be_known():
     lim = InputLimits()
-    voltage = np.array([15.0, 0.0, math.nan, -1.0, math.inf])
-    ones = np.ones(5)
-    per_sample = [lim.usable(1.0, 100.0, 0.0, u) for u in voltage]
-    assert lim.usable_batch(ones, 100 * ones, 0 * ones, voltage).tolist() == per_sample == \
+    voltage = [15.0, 0.0, math.nan, -1.0, math.inf]
+    assert [lim.usable(1.0, 100.0, 0.0, u) for u in voltage] == \
         [True, False, False, False, False]
-    assert lim.usable(1.0, 100.0, 0.0) and lim.usable_batch(ones, ones, ones).all()
+    assert lim.usable(1.0, 100.0, 0.0)
 
 
 @pytest.mark.parametrize("field", ["max_current", "max_speed", "max_gap", "max_speed_jump",

@@ -19,8 +19,6 @@ import math
 from dataclasses import dataclass
 from typing import ClassVar
 
-import numpy as np
-
 from wind_vector_estimator.core import validation as v
 
 #: :meth:`InputLimits.periods`: the sample starts a new run (first sample, long gap,
@@ -75,17 +73,6 @@ class InputLimits:
                 and abs(angular_velocity) <= self.max_speed
                 and voltage > 0.0 and math.isfinite(voltage))
 
-    def usable_batch(self, current: np.ndarray, angular_velocity: np.ndarray,
-                     angle: np.ndarray, voltage: np.ndarray | None = None) -> np.ndarray:
-        """:meth:`usable` over arrays (``voltage`` None: not used)."""
-        with np.errstate(invalid="ignore"):
-            ok = (np.isfinite(current) & np.isfinite(angular_velocity) & np.isfinite(angle)
-                  & (np.abs(current) <= self.max_current)
-                  & (np.abs(angular_velocity) <= self.max_speed))
-            if voltage is not None:
-                ok &= np.isfinite(voltage) & (voltage > 0.0)
-            return ok
-
     def periods(self, t: float, t_last: float | None, period: float) -> int | None:
         """Sample periods from the last sample to ``t``: :data:`NEW_RUN` (0) starts a new
         run, k >= 1 continues it, None rejects the sample (not after the last one)."""
@@ -99,17 +86,7 @@ class InputLimits:
         steps = round(dt / period)
         return steps if steps >= 1 else None
 
-    def regular_batch(self, t: np.ndarray, period: float) -> np.ndarray:
-        """Per sample: exactly one period after the previous one (no gap, no restart)."""
-        regular = np.zeros(len(t), dtype=bool)
-        with np.errstate(invalid="ignore"):
-            dt = np.diff(t)
-            regular[1:] = (np.rint(dt / period) == 1) & (dt <= self.max_gap)
-        return regular
-
-    def jumped(self, measured_speed, predicted_speed):
-        """Is the measured speed implausibly far from the prediction? (scalars or arrays;
-        a non-finite difference counts as a jump)"""
-        return ~(np.abs(measured_speed - predicted_speed) <= self.max_speed_jump) \
-            if isinstance(measured_speed, np.ndarray) else \
-            not abs(measured_speed - predicted_speed) <= self.max_speed_jump
+    def jumped(self, measured_speed: float, predicted_speed: float) -> bool:
+        """Is the measured speed implausibly far from the prediction? (a non-finite
+        difference counts as a jump)"""
+        return not abs(measured_speed - predicted_speed) <= self.max_speed_jump

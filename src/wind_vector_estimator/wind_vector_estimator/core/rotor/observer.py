@@ -462,13 +462,6 @@ class CounterTorqueObserver:
         """The predicted angular velocity at the coming sample [rad/s]."""
         return self._row(len(self.s) - 2, self.s)
 
-    def snapshot(self) -> tuple:
-        return (None if self.s is None else list(self.s), self.last_angle, self.last_input)
-
-    def restore(self, state: tuple) -> None:
-        s, self.last_angle, self.last_input = state
-        self.s = None if s is None else list(s)
-
     def input_torque(self, current: float, angular_velocity: float,
                      voltage: float = math.nan) -> float:
         """u = K I - T_c sign(omega) [N m] (eq. 1 with Coulomb friction as known input), or

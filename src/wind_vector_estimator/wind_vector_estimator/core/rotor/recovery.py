@@ -17,8 +17,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
-
 from wind_vector_estimator.core.status import RotorStatus
 
 #: Statuses whose V_p is no measurement but a flag (the fusion leaves them out).
@@ -53,22 +51,3 @@ class RecoveryHold:
         if status == _OK and self.since <= self.recovery:
             return self.flag
         return status
-
-    def apply_batch(self, status: np.ndarray) -> np.ndarray:
-        """:meth:`apply` over consecutive samples."""
-        status = np.asarray(status)
-        n = len(status)
-        if n == 0:
-            return status.copy()
-        flagged = np.isin(status, NO_MEASUREMENT)
-        k = np.arange(n)
-        last = np.maximum.accumulate(np.where(flagged, k, -1))
-        before = last < 0
-        since = np.where(before, self.since + k + 1, k - last)
-        flag = np.where(before, self.flag, status[np.maximum(last, 0)])
-        out = np.where((status == _OK) & (since <= self.recovery), flag, status)
-        if before[-1]:
-            self.since += n
-        else:
-            self.since, self.flag = int(since[-1]), int(flag[-1])
-        return out.astype(status.dtype)
