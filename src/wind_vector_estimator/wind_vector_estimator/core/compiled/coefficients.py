@@ -354,11 +354,17 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
     J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
                              own_value, pair_value, max_iterations, tolerance, edge_tolerance,
                              hints)
-    slope = _blend(cubic, cubic_off, i, t, J, hints, 0)[1]
+    # the blend's slope and the slope over rpm from one evaluation of the two curves at J
+    # (the values _blend and two _cubic calls would give)
+    v0, slope = _cubic(cubic, cubic_off, i, J, hints, 0)
     rpm_slope = 0.0
-    if n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]:
-        rpm_slope = (_cubic(cubic, cubic_off, i + 1, J, hints, 0)[0]
-                     - _cubic(cubic, cubic_off, i, J, hints, 0)[0]) / (levels[i + 1] - levels[i])
+    between = n_curves > 1 and rpm >= levels[0] and rpm <= levels[n_curves - 1]
+    if t != 0.0 or between:
+        v1, s1 = _cubic(cubic, cubic_off, i + 1, J, hints, 0)
+        if t != 0.0:
+            slope = slope + t * (s1 - slope)
+        if between:
+            rpm_slope = (v1 - v0) / (levels[i + 1] - levels[i])
     nD = n * D
     s = -floor if (-floor < slope and slope < floor) else slope
     h_q = nD / (s * dyn)
