@@ -2,6 +2,7 @@
 
 import logging
 
+import pytest
 import rclpy
 from rclpy.executors import SingleThreadedExecutor
 from std_msgs.msg import Int32
@@ -76,10 +77,14 @@ def test_batch_executor_delivers_every_message_in_order(ros_domain_id):
         rclpy.try_shutdown()
 
 
-def test_deferred_work_runs_after_the_pass_that_delivered_the_message(ros_domain_id):
+@pytest.mark.parametrize("listener_first", [False, True])
+def test_deferred_work_runs_after_the_pass_that_delivered_the_message(ros_domain_id,
+                                                                      listener_first):
     """The fusion's vehicle outputs wait until a subscriber in the process took the wind
-    (ros.runtime.deferred): the message published in a callback is taken in the same
-    pass, then the deferred work runs, before the next wait."""
+    (ros.runtime.deferred): the message published in a callback is taken in that pass or
+    the next (the subscriptions' order is the executor's node set's), then the deferred
+    work runs, before the next wait. Defect: with the listener's subscription first, the
+    deferred work ran before the listener took the message (1 run in the suite)."""
     rclpy.init(domain_id=ros_domain_id)
     try:
         events = []
@@ -101,6 +106,8 @@ def test_deferred_work_runs_after_the_pass_that_delivered_the_message(ros_domain
         executor = ex.make_executor(logging.getLogger())
         executor.add_node(talker)
         executor.add_node(listener)
+        order = [listener, talker] if listener_first else [talker, listener]
+        executor.get_nodes = lambda: list(order)  # the subscriptions' order in a pass
         for _ in range(100):
             executor.spin_once(timeout_sec=0.02)
             if source.get_subscription_count() and out.get_subscription_count():
@@ -112,6 +119,7 @@ def test_deferred_work_runs_after_the_pass_that_delivered_the_message(ros_domain
             if ("deferred", 7) in events:
                 break
         assert events == [("published", 7), ("taken", 7), ("deferred", 7)]
+        order.remove(talker)
         executor.remove_node(talker)  # lets go of the queue: work runs at once again
         assert not talker.deferred.drained
         talker.deferred.later(lambda: events.append(("now", 0)))

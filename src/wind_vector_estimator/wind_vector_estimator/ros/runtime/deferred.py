@@ -4,10 +4,11 @@ The fusion publishes a stamp's wind first and then computes that stamp's wrench 
 drag force (about 1 ms for eight rotors). A subscriber in the same process (a
 controller composed with the estimator, the stack's recorder) can take the wind only
 when the callback has returned; so the fusion hands the rest to :class:`Deferred`:
-:class:`.executor.BatchExecutor` runs it right after the pass over the subscriptions in
-which the callback ran (the wind, delivered at once within the process, is taken in
-that pass), and the node runs it itself at the start of its next callback, so its
-state sees every operation in the order of a call made at once: the same numbers.
+:class:`.executor.BatchExecutor` runs it after the pass over the subscriptions that
+follows the callback's (the wind, delivered at once within the process, is taken in one
+of the two, whatever the subscriptions' order), and the node runs it itself at the
+start of its next callback, so its state sees every operation in the order of a call
+made at once: the same numbers.
 Under any other executor (nothing drains it) the work runs at once.
 """
 

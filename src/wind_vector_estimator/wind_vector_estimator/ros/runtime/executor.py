@@ -10,9 +10,10 @@ subscriptions, so messages that arrived on other topics during the wake share it
 takes again while a pass over the subscriptions found messages (at most
 :data:`REPOLL_PASSES` more: the messages that arrived while the callbacks ran, such as
 the other rotors' batches of a stamp, without a wait each), and runs every ready timer,
-in that order, in this thread. After each pass it runs the work the nodes' callbacks
-deferred (:mod:`.deferred`: the fusion's vehicle outputs, after the wind it published
-has been taken by this process's subscribers).
+in that order, in this thread. The work the nodes' callbacks deferred
+(:mod:`.deferred`: the fusion's vehicle outputs) runs after the pass that follows
+theirs, so the messages they published (the wind) have been taken by this process's
+subscribers, whatever the order of the subscriptions (the executor's nodes are a set).
 
 Everything else (services such as the parameter services, QoS event handlers, guard
 conditions of other waitables) is served by the standard executor at least every
@@ -187,11 +188,14 @@ class BatchExecutor(SingleThreadedExecutor):
         if ws.get_ready_entities("guard_condition"):
             self._next_housekeeping = 0.0  # let the standard executor see the guard
         if self._take_all():
-            self._run_deferred()
+            # again: the messages the callbacks published to subscribers of this process
+            # (taken before the work they deferred runs, whatever the subscriptions' order)
+            # and those that arrived meanwhile; then the deferred work
             for _ in range(REPOLL_PASSES):
-                if not self._take_all():
-                    break
+                more = self._take_all()
                 self._run_deferred()
+                if not more:
+                    break
         for ptr in ws.get_ready_entities("timer"):
             timer = self._timer_by_ptr.get(ptr)
             if timer is None:
