@@ -138,9 +138,15 @@ class PropellerSimNode(Node):
                 return
             self.start_wall = time.monotonic()
         due = self.pacer.due(time.monotonic() - self.start_wall, self.published, self.total)
-        for _ in range(due):
+        for k in range(due):
             self.publish(self.sim.step())
             self.published += 1
+            # batched: once a batch is out, the due samples that cannot fill another wait
+            # for the next wake (the same samples; nothing after the batch delays the
+            # subscribers of this process, such as the truth topics of the next sample)
+            if self.batcher is not None and not len(self.batcher) and \
+                    due - k - 1 < self.batcher.size:
+                break
         if self.published >= self.total:
             self.timer.cancel()
             self.finished = True
