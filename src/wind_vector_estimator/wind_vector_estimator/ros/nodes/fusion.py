@@ -24,9 +24,10 @@ on every output below; every stamp is still fused):
   rates, paired / unpaired / late samples, and the last error.
 
 A stamp's wind goes out first. Of rows fused together (aligned batches), the wrench,
-force and twist are computed after the executor's pass in which the wind was published
-(:mod:`ros.runtime.deferred`), so a subscriber in the same process takes the wind
-without waiting for them (about 1 ms for eight rotors); the numbers are the same.
+force and twist are computed once the executor has taken the messages the wind's
+callback published (:mod:`ros.runtime.deferred`), so a subscriber in the same process
+takes the wind without waiting for them (about 1 ms for eight rotors); the numbers are
+the same.
 
 A rotor whose samples stop (``stale_timeout`` behind the others' newest sample and
 silent for ``stale_timeout`` of wall time, from the middleware's reception stamps) or

@@ -202,6 +202,8 @@ class BatchExecutor(SingleThreadedExecutor):
                 continue
             timer.handle.call_timer()
             timer.callback()
+        if any(len(q) for q in self._deferred):
+            self._take_all()  # what the timers' callbacks published (the wind), first
         self._run_deferred()
 
     def _take_all(self) -> bool:
