@@ -22,3 +22,14 @@ def test_drained_work_waits_and_runs_in_order_with_the_work_it_queues():
     assert done == ["a", "b", "c"] and len(q) == 0
     q.run()  # nothing left: nothing runs twice
     assert done == ["a", "b", "c"]
+
+
+def test_released_work_runs_now_and_later_work_at_once():
+    done = []
+    q = Deferred()
+    q.drained = True
+    q.later(lambda: done.append("a"))
+    q.release()
+    assert done == ["a"] and not q.drained
+    q.later(lambda: done.append("b"))
+    assert done == ["a", "b"]

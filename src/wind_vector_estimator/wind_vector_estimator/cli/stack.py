@@ -9,8 +9,7 @@
 ``--mode single`` (default) composes every node in this process on one single-threaded
 executor (:class:`BatchExecutor`), wired directly (simulator -> observers -> fusion by
 function call; rclpy has no intra-process transport), still publishing every topic that
-has subscribers: the least CPU and latency (docs/benchmarks.md: 8 rotors at 1 kHz in 10 ms
-batches, the estimator 34 % of a core, p50 2.7 ms, against 81 % and 7.1 ms grouped).
+has subscribers: the least CPU and latency in every measurement (docs/benchmarks.md).
 ``--mode grouped`` runs the observers of the vehicle as one process (one node per rotor,
 one executor, one DDS participant) and the fusion (and wind_world) each as another;
 ``multi`` runs one process per node. ``--namespace``

@@ -7,10 +7,9 @@ import time
 from collections import defaultdict
 
 import rclpy
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
-from wind_vector_estimator.ros.runtime.executor import BatchExecutor, unsupported_reason
+from wind_vector_estimator.ros.runtime.executor import make_executor
 
 
 def reliable_qos(depth: int = 1000) -> QoSProfile:
@@ -33,8 +32,7 @@ class Probe:
         # the nodes' executor where it runs (it drains every subscription per wake-up:
         # the probe takes several 1 kHz topics in the process that also publishes the
         # test's samples, and rclpy's executor lost messages there on a busy machine)
-        self.executor = BatchExecutor(context=self.context) if unsupported_reason() is None \
-            else SingleThreadedExecutor(context=self.context)
+        self.executor = make_executor(context=self.context)
         self.executor.add_node(self.node)
         self._lock = threading.Lock()
         self._messages: dict[str, list] = defaultdict(list)

@@ -39,5 +39,10 @@ class Deferred:
             for fn in work:
                 fn()
 
+    def release(self) -> None:
+        """The executor lets go of the queue: its work runs now, later work at once."""
+        self.run()
+        self.drained = False
+
     def __len__(self) -> int:
         return len(self._work)

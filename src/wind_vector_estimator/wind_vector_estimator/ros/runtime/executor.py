@@ -76,12 +76,13 @@ def unsupported_reason(version: str | None = None) -> str | None:
     return None
 
 
-def make_executor(logger=None, version: str | None = None) -> Executor:
+def make_executor(logger=None, version: str | None = None, context=None) -> Executor:
     """A :class:`BatchExecutor` where rclpy's internals are as expected, else rclpy's
-    SingleThreadedExecutor and a warning through ``logger``."""
+    SingleThreadedExecutor and a warning through ``logger`` (``context``: rclpy's, the
+    default one if None)."""
     reason = unsupported_reason(version)
     if reason is None:
-        executor = BatchExecutor()
+        executor = BatchExecutor(context=context)
         missing = [a for a in _EXECUTOR_INTERNALS if not hasattr(executor, a)]
         if not missing:
             return executor
@@ -89,7 +90,7 @@ def make_executor(logger=None, version: str | None = None) -> Executor:
         reason = f"rclpy's executor has no {', '.join(missing)}"
     if logger is not None:
         logger.warning(f"{reason}: using rclpy's SingleThreadedExecutor (more CPU per message)")
-    return SingleThreadedExecutor()
+    return SingleThreadedExecutor(context=context)
 
 
 class BatchExecutor(SingleThreadedExecutor):
@@ -139,8 +140,7 @@ class BatchExecutor(SingleThreadedExecutor):
                   if isinstance(q, Deferred)]
         for q in self._deferred:
             if all(q is not held for held in queues):
-                q.run()
-                q.drained = False
+                q.release()
         for q in queues:
             q.drained = True
         self._deferred = queues
@@ -152,14 +152,12 @@ class BatchExecutor(SingleThreadedExecutor):
     def remove_node(self, node) -> None:
         queue = getattr(node, "deferred", None)
         if isinstance(queue, Deferred):
-            queue.run()
-            queue.drained = False
+            queue.release()
         super().remove_node(node)
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         for q in self._deferred:
-            q.run()
-            q.drained = False
+            q.release()
         self._deferred = []
         self._wait_set = None
         self._signature = None
