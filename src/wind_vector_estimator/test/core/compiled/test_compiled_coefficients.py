@@ -5,10 +5,11 @@ the branches, and non-finite input."""
 import numpy as np
 import pytest
 
-from wind_vector_estimator.core.compiled.coefficients import pack
+from wind_vector_estimator.core.compiled.coefficients import _segment, pack
 from wind_vector_estimator.core.propeller.characteristic import CoefficientMap, Inversion
 from wind_vector_estimator.core.rotor.inflow import InflowConfig, InflowModel
 from wind_vector_estimator.core.rotor.observer import ErrorStatistics
+from wind_vector_estimator.core.status import RotorStatus
 
 NON_FINITE = [np.nan, np.inf, -np.inf]
 
@@ -94,6 +95,48 @@ def test_compiled_inflow_is_the_numpy_inflow(apce_9x75, which):
         assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
                               equal_nan=True), name
     assert len(set(got.status.tolist())) >= 3
+
+
+def test_a_segment_hint_never_changes_the_segment():
+    """Whatever the hint (right, a neighbour, far, out of range, none), the segment is
+    the search's, clip(searchsorted(x, v, "right") - 1, 0, n - 2), also for values on
+    the knots, beyond the ends and non-finite; the hint is left at the answer."""
+    x = np.array([-5.0, -1.0, 0.0, 0.5, 1.0, 2.0, 4.0])  # curve 1 is x[2:7]
+    table = np.vstack([np.concatenate(([9.0, 10.0], x[2:])), np.zeros(7)])
+    values = np.concatenate((x, 0.5 * (x[1:] + x[:-1]), [-1e9, 1e9, 0.25, 0.75],
+                             NON_FINITE))
+    for lo, hi in ((0, 2), (2, 7)):
+        knots = table[0, lo:hi]
+        for v in values:
+            want = lo + int(np.clip(np.searchsorted(knots, v, side="right") - 1, 0,
+                                    len(knots) - 2))
+            for hint in range(-1, 9):
+                hints = np.array([7, hint, 7], dtype=np.int64)
+                assert _segment(table, lo, hi, v, hints, 1) == want, (lo, v, hint)
+                assert hints[1] == want and hints[0] == hints[2] == 7
+
+
+def test_compiled_inflow_on_a_slowly_varying_odd_length_input(apce_9x75):
+    """A log-like input (consecutive samples close, so the hints are right or one
+    segment off), of odd length (the last sample is not one of a pair), stalled and
+    non-finite samples next to usable ones: the numpy inflow's numbers bit for bit."""
+    cq = apce_9x75[0]
+    cov = np.array([[4e-2, 1e-5], [1e-5, 3e-9]])
+    model = InflowModel(InflowConfig(cq, observer_error=ErrorStatistics(cov, 0.5 * cov, 0.995)))
+    n = 20001
+    phase = np.linspace(0.0, 6.0 * np.pi, n)
+    w = 500.0 + 300.0 * np.sin(phase)
+    q = 0.02 + 0.012 * np.sin(0.7 * phase) + 1e-5 * np.random.default_rng(5).normal(size=n)
+    w[100:103] = [10.0, np.nan, 400.0]
+    q[200] = np.nan
+    got = model.inflow_batch(w, q)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        want = model.inflow_numpy(w, q)
+    for name, a, b in zip(want._fields, want, got, strict=True):
+        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                              equal_nan=True), name
+    assert got.status.dtype == want.status.dtype
+    assert {RotorStatus.OK, RotorStatus.STALLED} <= set(got.status.tolist())
 
 
 def test_inflow_batch_agrees_with_the_per_sample_inflow(apce_9x75):

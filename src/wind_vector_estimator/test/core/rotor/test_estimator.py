@@ -255,7 +255,7 @@ def test_batches_of_any_size_are_the_per_sample_path_and_chunks_continue(make, m
     ref = [scalar.process(*x) for x in zip(t.tolist(), i.tolist(), w.tolist(), a.tolist(),
                                            strict=True)]
     whole = make(measurement).process_batch(t, i, w, a)
-    for step in (1, 3, 10, 32, 250):
+    for step in (1, 3, 10, 32, 250, 257):  # 257: across the kernel's blocks of 256
         est = make(measurement)
         parts = [est.process_batch(t[s:s + step], i[s:s + step], w[s:s + step], a[s:s + step])
                  for s in range(0, len(t), step)]

@@ -1,7 +1,8 @@
 """Compiled kernels (numba) of the core's hot loops, the same arithmetic as the numpy paths.
 
 * :mod:`.coefficients`: a coefficient map's curves packed into flat arrays, and the C_Q
-  inversion (method eq. 17) and the inflow of eqs. 16-17 over arrays, element by element.
+  inversion (method eq. 17) and the inflow of eqs. 16-17 over arrays, element by element
+  (two elements at a time).
 * :mod:`.observer`: the counter-torque observer's recursion (eqs. 13-15) over a run of
   regular samples.
 * :mod:`.estimator`: a rotor estimator's run of regular samples (gate, observer, inflow,
@@ -14,7 +15,8 @@
 
 Every kernel is ``numba.njit`` with the options of :data:`.coefficients.JIT` (cached, no
 GIL, no fastmath; the rotor kernels also without array reference counting,
-:data:`.coefficients.NO_REFCOUNT_JIT`): IEEE arithmetic in the order the numpy and
+:data:`.coefficients.NO_REFCOUNT_JIT`, and their helpers inlined,
+:data:`.coefficients.INLINE_JIT`): IEEE arithmetic in the order the numpy and
 per-sample paths use, so the results are theirs (bit for bit where those are a plain
 per-element loop). The compiled code is cached in ``__pycache__`` beside this package;
 ``tools/bootstrap.py`` compiles it after the build (:mod:`.warmup`), so processes load

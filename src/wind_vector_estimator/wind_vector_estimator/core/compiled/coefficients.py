@@ -12,7 +12,13 @@ values at those limits. :func:`invert` and :func:`inflow` then run element by el
 * the inverse of eq. 17 as ``CoefficientMap.invert``: outcome from the branch edges,
   piecewise-linear guess, safeguarded Newton (a Newton step only inside the bracket and
   while it halves the residual, else bisection);
-* eqs. 16-17 and the variance of V_p as ``InflowModel.inflow_batch``.
+* eqs. 16-17 and the variance of V_p as ``InflowModel.inflow_batch``
+  (:func:`inflow_rows`: two samples at a time, :func:`inflow_pair`, so that the
+  processor overlaps their chains of dependent divisions and Newton steps).
+
+The helpers are inlined into the kernels (:data:`INLINE_JIT`) except :func:`_flatness`
+and the segment search after a missed hint (inlining them too made ``inflow_rows``
+take 90 s to compile instead of 28 s, for 15 % of its time).
 
 Comparisons, clips, minima and maxima follow numpy's rules (NaN propagates through
 ``np.clip``, ``np.minimum``, ``np.maximum``; a NaN sorts after every number), so the
@@ -36,6 +42,12 @@ JIT = {"cache": True, "nogil": True, "error_model": "numpy"}
 #: rotor kernels 4 to 5 times slower (measured: the observer step 97 ns with them, 21 ns
 #: without). A kernel with these options cannot create an array (it fails to compile).
 NO_REFCOUNT_JIT = JIT | {"_nrt": False}
+#: :data:`NO_REFCOUNT_JIT` for the kernels' helpers, inlined into their callers (numba
+#: compiles each function apart and does not inline calls between them: a call passed
+#: every array as its descriptor, 5 to 9 words each, and the rotor kernels' helpers take
+#: up to 14 arrays). The arithmetic is the same (no fastmath: no reassociation, no
+#: contraction into fused multiply-adds).
+INLINE_JIT = NO_REFCOUNT_JIT | {"inline": "always"}
 
 # Inversion outcomes and rotor statuses (the values of Inversion and RotorStatus).
 _SOLVED, _FLAT, _ABOVE, _BELOW = 0, 1, 2, 3
@@ -117,25 +129,25 @@ def pack(cq) -> PackedMap:
 
 
 # ------------------------------------------------------------------ numpy's rules
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _max(a, b):
     """np.maximum: NaN in either gives NaN."""
     return a if (a != a or a >= b) else b
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _min(a, b):
     """np.minimum: NaN in either gives NaN."""
     return a if (a != a or a <= b) else b
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _clip(x, lo, hi):
     """np.clip(x, lo, hi) = np.minimum(np.maximum(x, lo), hi)."""
     return _min(_max(x, lo), hi)
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _search_right(x, lo, hi, value):
     """np.searchsorted(x[lo:hi], value, side="right") (NaN sorts last)."""
     a, b = 0, hi - lo
@@ -162,24 +174,36 @@ def _search_row(table, r, lo, hi, value):
     return a
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _segment(table, lo, hi, value, hints, slot):
     """MonotoneCubic._segment on the knots (row 0 of ``table``): clip(searchsorted(...) - 1,
     0, n - 2), as a column of the table. ``hints[slot]`` is the last answer: it is checked
-    first (consecutive samples mostly stay on their segment), the search runs only when it
-    is not the answer, so the result is always the search's."""
+    first (consecutive samples mostly stay on their segment), then its two neighbours (a
+    noisy input on a dense table mostly moves by one), the search runs only when none is
+    the answer. The check, x_h <= value < x_{h+1} with the ends open, holds for exactly
+    one segment, the search's, so the result is always the search's."""
     last = hi - 2
     h = hints[slot]
-    if lo <= h <= last and (h == lo or table[0, h] <= value) and \
-            (h == last or value < table[0, h + 1]):
-        return h
+    if lo <= h <= last:
+        if h == lo or table[0, h] <= value:
+            if h == last or value < table[0, h + 1]:
+                return h
+            h += 1  # value >= x_{h+1}: the next segment, if value < x_{h+2}
+            if h == last or value < table[0, h + 1]:
+                hints[slot] = h
+                return h
+        elif value < table[0, h]:  # (a NaN value, whose segment is the last, searches)
+            h -= 1  # the previous segment, if x_{h-1} <= value
+            if h == lo or table[0, h] <= value:
+                hints[slot] = h
+                return h
     k = _search_row(table, 0, lo, hi, value) - 1
     k = lo + (0 if k < 0 else (last - lo if k > last - lo else k))
     hints[slot] = k
     return k
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _cubic(table, off, curve, J, hints, base):
     """(value, slope) of curve ``curve`` of a packed cubic table at J (segment hint
     ``hints[base + curve]``)."""
@@ -189,7 +213,7 @@ def _cubic(table, off, curve, J, hints, base):
     return a + s * (b + s * (c + s * d)), b + s * (2.0 * c + s * (3.0 * d))
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _bracket(levels, rpm):
     """(curve pair i, blend weight t) at ``rpm`` (CoefficientMap._bracket)."""
     if len(levels) == 1:
@@ -199,7 +223,7 @@ def _bracket(levels, rpm):
     return i, _clip((rpm - levels[i]) / (levels[i + 1] - levels[i]), 0.0, 1.0)
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _blend(table, off, i, t, J, hints, base):
     """(value, slope) of the blend of curves i and i + 1 at weight t."""
     v, s = _cubic(table, off, i, J, hints, base)
@@ -210,7 +234,7 @@ def _blend(table, off, i, t, J, hints, base):
     return v, s
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _guess(guess, off, curve, value, hints, base):
     """Curve.guess: the piecewise-linear inverse through the branch's dense points."""
     k = _segment(guess, off[curve], off[curve + 1], value, hints, base + curve)
@@ -218,13 +242,13 @@ def _guess(guess, off, curve, value, hints, base):
     return guess[1, k] + frac * (guess[1, k + 1] - guess[1, k])
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
-def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_value,
-                pair_value, max_iterations, tolerance, edge_tolerance, hints):
-    """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t); ``hints``
-    (4 K, :func:`new_hints`) the segment hints of the K curves' cubics, smoothing fits,
-    guesses and measured points."""
-    n_curves = len(cubic_off) - 1
+@numba.njit(**INLINE_JIT)
+def _invert_start(c, i, t, guess, guess_off, own, pair, own_value, pair_value,
+                  edge_tolerance, hints):
+    """CoefficientMap.invert up to its Newton iterations, for one value c at bracket
+    (i, t): (J, outcome, lo, hi); outcome _SOLVED: J is the start of the iterations on
+    the branch [lo, hi], else the final J of an edge outcome."""
+    n_curves = len(guess_off) - 1
     if t == 0.0:
         jmin, lo, hi, jmax, margin = own[i, 0], own[i, 1], own[i, 2], own[i, 3], own[i, 4]
         c_top0, c_lo, c_hi = own_value[i, 0], own_value[i, 1], own_value[i, 2]
@@ -237,34 +261,54 @@ def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_valu
     c_top = _max(c_top0, c_lo) + margin
     tol = edge_tolerance * _max(abs(c_lo), abs(c_hi))
     if c < c_hi - tol:
-        return jmax, _BELOW
+        return jmax, _BELOW, lo, hi
     if c > c_top + tol:
-        return jmin, _ABOVE
+        return jmin, _ABOVE, lo, hi
     if c > c_lo + tol:
-        return lo, _FLAT
+        return lo, _FLAT, lo, hi
     g = _guess(guess, guess_off, i, c, hints, 2 * n_curves)
     if t != 0.0:
         g = g + t * (_guess(guess, guess_off, i + 1, c, hints, 2 * n_curves) - g)
-    J = _min(_max(g, lo), hi)
-    b_lo, b_hi = lo, hi
-    before = math.inf  # |residual| of the last step
+    return _min(_max(g, lo), hi), _SOLVED, lo, hi
+
+
+@numba.njit(**INLINE_JIT)
+def _newton_step(J, b_lo, b_hi, before, c, i, t, cubic, cubic_off, tolerance, hints):
+    """One iteration of the inverse's safeguarded Newton from J in the bracket
+    [b_lo, b_hi] (``before``: |residual| of the last step, inf at the first): (next J,
+    b_lo, b_hi, |residual|, done)."""
+    f, fp = _blend(cubic, cubic_off, i, t, J, hints, 0)
+    f = f - c
+    # The blend decreases on the branch: f > 0 means the root is above J.
+    if f > 0.0:
+        b_lo = J
+    if f < 0.0:
+        b_hi = J
+    newton = J - f / fp
+    residual = abs(f)
+    inside = fp < 0.0 and newton > b_lo and newton < b_hi and residual <= 0.5 * before
+    J_new = newton if inside else 0.5 * (b_lo + b_hi)
+    if f == 0.0:
+        J_new = J
+    return J_new, b_lo, b_hi, residual, abs(J_new - J) <= tolerance
+
+
+@numba.njit(**INLINE_JIT)
+def _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair, own_value,
+                pair_value, max_iterations, tolerance, edge_tolerance, hints):
+    """(J, outcome) of CoefficientMap.invert for one value c at bracket (i, t): outcome
+    from the branch edges, piecewise-linear guess, safeguarded Newton (a Newton step only
+    inside the bracket and while it halves the residual, else bisection); ``hints``
+    (4 K, :func:`new_hints`) the segment hints of the K curves' cubics, smoothing fits,
+    guesses and measured points."""
+    J, outcome, b_lo, b_hi = _invert_start(c, i, t, guess, guess_off, own, pair, own_value,
+                                           pair_value, edge_tolerance, hints)
+    if outcome != _SOLVED:
+        return J, outcome
+    before = math.inf
     for _ in range(max_iterations):
-        f, fp = _blend(cubic, cubic_off, i, t, J, hints, 0)
-        f = f - c
-        # The blend decreases on the branch: f > 0 means the root is above J.
-        if f > 0.0:
-            b_lo = J
-        if f < 0.0:
-            b_hi = J
-        newton = J - f / fp
-        residual = abs(f)
-        inside = fp < 0.0 and newton > b_lo and newton < b_hi and residual <= 0.5 * before
-        before = residual
-        J_new = newton if inside else 0.5 * (b_lo + b_hi)
-        if f == 0.0:
-            J_new = J
-        done = abs(J_new - J) <= tolerance
-        J = J_new
+        J, b_lo, b_hi, before, done = _newton_step(J, b_lo, b_hi, before, c, i, t, cubic,
+                                                   cubic_off, tolerance, hints)
         if done:
             break
     return J, _SOLVED
@@ -289,7 +333,7 @@ def new_hints(n_curves: int) -> np.ndarray:
     return np.full(4 * n_curves, -1, dtype=np.int64)
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap, hints):
     """Curve.slope_variance at J: inf where the measured points do not support it."""
     n_curves = len(smooth_off) - 1
@@ -328,32 +372,29 @@ def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_c
     return slope, math.sqrt(var)
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
-def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
-               guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
-               data_gap, max_iterations, tolerance, edge_tolerance, hints):
-    """InflowModel.inflow of one sample (omega_hat ``w``, Q_hat ``q``): (status, V_p,
-    variance, J, c, slope, noise variance, model error, correlation).
+@numba.njit(**INLINE_JIT)
+def _inflow_start(w, constants, levels):
+    """The inflow's arithmetic before the inversion at omega_hat ``w`` [rad/s]:
+    (n, rho n^2 D^5, rpm, curve pair i, blend weight t)."""
+    n = w / (2.0 * math.pi)
+    rpm = 60.0 * n
+    i, t = _bracket(levels, rpm)
+    return n, constants[1] * n * n, rpm, i, t
 
-    ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
-    saturation_slope, slope floor, saturation confidence, unobserved variance."""
-    min_speed, scale, D = constants[0], constants[1], constants[2]
+
+@numba.njit(**INLINE_JIT)
+def _inflow_finish(n, dyn, c, rpm, i, t, J, outcome, constants, levels, cubic, cubic_off,
+                   smooth, smooth_off, measured, measured_off, own, pair, smoothed, data_gap,
+                   hints):
+    """The inflow after the inversion (J, outcome) of c at (i, t): the 9-tuple of
+    :func:`inflow_one`."""
+    D = constants[2]
     c_ww, c_wq, c_qq, std_cq, rho = (constants[3], constants[4], constants[5], constants[6],
                                      constants[7])
     sat_slope, floor, confidence, unobserved = (constants[8], constants[9], constants[10],
                                                 constants[11])
-    if not w >= min_speed:  # also NaN
-        return _STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0
     two_pi = 2.0 * math.pi
     n_curves = len(levels)
-    n = w / two_pi
-    dyn = scale * n * n
-    c = q / dyn
-    rpm = 60.0 * n
-    i, t = _bracket(levels, rpm)
-    J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
-                             own_value, pair_value, max_iterations, tolerance, edge_tolerance,
-                             hints)
     # the blend's slope and the slope over rpm from one evaluation of the two curves at J
     # (the values _blend and two _cubic calls would give)
     v0, slope = _cubic(cubic, cubic_off, i, J, hints, 0)
@@ -387,17 +428,96 @@ def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, gu
 
 
 @numba.njit(**NO_REFCOUNT_JIT)
-def inflow_kernel(angular_velocity, counter_torque, constants, out, status,
-                  levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
-                  measured, measured_off, own, pair, own_value, pair_value, smoothed,
-                  data_gap, max_iterations, tolerance, edge_tolerance, hints):
-    """InflowModel.inflow_batch into ``out`` (8, n): V_p, variance, J, c, slope, noise
-    variance, model error, correlation; ``status`` (n,) (:func:`inflow_one`)."""
-    for k in range(len(angular_velocity)):
-        r = inflow_one(angular_velocity[k], counter_torque[k], constants, levels, cubic,
-                       cubic_off, smooth, smooth_off, guess, guess_off, measured,
-                       measured_off, own, pair, own_value, pair_value, smoothed, data_gap,
-                       max_iterations, tolerance, edge_tolerance, hints)
-        status[k] = r[0]
-        out[0, k], out[1, k], out[2, k], out[3, k] = r[1], r[2], r[3], r[4]
-        out[4, k], out[5, k], out[6, k], out[7, k] = r[5], r[6], r[7], r[8]
+def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
+               guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
+               data_gap, max_iterations, tolerance, edge_tolerance, hints):
+    """InflowModel.inflow of one sample (omega_hat ``w``, Q_hat ``q``): (status, V_p,
+    variance, J, c, slope, noise variance, model error, correlation).
+
+    ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
+    saturation_slope, slope floor, saturation confidence, unobserved variance."""
+    unobserved = constants[11]
+    if not w >= constants[0]:  # also NaN
+        return _STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0
+    n, dyn, rpm, i, t = _inflow_start(w, constants, levels)
+    c = q / dyn
+    J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
+                             own_value, pair_value, max_iterations, tolerance, edge_tolerance,
+                             hints)
+    return _inflow_finish(n, dyn, c, rpm, i, t, J, outcome, constants, levels, cubic,
+                          cubic_off, smooth, smooth_off, measured, measured_off, own, pair,
+                          smoothed, data_gap, hints)
+
+
+@numba.njit(**INLINE_JIT)
+def inflow_pair(wa, qa, wb, qb, constants, levels, cubic, cubic_off, smooth, smooth_off,
+                guess, guess_off, measured, measured_off, own, pair, own_value, pair_value,
+                smoothed, data_gap, max_iterations, tolerance, edge_tolerance, hints):
+    """:func:`inflow_one` of two samples a and b, interleaved: the same operations on
+    each (so the same numbers), with the two Newton iterations in lockstep, so that the
+    processor overlaps the two chains of dependent divisions (the inflow of one sample
+    is one such chain). Returns (inflow of a, inflow of b)."""
+    min_speed, unobserved = constants[0], constants[11]
+    stalled = (_STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0)
+    ok_a, ok_b = wa >= min_speed, wb >= min_speed  # False also for NaN
+    na, dyn_a, rpm_a, ia, ta = _inflow_start(wa, constants, levels)
+    nb, dyn_b, rpm_b, ib, tb = _inflow_start(wb, constants, levels)
+    ca, cb = qa / dyn_a, qb / dyn_b
+    Ja, oa, lo_a, hi_a = 0.0, _FLAT, 0.0, 0.0
+    Jb, ob, lo_b, hi_b = 0.0, _FLAT, 0.0, 0.0
+    if ok_a:
+        Ja, oa, lo_a, hi_a = _invert_start(ca, ia, ta, guess, guess_off, own, pair,
+                                           own_value, pair_value, edge_tolerance, hints)
+    if ok_b:
+        Jb, ob, lo_b, hi_b = _invert_start(cb, ib, tb, guess, guess_off, own, pair,
+                                           own_value, pair_value, edge_tolerance, hints)
+    run_a = ok_a and oa == _SOLVED and max_iterations > 0
+    run_b = ok_b and ob == _SOLVED and max_iterations > 0
+    before_a, before_b = math.inf, math.inf
+    left_a, left_b = max_iterations, max_iterations
+    while run_a or run_b:
+        if run_a:
+            Ja, lo_a, hi_a, before_a, done = _newton_step(Ja, lo_a, hi_a, before_a, ca, ia, ta,
+                                                          cubic, cubic_off, tolerance, hints)
+            left_a -= 1
+            run_a = not done and left_a > 0
+        if run_b:
+            Jb, lo_b, hi_b, before_b, done = _newton_step(Jb, lo_b, hi_b, before_b, cb, ib, tb,
+                                                          cubic, cubic_off, tolerance, hints)
+            left_b -= 1
+            run_b = not done and left_b > 0
+    ra = _inflow_finish(na, dyn_a, ca, rpm_a, ia, ta, Ja, oa, constants, levels, cubic,
+                        cubic_off, smooth, smooth_off, measured, measured_off, own, pair,
+                        smoothed, data_gap, hints) if ok_a else stalled
+    rb = _inflow_finish(nb, dyn_b, cb, rpm_b, ib, tb, Jb, ob, constants, levels, cubic,
+                        cubic_off, smooth, smooth_off, measured, measured_off, own, pair,
+                        smoothed, data_gap, hints) if ok_b else stalled
+    return ra, rb
+
+
+@numba.njit(**INLINE_JIT)
+def _store_inflow(out, status, k, r):
+    status[k] = r[0]
+    out[2, k], out[3, k], out[4, k], out[5, k] = r[1], r[2], r[3], r[4]
+    out[6, k], out[7, k], out[8, k], out[9, k] = r[5], r[6], r[7], r[8]
+
+
+@numba.njit(**NO_REFCOUNT_JIT)
+def inflow_rows(out, status, start, end, constants, levels, cubic, cubic_off, smooth,
+                smooth_off, guess, guess_off, measured, measured_off, own, pair, own_value,
+                pair_value, smoothed, data_gap, max_iterations, tolerance, edge_tolerance,
+                hints):
+    """InflowModel.inflow of the samples k in [start, end): from Q_hat ``out[0, k]`` and
+    omega_hat ``out[1, k]`` (``out`` (10, n), the rows of RotorEstimate after its status)
+    into V_p, variance, J, c, slope, noise variance, model error, correlation
+    ``out[2:10, k]`` and ``status[k]`` (uint8), two samples at a time
+    (:func:`inflow_pair`; an odd last sample with itself)."""
+    for k in range(start, end, 2):
+        kb = k + 1 if k + 1 < end else k
+        ra, rb = inflow_pair(out[1, k], out[0, k], out[1, kb], out[0, kb], constants,
+                             levels, cubic, cubic_off, smooth, smooth_off, guess, guess_off,
+                             measured, measured_off, own, pair, own_value, pair_value,
+                             smoothed, data_gap, max_iterations, tolerance, edge_tolerance,
+                             hints)
+        _store_inflow(out, status, kb, rb)
+        _store_inflow(out, status, k, ra)

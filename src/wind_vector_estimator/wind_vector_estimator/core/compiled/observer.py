@@ -18,10 +18,10 @@ import math
 
 import numba
 
-from wind_vector_estimator.core.compiled.coefficients import NO_REFCOUNT_JIT
+from wind_vector_estimator.core.compiled.coefficients import INLINE_JIT, NO_REFCOUNT_JIT
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def row(W, j, s):
     """(W s)_j, summed as CounterTorqueObserver._row."""
     value = W[j, 0] * s[0]
@@ -30,7 +30,7 @@ def row(W, j, s):
     return value
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def drive_torque(current, angular_velocity, voltage, drive):
     """DriveTorque.torque: u [N m]; ``drive`` = (electrical power input 0/1, K, T_c, eta_e,
     r = R / K_e^2, min_speed)."""
@@ -46,7 +46,7 @@ def drive_torque(current, angular_velocity, voltage, drive):
     return 2.0 * p / (w + math.sqrt(disc)) - drive[2] * sign
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def update(s, new, u, y, T, hu, hy, W, M):
     """One sample of CounterTorqueObserver.update from the state ``s`` (advanced in place;
     ``new`` is scratch of its length): (omega_hat, Q_hat, predicted speed)."""

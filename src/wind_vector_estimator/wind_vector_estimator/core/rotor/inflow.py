@@ -35,8 +35,7 @@ import numpy as np
 
 from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.compiled.coefficients import (
-    inflow_kernel,
-    kernel_array,
+    inflow_rows,
     new_hints,
 )
 from wind_vector_estimator.core.propeller.characteristic import (
@@ -179,21 +178,21 @@ class InflowModel:
 
     def inflow_batch(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
         """Vectorised :meth:`inflow`: an :class:`Inflow` of arrays (compiled:
-        :func:`..compiled.coefficients.inflow_kernel`, the arithmetic of
+        :func:`..compiled.coefficients.inflow_rows`, the arithmetic of
         :meth:`inflow_numpy` element by element)."""
         w, q = np.broadcast_arrays(np.asarray(angular_velocity, dtype=float),
                                    np.asarray(counter_torque, dtype=float))
         shape = w.shape
-        w, q = kernel_array(w), kernel_array(q)
-        out = np.empty((8, len(w)))
-        status = np.empty(len(w), dtype=np.int64)
+        out = np.empty((10, w.size))  # the layout of inflow_rows: Q_hat, omega_hat, ...
+        out[0], out[1] = q.reshape(-1), w.reshape(-1)
+        status = np.empty(w.size, dtype=np.uint8)
         p = self.cq.packed
-        inflow_kernel(w, q, self._constants, out,
-                      status, p.levels, p.cubic, p.cubic_off, p.smooth, p.smooth_off,
-                      p.guess, p.guess_off, p.measured, p.measured_off, p.own, p.pair,
-                      p.own_value, p.pair_value, p.smoothed, p.data_gap,
-                      INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE, self.hints)
-        return Inflow(status.reshape(shape), *(row.reshape(shape) for row in out))
+        inflow_rows(out, status, 0, w.size, self._constants, p.levels, p.cubic, p.cubic_off,
+                    p.smooth, p.smooth_off, p.guess, p.guess_off, p.measured, p.measured_off,
+                    p.own, p.pair, p.own_value, p.pair_value, p.smoothed, p.data_gap,
+                    INVERSE_MAX_ITERATIONS, INVERSE_TOLERANCE, EDGE_TOLERANCE, self.hints)
+        return Inflow(status.astype(np.int64).reshape(shape),
+                      *(row.reshape(shape) for row in out[2:]))
 
     def inflow_numpy(self, angular_velocity: np.ndarray, counter_torque: np.ndarray) -> Inflow:
         """:meth:`inflow_batch` in numpy array operations (the reference of the compiled
