@@ -16,9 +16,10 @@ values at those limits. :func:`invert` and :func:`inflow` then run element by el
   (:func:`inflow_rows`: two samples at a time, :func:`inflow_pair`, so that the
   processor overlaps their chains of dependent divisions and Newton steps).
 
-The helpers are inlined into the kernels (:data:`INLINE_JIT`) except :func:`_flatness`
-and the segment search after a missed hint (inlining them too made ``inflow_rows``
-take 90 s to compile instead of 28 s, for 15 % of its time).
+The helpers are inlined into the kernels (:data:`INLINE_JIT`) except
+:func:`_slope_variance` and the segment search after a missed hint: numba's inlining
+grows faster than the code, and inlining these too made ``inflow_rows`` take 50 to
+90 s to compile instead of 36 s, for no measurable gain.
 
 Comparisons, clips, minima and maxima follow numpy's rules (NaN propagates through
 ``np.clip``, ``np.minimum``, ``np.maximum``; a NaN sorts after every number), so the
@@ -333,7 +334,7 @@ def new_hints(n_curves: int) -> np.ndarray:
     return np.full(4 * n_curves, -1, dtype=np.int64)
 
 
-@numba.njit(**INLINE_JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_gap, hints):
     """Curve.slope_variance at J: inf where the measured points do not support it."""
     n_curves = len(smooth_off) - 1
@@ -351,24 +352,22 @@ def _slope_variance(smooth, smooth_off, measured, measured_off, curve, J, data_g
     return out
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
+@numba.njit(**INLINE_JIT)
 def _flatness(J, i, t, smooth, smooth_off, measured, measured_off, smoothed, n_curves,
               data_gap, hints):
     """CoefficientMap.flatness at one point: (slope, standard deviation of the slope)."""
     slope = _blend(smooth, smooth_off, i, t, J, hints, n_curves)[1]
     if not smoothed:
         return slope, 0.0
-    if n_curves == 1:
-        return slope, math.sqrt(_slope_variance(smooth, smooth_off, measured, measured_off,
-                                                0, J, data_gap, hints))
+    # curve i with weight 1 - t, curve i + 1 with weight t (one curve: i = 0, t = 0); a
+    # curve with weight 0 does not count (its variance may be inf)
     var = 0.0
-    weight = 1.0 - t
-    if weight > 0.0:  # a curve with weight 0 does not count (its variance may be inf)
-        var = var + weight * weight * _slope_variance(smooth, smooth_off, measured,
-                                                      measured_off, i, J, data_gap, hints)
-    if t > 0.0:
-        var = var + t * t * _slope_variance(smooth, smooth_off, measured, measured_off,
-                                            i + 1, J, data_gap, hints)
+    for m in range(2):
+        weight = 1.0 - t if m == 0 else t
+        if weight > 0.0:
+            var = var + weight * weight * _slope_variance(smooth, smooth_off, measured,
+                                                          measured_off, i + m, J, data_gap,
+                                                          hints)
     return slope, math.sqrt(var)
 
 
