@@ -22,9 +22,12 @@ rounding where a direction is unobserved). A sample with no rotor
 used keeps R, S, D, V_S and m, moves the noise memories on (c_i = rho_i c_i) and holds
 the last numbers (DEGRADED, or INVALID when no rotor has any information). The outputs
 (:meth:`..fusion.vector.VectorFusion._publish`): the observed part of q and Cov q, the
-unobserved directions (``unobserved``: the projector U of each sample's rotors, and the
-rank they span) at 1e6; speed, airflow angle in the plane (b, p), azimuth, elevation and
-their variances; PARTIAL and NO_AIRFLOW as there.
+unobserved directions (the projector U of each sample's used rotors, and the rank they
+span, from a table by the mask of those rotors) at 1e6; speed, airflow angle in the
+plane (b, p), azimuth, elevation and their variances; PARTIAL and NO_AIRFLOW as there.
+
+The kernel allocates nothing (:data:`.coefficients.NO_REFCOUNT_JIT`): the caller gives
+the state, the table, the outputs and the scratch arrays.
 """
 
 from __future__ import annotations
@@ -32,9 +35,8 @@ from __future__ import annotations
 import math
 
 import numba
-import numpy as np
 
-from wind_vector_estimator.core.compiled.coefficients import JIT
+from wind_vector_estimator.core.compiled.coefficients import NO_REFCOUNT_JIT
 
 UNOBSERVED = 1.0e6
 LAG_GATE = 14.0
@@ -43,7 +45,7 @@ MIN_VARIANCE = 1e-8
 _OK, _NO_AIRFLOW, _DEGRADED, _INVALID, _PARTIAL = 0, 1, 2, 4, 5
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _cholesky_inverse(M, out):
     """out = M^-1 = L^-T L^-1 of positive definite 3x3 M; returns L's entries."""
     l00 = math.sqrt(M[0, 0])
@@ -64,7 +66,7 @@ def _cholesky_inverse(M, out):
     return l00, l10, l20, l11, l21, l22
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _cholesky_solve(L, b, x):
     """x = M^-1 b by the two triangular solves with M's factor L."""
     l00, l10, l20, l11, l21, l22 = L
@@ -76,7 +78,7 @@ def _cholesky_solve(L, b, x):
     x[0] = (y0 - l10 * x[1] - l20 * x[2]) / l00
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _quadratic(g, C):
     """g' C g of a 3x3 C."""
     total = 0.0
@@ -88,7 +90,7 @@ def _quadratic(g, C):
     return total
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _direction(v, C, H, hidden, g):
     """(azimuth, elevation, their variances) of the air's direction u = -v / |v| from the
     observed covariance C and, if ``hidden``, the unobserved part H added (capped), as
@@ -111,7 +113,7 @@ def _direction(v, C, H, hidden, g):
     return math.atan2(qy, qx), math.atan2(qz, h), var_az, var_el
 
 
-@numba.njit(**JIT)
+@numba.njit(**NO_REFCOUNT_JIT)
 def _product(X, Y, out):
     """out = X Y of 3x3 matrices."""
     for a in range(3):
@@ -119,34 +121,55 @@ def _product(X, Y, out):
             out[a, b] = X[a, 0] * Y[0, b] + X[a, 1] * Y[1, b] + X[a, 2] * Y[2, b]
 
 
-@numba.njit(**JIT)
-def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam, eps,
-        q, R, S, VS, c, m, D, unobserved, rank, geometry_rank, dead_zone, plane, last,
+#: Scratch of :func:`run`: 3x3 matrices (WORK_MATRICES, 3, 3), 3-vectors
+#: (WORK_VECTORS, 3), per-rotor numbers (WORK_ROTOR_ROWS, N).
+WORK_MATRICES, WORK_VECTORS, WORK_ROTOR_ROWS = 10, 5, 3
+
+
+@numba.njit(**NO_REFCOUNT_JIT)
+def _slot(mask, known, count, hint):
+    """Index of ``mask`` among known[:count], trying ``hint`` first; -1 if absent."""
+    if hint >= 0 and known[hint] == mask:
+        return hint
+    for j in range(count):
+        if known[j] == mask:
+            return j
+    return -1
+
+
+@numba.njit(**NO_REFCOUNT_JIT)
+def run(start, status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam, eps,
+        q, R, S, VS, c, m, D, known, ranks, projectors, count, geometry_rank, dead_zone,
+        plane, held, work, vectors, rotor_work, use,
         o_status, o_mask, o_speed, o_angle, o_vel, o_cov, o_var_v, o_var_a, o_az, o_el,
         o_var_az, o_var_el):
-    """The samples k of arrays (N, n) (rotor i's samples in row i) in turn (see the
-    module docstring; ``r_model``: the rotors' model-error correlation r of R_m); the
-    state q, R, S, VS, c, m, D updated in place; ``unobserved`` (n, 3, 3) and ``rank`` (n,) of each
-    sample's used rotors; ``plane`` (2, 3) the basis (b, p) of the angle's plane, or
-    (0, 3) for none; ``last`` the speed, angle, velocity (3), azimuth and elevation of the
-    sample before (for held ones); the outputs o_* (n, ...) written."""
+    """The samples k >= ``start`` of arrays (N, n) (rotor i's samples in row i) in turn (see
+    the module docstring; ``r_model``: the rotors' model-error correlation r of R_m); the
+    state q, R, S, VS, c, m, D updated in place. The unobserved directions of the used
+    rotors ``mask`` (bit i: rotor i) come from a table: known[j] a mask, ranks[j] the
+    rank its rotors span, projectors[j] (3, 3) the projector U on the directions they do
+    not, for j < ``count``. ``plane`` (2, 3) the basis (b, p) of the angle's plane, or
+    (0, 3) for none; ``held`` the speed, angle, velocity (3), azimuth and elevation of the
+    sample before (for held ones), updated in place; ``work``, ``vectors``,
+    ``rotor_work`` (:data:`WORK_MATRICES`, ... rows) and ``use`` (N,) scratch; the outputs
+    o_* (n, ...) written. Returns n, or the first sample whose mask is not in the table
+    (nothing of it done: add its mask and call again from there)."""
     N, n = status.shape
-    Rinv, cov, inner, tmp, full = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
-                                   np.empty((3, 3)), np.empty((3, 3)))
-    T, Tinv, P, H, cov_o = (np.empty((3, 3)), np.empty((3, 3)), np.empty((3, 3)),
-                            np.empty((3, 3)), np.empty((3, 3)))
-    lag, qp, vel, g, msum = np.empty(3), np.empty(3), np.empty(3), np.empty(3), np.empty(3)
-    x = np.empty(N)
-    w = np.empty(N)
-    use = np.empty(N, dtype=np.bool_)
-    pred = np.empty(N)
-    held = last.copy()
-    for k in range(n):
+    Rinv, cov, inner, tmp, full = work[0], work[1], work[2], work[3], work[4]
+    T, Tinv, P, H, cov_o = work[5], work[6], work[7], work[8], work[9]
+    lag, qp, vel, g, msum = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
+    x, w, pred = rotor_work[0], rotor_work[1], rotor_work[2]
+    slot = -1
+    for k in range(start, n):
         mask = 0
         for i in range(N):
             use[i] = measured[status[i, k]]
             if use[i]:
                 mask |= 1 << i
+        if mask != 0:
+            slot = _slot(mask, known, count, slot)
+            if slot < 0:
+                return k
         if mask == 0:
             for i in range(N):
                 for j in range(3):
@@ -163,6 +186,8 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
                 o_cov[k, j] = UNOBSERVED if j % 4 == 0 else 0.0
             o_var_v[k] = o_var_a[k] = o_var_az[k] = o_var_el[k] = UNOBSERVED
             continue
+        U = projectors[slot]
+        rank = ranks[slot]
         # the rows of the used rotors
         for i in range(N):
             if use[i]:
@@ -240,17 +265,16 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
                 for b in range(3):
                     cov[a, b] += lag[a] * lag[b]
         # outputs: the observed part, the unobserved directions at 1e6
-        hidden = rank[k] < 3
+        hidden = rank < 3
         if hidden:
             for a in range(3):
                 for b in range(3):
-                    P[a, b] = (1.0 if a == b else 0.0) - unobserved[k, a, b]
-                    H[a, b] = UNOBSERVED * unobserved[k, a, b]
+                    P[a, b] = (1.0 if a == b else 0.0) - U[a, b]
+                    H[a, b] = UNOBSERVED * U[a, b]
             _product(P, cov, tmp)
             _product(tmp, P, cov_o)
             for a in range(3):
-                qp[a] = q[a] - (unobserved[k, a, 0] * q[0] + unobserved[k, a, 1] * q[1]
-                                + unobserved[k, a, 2] * q[2])
+                qp[a] = q[a] - (U[a, 0] * q[0] + U[a, 1] * q[1] + U[a, 2] * q[2])
         else:
             for a in range(3):
                 qp[a] = q[a]
@@ -281,7 +305,7 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
                 var_a = min(_quadratic(g, cov_o) + _quadratic(g, H), UNOBSERVED)
         az, el, var_az, var_el = _direction(vel, cov_o, H, hidden, g)
         st = _OK
-        if rank[k] < geometry_rank:
+        if rank < geometry_rank:
             st, var_v = _PARTIAL, UNOBSERVED
         elif speed <= dead_zone:
             st = _NO_AIRFLOW
@@ -293,3 +317,4 @@ def run(status, z, var, noise_var, mu, rho, measured, unusable, A, r_model, lam,
         o_az[k], o_el[k], o_var_az[k], o_var_el[k] = az, el, var_az, var_el
         held[0], held[1], held[2], held[3], held[4] = speed, alpha, vel[0], vel[1], vel[2]
         held[5], held[6] = az, el
+    return n

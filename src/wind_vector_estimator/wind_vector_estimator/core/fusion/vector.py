@@ -211,6 +211,16 @@ class VectorFusion:
         self._plane_rows = np.array(self._plane) if self._plane is not None else \
             np.zeros((0, 3))
         self._linear = config.linear
+        # the compiled recursion's table of masks of used rotors (:meth:`_add_mask`) and
+        # its scratch
+        self._known = np.zeros(8, np.int64)
+        self._ranks = np.zeros(8, np.int64)
+        self._projectors = np.zeros((8, 3, 3))
+        self._count = 0
+        self._scratch = (np.empty((compiled_vector.WORK_MATRICES, 3, 3)),
+                         np.empty((compiled_vector.WORK_VECTORS, 3)),
+                         np.empty((compiled_vector.WORK_ROTOR_ROWS, self.n)),
+                         np.empty(self.n, dtype=np.bool_))
         self.reset()
 
     @property
@@ -391,37 +401,50 @@ class VectorFusion:
 
     def _run_linear(self, rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The compiled linear recursion (:mod:`..compiled.vector`) over arrays (N, n) named
-        as RotorEstimate; the state updated; the outputs named as WindSample."""
+        as RotorEstimate; the state updated; the outputs named as WindSample. The kernel
+        reads each sample's unobserved directions from the table of the masks of used
+        rotors met so far (:meth:`_add_mask`), and stops at a mask not in it."""
         status = rows["status"]
         n = status.shape[1]
-        masks = self._bits @ _MEASURED_TABLE[status].astype(np.int64)
-        unobserved = np.zeros((n, 3, 3))
-        rank = np.full(n, 3, dtype=np.int64)
-        for mask in (masks[:1] if n and (masks == masks[0]).all() else np.unique(masks)):
-            r, U = self._projector(int(mask))
-            sel = masks == mask
-            rank[sel] = r
-            unobserved[sel] = U
         last = self.last
-        before = np.array([last.speed, last.angle, *last.velocity, last.azimuth,
-                           last.elevation])
+        held = np.array([last.speed, last.angle, *last.velocity, last.azimuth,
+                         last.elevation])
         out = {"status": np.empty(n, dtype=np.uint8), "rotors_used": np.empty(n, np.uint32),
                "velocity": np.empty((n, 3)), "velocity_covariance": np.empty((n, 9))}
         for name in ("speed", "angle", "speed_variance", "angle_variance", "azimuth",
                      "elevation", "azimuth_variance", "elevation_variance"):
             out[name] = np.empty(n)
-        compiled_vector.run(
-            status, rows["inflow_velocity"], rows["inflow_velocity_variance"],
-            rows["inflow_velocity_noise_variance"], rows["inflow_velocity_model_error"],
-            rows["inflow_velocity_correlation"], _MEASURED_TABLE, _UNUSABLE_TABLE, self.A,
-            float(self.config.model_correlation), self._lam, self._eps, self.q, self.R,
-            self.S, self.VS, self.c, self.m, self.D, unobserved, rank, self.geometry_rank,
-            float(self.config.dead_zone),
-            self._plane_rows, before, out["status"], out["rotors_used"], out["speed"],
-            out["angle"], out["velocity"], out["velocity_covariance"], out["speed_variance"],
-            out["angle_variance"], out["azimuth"], out["elevation"], out["azimuth_variance"],
-            out["elevation_variance"])
+        args = (status, rows["inflow_velocity"], rows["inflow_velocity_variance"],
+                rows["inflow_velocity_noise_variance"], rows["inflow_velocity_model_error"],
+                rows["inflow_velocity_correlation"], _MEASURED_TABLE, _UNUSABLE_TABLE,
+                self.A, float(self.config.model_correlation), self._lam, self._eps, self.q,
+                self.R, self.S, self.VS, self.c, self.m, self.D)
+        tail = (self.geometry_rank, float(self.config.dead_zone), self._plane_rows, held,
+                *self._scratch, out["status"], out["rotors_used"], out["speed"],
+                out["angle"], out["velocity"], out["velocity_covariance"],
+                out["speed_variance"], out["angle_variance"], out["azimuth"],
+                out["elevation"], out["azimuth_variance"], out["elevation_variance"])
+        start = 0
+        while start < n:
+            start = compiled_vector.run(start, *args, self._known, self._ranks,
+                                        self._projectors, self._count, *tail)
+            if start < n:
+                self._add_mask(int(self._bits @ _MEASURED_TABLE[status[:, start]]))
         return out
+
+    def _add_mask(self, mask: int) -> None:
+        """Put the mask of used rotors ``mask`` (bit i: rotor i), its rank and projector
+        on its unobserved directions (:meth:`_projector`) in the kernel's table."""
+        if self._count == len(self._known):
+            grow = len(self._known)
+            self._known = np.concatenate((self._known, np.zeros(grow, np.int64)))
+            self._ranks = np.concatenate((self._ranks, np.zeros(grow, np.int64)))
+            self._projectors = np.concatenate((self._projectors, np.zeros((grow, 3, 3))))
+        rank, U = self._projector(mask)
+        self._known[self._count] = mask
+        self._ranks[self._count] = rank
+        self._projectors[self._count] = U
+        self._count += 1
 
     def _projector(self, mask: int) -> tuple[int, np.ndarray]:
         """(rank, U = projector on the unobserved directions) of the rotors in ``mask``."""
