@@ -10,6 +10,7 @@ from wind_vector_estimator.core.vehicle.wrench import (
     RotorGeometry,
     WrenchStatus,
     wrench_status,
+    wrench_status_columns,
     wrench_status_one,
 )
 
@@ -91,6 +92,39 @@ def test_one_stamp_status_follows_the_batch_rule():
     batch = wrench_status(statuses, available)
     for k in range(300):
         assert wrench_status_one(statuses[k].tolist(), available[k].tolist()) == batch[k]
+
+
+def test_the_columns_status_is_the_batch_rule():
+    """wrench_status_columns (wind_replay's, one array per rotor) is wrench_status, for
+    uint8 statuses and for any integers (beyond 0-255: not OK, not unusable)."""
+    rng = np.random.default_rng(8)
+    statuses = np.where(rng.random((500, 3)) < 0.8, 0, rng.integers(0, 7, (500, 3)))
+    statuses[::17, 1] = 300
+    statuses[::23, 2] = -1
+    available = rng.random((500, 3)) > 0.1
+    batch = wrench_status(statuses, available)
+    columns = wrench_status_columns(list(statuses.T), list(available.T))
+    assert columns.dtype == np.uint8 and np.array_equal(columns, batch)
+    small = statuses.clip(0, 6).astype(np.uint8)
+    assert np.array_equal(wrench_status_columns(list(small.T), list(available.T)),
+                          wrench_status(small, available))
+    assert len(set(batch.tolist())) == 4
+
+
+def test_rows_of_loads_give_the_numbers_of_compute():
+    """compute_rows (the loads as rows (2N, M)) gives compute's numbers bit for bit."""
+    wrench = PropulsionWrench(quad())
+    rng = np.random.default_rng(9)
+    f, vf, q, vq = (rng.uniform(0.0, 2.0, (300, 4)) for _ in range(4))
+    vf[3, 2] = 1e7
+    for only in (False, True):
+        w, cov = wrench.compute(f, vf, q, vq, only)
+        w2, cov2 = wrench.compute_rows(np.vstack((f.T, q.T)), np.vstack((vf.T, vq.T)), only)
+        assert np.array_equal(w, w2) and np.array_equal(cov, cov2)
+        x, var = np.hstack((f, q)), np.hstack((vf, vq))
+        assert np.array_equal(w, x @ wrench.G.T)
+        if only:
+            assert np.array_equal(cov, np.minimum(var @ (wrench.G ** 2).T, 1e6))
 
 
 def test_one_stamp_equals_the_batch_row_to_rounding():

@@ -26,6 +26,7 @@ from wind_vector_estimator.core.vehicle.wrench import (
     RotorGeometry,
     WrenchStatus,
     wrench_status,
+    wrench_status_columns,
     wrench_status_one,
 )
 
@@ -144,12 +145,15 @@ class VehicleOutputs:
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`wrench_batch` of the rotors' estimate arrays (dicts by rotor name with
         the RotorEstimate and RotorLoads fields)."""
-        rows = {k: np.column_stack([rotors[r][k] for r in self.rotors]) for k in (
-            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
-            "thrust_available")}
-        return self.wrench_batch(rows["status"], rows["thrust"], rows["thrust_variance"],
-                                 rows["counter_torque"], rows["counter_torque_variance"],
-                                 rows["thrust_available"].astype(bool), variances_only)
+        by_rotor = [rotors[r] for r in self.rotors]
+        loads = np.array([r["thrust"] for r in by_rotor] + [r["counter_torque"]
+                                                            for r in by_rotor], dtype=float)
+        variances = np.array([r["thrust_variance"] for r in by_rotor]
+                             + [r["counter_torque_variance"] for r in by_rotor], dtype=float)
+        w, cov = self.wrench.compute_rows(loads, variances, variances_only)
+        status = wrench_status_columns([r["status"] for r in by_rotor],
+                                       [r["thrust_available"] for r in by_rotor])
+        return status, w, cov
 
     def force_batch(self, wind: dict[str, np.ndarray]
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

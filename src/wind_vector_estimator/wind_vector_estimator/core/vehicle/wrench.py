@@ -107,6 +107,38 @@ def wrench_status(statuses: np.ndarray, available: np.ndarray) -> np.ndarray:
                      WrenchStatus.OK).astype(np.uint8)
 
 
+#: WrenchStatus of one rotor's status (0-255) alone, ordered so that the worst rotor's
+#: is the row's (INVALID > DEGRADED > OK).
+_STATUS_OF_ROTOR = np.array([WrenchStatus.INVALID if s in {int(u) for u in ROTOR_UNUSABLE}
+                             else WrenchStatus.OK if s == RotorStatus.OK
+                             else WrenchStatus.DEGRADED for s in range(256)], dtype=np.uint8)
+
+
+def wrench_status_columns(statuses: Sequence[np.ndarray], available: Sequence[np.ndarray]
+                          ) -> np.ndarray:
+    """:func:`wrench_status` of the rotors' columns (one array (M,) of integer statuses,
+    and one of thrust availability, per rotor): the worst rotor's, UNAVAILABLE where a
+    rotor has no thrust."""
+    out = _rotor_codes(statuses[0])
+    have = np.array(available[0], dtype=bool)
+    for s, a in zip(statuses[1:], available[1:], strict=True):
+        np.maximum(out, _rotor_codes(s), out=out)
+        have &= np.asarray(a, dtype=bool)
+    out[~have] = WrenchStatus.UNAVAILABLE
+    return out
+
+
+def _rotor_codes(status) -> np.ndarray:
+    """:data:`_STATUS_OF_ROTOR` of integer statuses (a value beyond 0-255: DEGRADED, as
+    :func:`wrench_status` has it: not OK, not unusable)."""
+    s = np.asarray(status)
+    if s.dtype == np.uint8:
+        return _STATUS_OF_ROTOR[s]
+    inside = (s >= 0) & (s <= 255)
+    return np.where(inside, _STATUS_OF_ROTOR[np.where(inside, s, 0)],
+                    WrenchStatus.DEGRADED).astype(np.uint8)
+
+
 _UNUSABLE = frozenset(int(s) for s in ROTOR_UNUSABLE)
 
 
@@ -128,21 +160,31 @@ class PropulsionWrench:
         self.geometry = geometry
         self.G = geometry.matrix()
         self._outer = np.einsum("ik,jk->kij", self.G, self.G).reshape(self.G.shape[1], 36)
+        self._GT = self.G.T
+        self._G2T = (self.G * self.G).T
 
     def compute(self, thrust, thrust_variance, counter_torque, counter_torque_variance,
                 variances_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
         """(wrench (M, 6) = (F [N], tau [N m]), covariance (M, 6, 6)) of arrays (M, N);
         ``variances_only``: the covariance's diagonal (M, 6) instead (capped as the
         covariance is: min(variance, 1e6)), without the full matrices."""
-        x = np.concatenate([np.atleast_2d(thrust), np.atleast_2d(counter_torque)], axis=-1)
-        var = np.concatenate([np.atleast_2d(thrust_variance),
-                              np.atleast_2d(counter_torque_variance)], axis=-1)
-        G = self.G
-        w = x @ G.T
+        x = np.concatenate([np.atleast_2d(thrust).T, np.atleast_2d(counter_torque).T])
+        var = np.concatenate([np.atleast_2d(thrust_variance).T,
+                              np.atleast_2d(counter_torque_variance).T])
+        return self.compute_rows(x, var, variances_only)
+
+    def compute_rows(self, loads: np.ndarray, variances: np.ndarray,
+                     variances_only: bool = False) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`compute` of the loads x = (F_1..F_N, Q_1..Q_N) and their variances as
+        rows (2N, M) (each row one rotor's column, contiguous)."""
+        x = np.asarray(loads, dtype=float).T
+        var = np.asarray(variances, dtype=float).T
+        # np.dot: one BLAS product of the (M, 2N) transposed rows (the numbers of x @ G')
+        w = np.dot(x, self._GT)
         if variances_only:
-            return w, np.minimum(var @ (G * G).T, UNOBSERVED_VARIANCE)
+            return w, np.minimum(np.dot(var, self._G2T), UNOBSERVED_VARIANCE)
         # G diag(var) G' = sum_k var_k g_k g_k': one product with the columns' outer products
-        cov = (var @ self._outer).reshape(var.shape[:-1] + (6, 6))
+        cov = np.dot(var, self._outer).reshape(var.shape[:-1] + (6, 6))
         return w, capped(cov)
 
     def compute_one(self, thrust: Sequence[float], thrust_variance: Sequence[float],
