@@ -55,13 +55,16 @@ def warm() -> None:
 
 
 def warm_fusion() -> None:
-    """The vector fusion's recursion (:mod:`.vector`), one and two samples."""
+    """The vector fusion's recursion (:mod:`.vector`), one sample, and the check of its
+    inputs' arrays (:mod:`.fusion_input`)."""
+    from wind_vector_estimator.core.fusion.base import checked_batches
     from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 
     fusion = VectorFusion(VectorConfig(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)), ("a", "b")))
-    fusion.update([RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0,
-                                 0.5)] * 2)
+    estimate = RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0, 0.5)
+    fusion.update([estimate] * 2)
+    checked_batches([{k: np.array([x, x]) for k, x in estimate._asdict().items()}])
 
 
 def warm_drag() -> None:

@@ -16,6 +16,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.fusion_input import all_usable
 from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 
@@ -91,15 +92,21 @@ _CHECKED = ("inflow_velocity", "inflow_velocity_variance", "inflow_velocity_nois
 
 def checked_batches(estimates: Sequence[dict[str, np.ndarray]]
                     ) -> list[dict[str, np.ndarray]]:
-    """:func:`checked_batch` of every rotor's arrays (of one length): one check over them
-    all stacked (the usual case: every number usable), each rotor's only if one is not."""
-    try:
-        good = _good(*(np.array([e[k] for e in estimates], dtype=float) for k in _CHECKED))
-    except ValueError:  # arrays of different lengths: each on its own
-        good = np.zeros(1, dtype=bool)
-    if good.all():
+    """:func:`checked_batch` of every rotor's arrays: the same arrays when every number is
+    usable (the usual case, one compiled pass over each rotor's,
+    :func:`..compiled.fusion_input.all_usable`), else each rotor's checked."""
+    if all(_all_good(e) for e in estimates):
         return list(estimates)
     return [checked_batch(e) for e in estimates]
+
+
+def _all_good(estimate: dict[str, np.ndarray]) -> bool:
+    """Is :func:`_good` true for every row of ``estimate``'s arrays (of one length)?"""
+    columns = [np.ascontiguousarray(estimate[k], dtype=np.float64).reshape(-1)
+               for k in _CHECKED]
+    if any(len(c) != len(columns[0]) for c in columns):
+        return False
+    return all_usable(*columns, MAX_INFLOW_VELOCITY, UNOBSERVED_VARIANCE, MAX_ANGULAR_VELOCITY)
 
 
 def checked_batch(estimate: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -1,0 +1,26 @@
+"""The fusion's check of a rotor's estimates (:func:`..fusion.base.checked_batches`),
+compiled: one pass over its arrays, no temporaries.
+
+A sample is usable when every number the fusion reads is finite and in range (the
+comparisons of ``..fusion.base._good``: ``a <= b`` is false for NaN)::
+
+    |V_p| <= max_vp,  0 <= Var V_p <= max_var,  0 <= sigma^2 <= max_var,
+    |mu| <= max_vp,   |rho| < 1,               |omega| <= max_omega
+"""
+
+from __future__ import annotations
+
+import numba
+
+from wind_vector_estimator.core.compiled.coefficients import NO_REFCOUNT_JIT
+
+
+@numba.njit(**NO_REFCOUNT_JIT)
+def all_usable(vp, var, noise, mu, rho, omega, max_vp, max_var, max_omega):
+    """Is every sample of the arrays (n,) usable (see the module docstring)?"""
+    for k in range(vp.shape[0]):
+        if not (abs(vp[k]) <= max_vp and var[k] >= 0.0 and var[k] <= max_var
+                and noise[k] >= 0.0 and noise[k] <= max_var and abs(mu[k]) <= max_vp
+                and abs(rho[k]) < 1.0 and abs(omega[k]) <= max_omega):
+            return False
+    return True
