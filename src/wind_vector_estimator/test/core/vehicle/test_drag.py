@@ -101,3 +101,19 @@ def test_the_pairwise_sum_over_the_points_is_the_plain_mean():
     got = _over_points(vel, S, g0)
     sd = np.sqrt(np.einsum("mii->mi", want))
     assert np.all(np.abs(got - want) <= 1e-10 * sd[:, :, None] * sd[:, None, :])
+
+
+def test_numbers_that_are_not_finite_give_no_nan():
+    """A non-finite velocity gives 0 N with the unobserved variance; a non-finite
+    covariance the unobserved variance; the other rows their own numbers."""
+    model = DragModel(DragConfig(AREAS, 1.2))
+    vel = np.array([[5.0, 0.0, 0.0], [np.nan, 0.0, 0.0], [5.0, 0.0, 0.0], [np.inf, 1.0, 0.0]])
+    S = np.tile(0.01 * np.eye(3).ravel(), (4, 1))
+    S[2, 4] = np.nan
+    f, cov = model.force(vel, S)
+    good_f, good_cov = model.force_one(vel[0], S[0])
+    assert np.array_equal(f[0], good_f) and np.array_equal(cov[0], good_cov)
+    assert np.array_equal(f[[1, 3]], np.zeros((2, 3)))
+    assert np.array_equal(f[2], good_f)
+    for k in (1, 2, 3):
+        assert np.array_equal(cov[k], UNOBSERVED_VARIANCE * np.eye(3))

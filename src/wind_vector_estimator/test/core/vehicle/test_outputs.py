@@ -101,6 +101,22 @@ def test_a_held_wind_sample_reuses_the_last_force():
     np.testing.assert_array_equal(again[2], c)
 
 
+def test_a_batch_with_held_rows_gives_each_rows_own_force():
+    """force_batch computes a repeated (held) row once: the numbers of each row alone."""
+    out = VehicleOutputs(None, DragConfig((0.1, 0.2, 0.3)))
+    rng = np.random.default_rng(3)
+    vel = rng.normal(0.0, 3.0, (40, 3))
+    S = np.array([np.diag(d).ravel() for d in rng.uniform(0.01, 2.0, (40, 3))])
+    for k in (5, 6, 7, 20, 39):   # held: the row before again
+        vel[k], S[k] = vel[k - 1], S[k - 1]
+    status, f, cov = out.force_batch({"status": np.full(40, 2), "velocity": vel,
+                                      "velocity_covariance": S})
+    assert status.dtype == np.uint8 and np.all(status == 2)
+    for k in range(40):
+        f1, c1 = out.drag.force_one(vel[k], S[k])
+        assert np.array_equal(f[k], f1) and np.array_equal(cov[k], c1)
+
+
 def test_aligned_rows_give_the_wrench_of_each_stamp_and_check_the_numbers():
     """wrench_aligned (every rotor's loads at every stamp, the fusion's aligned batches)
     equals add() of each sample then wrench_at() of the rows asked for, non-finite loads

@@ -229,7 +229,9 @@ def drag_kernel(velocity, covariance, k, half, ratio, cap, work, pairs, force, o
     ``velocity`` (M, 3) [m/s] and ``covariance`` (M, 9) row-major [m^2/s^2]: ``k`` (3,)
     = rho c / 2, ``half`` (3, P) the first half of the standard points of eq. D3,
     ``ratio`` the switch to eq. D2 (|v|^2 >= ratio tr S), ``cap`` the unobserved
-    variance, ``work`` (:data:`WORK_SHAPE`) and ``pairs`` (:data:`PAIR_ROWS`, P) scratch."""
+    variance, ``work`` (:data:`WORK_SHAPE`) and ``pairs`` (:data:`PAIR_ROWS`, P) scratch.
+    A row whose force is not finite gets 0 N, and it or a row whose covariance is not
+    finite ``cap`` I."""
     for row in range(velocity.shape[0]):
         v0, v1, v2 = velocity[row, 0], velocity[row, 1], velocity[row, 2]
         speed2 = v0 * v0 + v1 * v1 + v2 * v2
@@ -261,3 +263,34 @@ def drag_kernel(velocity, covariance, k, half, ratio, cap, work, pairs, force, o
                         out[row, i, i] = cap if out[row, i, i] > cap else out[row, i, i]
                     else:
                         out[row, i, j] = out[row, i, j] * d[i] * d[j]
+        # numbers that are not finite (the fusion gives none): force 0, it or a covariance
+        # not finite the unobserved variance (as ..vehicle.drag.DragModel._kernel says)
+        finite_f = (math.isfinite(force[row, 0]) and math.isfinite(force[row, 1])
+                    and math.isfinite(force[row, 2]))
+        finite = finite_f
+        for i in range(3):
+            for j in range(3):
+                finite = finite and math.isfinite(out[row, i, j])
+        if not finite_f:
+            force[row, 0] = force[row, 1] = force[row, 2] = 0.0
+        if not finite:
+            for i in range(3):
+                for j in range(3):
+                    out[row, i, j] = cap if i == j else 0.0
+
+
+@numba.njit(**NO_REFCOUNT_JIT)
+def repeats(velocity, covariance, fresh):
+    """fresh[k] = False where row k of ``velocity`` (M, 3) and ``covariance`` (M, 9) equals
+    row k - 1 (every entry ==: a held sample), else True; returns how many are fresh."""
+    count = 0
+    for k in range(velocity.shape[0]):
+        same = k > 0
+        if same:
+            for j in range(3):
+                same = same and velocity[k, j] == velocity[k - 1, j]
+            for j in range(9):
+                same = same and covariance[k, j] == covariance[k - 1, j]
+        fresh[k] = not same
+        count += not same
+    return count

@@ -69,13 +69,18 @@ def warm_fusion() -> None:
 
 def warm_drag() -> None:
     """The drag force (:mod:`.drag`): a batch with both branches (eqs. D2, D3), one
-    sample."""
+    sample, and a batch of wind samples with a held one (the check for repeated rows)."""
     from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
+    from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 
-    drag = DragModel(DragConfig((0.02, 0.03, 0.05)))
+    config = DragConfig((0.02, 0.03, 0.05))
+    drag = DragModel(config)
     S = np.tile(0.01 * np.eye(3).ravel(), (2, 1))
     drag.force(np.array([[5.0, 0.0, 0.0], [0.1, 0.0, 0.0]]), S)
     drag.force_one((0.1, 0.0, 0.0), tuple(S[0]))
+    VehicleOutputs(None, config).force_batch({"status": np.zeros(2, np.uint8),
+                                              "velocity": np.ones((2, 3)),
+                                              "velocity_covariance": S})
 
 
 if __name__ == "__main__":

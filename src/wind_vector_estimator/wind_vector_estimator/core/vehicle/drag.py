@@ -137,11 +137,6 @@ class DragModel:
         cov = np.empty((len(vel), 3, 3))
         drag_kernel(vel, S, self.k, _HALF, ANALYTIC_RATIO, UNOBSERVED_VARIANCE,
                     np.empty(WORK_SHAPE), np.empty((PAIR_ROWS, POINTS // 2)), f, cov)
-        bad_f = ~np.isfinite(f).all(axis=1)
-        bad = bad_f | ~np.isfinite(cov).all(axis=(1, 2))
-        if bad.any():
-            f[bad_f] = 0.0
-            cov[bad] = UNOBSERVED_VARIANCE * np.eye(3)
         return f, cov
 
 

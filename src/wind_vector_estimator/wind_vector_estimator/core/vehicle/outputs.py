@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.drag import repeats
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
 from wind_vector_estimator.core.vehicle.wrench import (
@@ -159,13 +160,15 @@ class VehicleOutputs:
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
         (the fields of WindSample as arrays)."""
-        vel = np.asarray(wind["velocity"], dtype=float)
-        flat = np.asarray(wind["velocity_covariance"], dtype=float).reshape(len(vel), 9)
+        vel = np.ascontiguousarray(wind["velocity"], dtype=float)
+        flat = np.ascontiguousarray(wind["velocity_covariance"], dtype=float).reshape(
+            len(vel), 9)
         # a row that repeats the one before (a held sample) reuses its result, as force_of
-        fresh = np.ones(len(vel), dtype=bool)
-        fresh[1:] = ~((vel[1:] == vel[:-1]).all(axis=1) & (flat[1:] == flat[:-1]).all(axis=1))
-        f, cov = self.drag.force(vel[fresh], flat[fresh])
-        if not fresh.all():
+        fresh = np.empty(len(vel), dtype=bool)
+        if repeats(vel, flat, fresh) == len(vel):
+            f, cov = self.drag.force(vel, flat)
+        else:
+            f, cov = self.drag.force(vel[fresh], flat[fresh])
             source = np.cumsum(fresh) - 1
             f, cov = f[source], cov[source]
         return np.asarray(wind["status"]).astype(np.uint8), f, cov
