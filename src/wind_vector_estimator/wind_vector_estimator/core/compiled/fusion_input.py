@@ -17,10 +17,11 @@ from wind_vector_estimator.core.compiled.coefficients import NO_REFCOUNT_JIT
 
 @numba.njit(**NO_REFCOUNT_JIT)
 def all_usable(vp, var, noise, mu, rho, omega, max_vp, max_var, max_omega):
-    """Is every sample of the arrays (n,) usable (see the module docstring)?"""
+    """Is every sample of the arrays (n,) usable (see the module docstring)? (Without
+    branches, so that the compiler vectorises the loop.)"""
+    good = True
     for k in range(vp.shape[0]):
-        if not (abs(vp[k]) <= max_vp and var[k] >= 0.0 and var[k] <= max_var
-                and noise[k] >= 0.0 and noise[k] <= max_var and abs(mu[k]) <= max_vp
-                and abs(rho[k]) < 1.0 and abs(omega[k]) <= max_omega):
-            return False
-    return True
+        good &= ((abs(vp[k]) <= max_vp) & (var[k] >= 0.0) & (var[k] <= max_var)
+                 & (noise[k] >= 0.0) & (noise[k] <= max_var) & (abs(mu[k]) <= max_vp)
+                 & (abs(rho[k]) < 1.0) & (abs(omega[k]) <= max_omega))
+    return good

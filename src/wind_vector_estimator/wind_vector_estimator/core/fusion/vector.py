@@ -91,6 +91,8 @@ RANK_TOLERANCE = 1e-2
 #: The lag d enters the covariance where d' (2 Cov q)^-1 d exceeds this (chi-square of 3
 #: degrees of freedom: 14 is its 0.3 % tail).
 LAG_GATE = 14.0
+#: update_batch keeps its stacked inputs' memory for calls of up to this many samples.
+KEPT_ROWS = 1 << 17
 #: Least variance used as a weight [m^2/s^2].
 MIN_VARIANCE = 1e-8
 #: Added to 2 Cov q in the lag test, so that a noiseless run does not divide by 0.
@@ -217,6 +219,8 @@ class VectorFusion:
         self._ranks = np.zeros(8, np.int64)
         self._projectors = np.zeros((8, 3, 3))
         self._count = 0
+        self._float_buffer = np.empty(0)   # update_batch's stacked inputs (:meth:`_stacked`)
+        self._status_buffer = np.empty(0, dtype=np.uint8)
         self._scratch = (np.empty((compiled_vector.WORK_MATRICES, 3, 3)),
                          np.empty((compiled_vector.WORK_VECTORS, 3)),
                          np.empty((compiled_vector.WORK_ROTOR_ROWS, self.n)),
@@ -390,14 +394,30 @@ class VectorFusion:
         :meth:`update` per sample."""
         if not self.config.linear:  # one Gauss-Newton step per sample: no vectorised form
             return self._update_loop(estimates)
-        # (N, n) C arrays: one row per rotor (its samples), as the kernel reads them
-        rows = {name: np.array([f[name] for f in estimates], dtype=float)
-                for name in _KERNEL_FIELDS[1:]}
-        rows["status"] = np.array([f["status"] for f in estimates], dtype=np.uint8)
-        out = self._run_linear(rows)
+        out = self._run_linear(self._stacked(estimates))
         if len(out["status"]):
             self.last = last_sample(out)
         return out
+
+    def _stacked(self, estimates) -> dict[str, np.ndarray]:
+        """The kernel's fields of the rotors' arrays as (N, n) C arrays (one row per rotor,
+        its samples), in buffers kept from call to call up to :data:`KEPT_ROWS` samples
+        (fresh memory costs a page fault per 4 kB)."""
+        n = len(np.asarray(estimates[0]["status"]))
+        size = self.n * n
+        if n <= KEPT_ROWS and len(self._status_buffer) < size:
+            self._float_buffer = np.empty((len(_KERNEL_FIELDS) - 1) * size)
+            self._status_buffer = np.empty(size, dtype=np.uint8)
+        kept = len(self._status_buffer) >= size
+        rows = {}
+        for j, name in enumerate(_KERNEL_FIELDS):
+            if name == "status":
+                out = self._status_buffer[:size] if kept else np.empty(size, np.uint8)
+            else:
+                out = self._float_buffer[(j - 1) * size:j * size] if kept else np.empty(size)
+            rows[name] = np.stack([f[name] for f in estimates], out=out.reshape(self.n, n),
+                                  casting="unsafe")
+        return rows
 
     def _run_linear(self, rows: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
         """The compiled linear recursion (:mod:`..compiled.vector`) over arrays (N, n) named
