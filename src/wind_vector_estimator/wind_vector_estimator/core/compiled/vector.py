@@ -123,7 +123,7 @@ def _product(X, Y, out):
 
 #: Scratch of :func:`run`: 3x3 matrices (WORK_MATRICES, 3, 3), 3-vectors
 #: (WORK_VECTORS, 3), per-rotor numbers (WORK_ROTOR_ROWS, N).
-WORK_MATRICES, WORK_VECTORS, WORK_ROTOR_ROWS = 10, 5, 3
+WORK_MATRICES, WORK_VECTORS, WORK_ROTOR_ROWS = 10, 5, 2
 
 
 @numba.njit(**NO_REFCOUNT_JIT)
@@ -158,7 +158,7 @@ def run(start, status, z, var, noise_var, mu, rho, measured, unusable, A, r_mode
     Rinv, cov, inner, tmp, full = work[0], work[1], work[2], work[3], work[4]
     T, Tinv, P, H, cov_o = work[5], work[6], work[7], work[8], work[9]
     lag, qp, vel, g, msum = vectors[0], vectors[1], vectors[2], vectors[3], vectors[4]
-    x, w, pred = rotor_work[0], rotor_work[1], rotor_work[2]
+    x, w = rotor_work[0], rotor_work[1]
     slot = -1
     for k in range(start, n):
         mask = 0
@@ -196,50 +196,92 @@ def run(start, status, z, var, noise_var, mu, rho, measured, unusable, A, r_mode
             else:
                 w[i] = 0.0
                 x[i] = 0.0
+        # the sums over the used rotors, rotor by rotor (each sum in the rotors' order):
+        # S, D (index a), R, C X' + X C' (with the noise memories before this sample),
+        # X X' (entries ab = 00, 01, 02, 11, 12, 22)
+        s0 = s1 = s2 = d0 = d1 = d2 = 0.0
+        r00 = r01 = r02 = r11 = r12 = r22 = 0.0
+        x00 = x01 = x02 = x11 = x12 = x22 = 0.0
+        v00 = v01 = v02 = v11 = v12 = v22 = 0.0
         for i in range(N):
-            pred[i] = A[i, 0] * q[0] + A[i, 1] * q[1] + A[i, 2] * q[2]
-        for a in range(3):
-            s_add = 0.0
-            d_add = 0.0
-            for i in range(N):
-                if use[i]:
-                    s_add += w[i] * z[i, k] * A[i, a]
-                    d_add += w[i] * (z[i, k] - pred[i]) * A[i, a]
-            S[a] = lam * S[a] + s_add
-            D[a] = lam * D[a] + d_add
-            for b in range(a, 3):
-                r_add = 0.0
-                cross = 0.0   # (C X' + X C')_ab with the noise memories before this sample
-                xx = 0.0
-                for i in range(N):
-                    if use[i]:
-                        r_add += w[i] * A[i, a] * A[i, b]
-                        cross += rho[i, k] * x[i] * (c[i, a] * A[i, b] + c[i, b] * A[i, a])
-                        xx += x[i] * x[i] * A[i, a] * A[i, b]
-                value = lam * R[a, b]
-                if a == b:
-                    value += (1.0 - lam) * eps
-                R[a, b] = R[b, a] = value + r_add
-                VS[a, b] = VS[b, a] = lam * lam * VS[a, b] + lam * cross + xx
+            if not use[i]:
+                continue
+            a0, a1, a2 = A[i, 0], A[i, 1], A[i, 2]
+            c0, c1, c2 = c[i, 0], c[i, 1], c[i, 2]
+            wi, xi, zi = w[i], x[i], z[i, k]
+            wz = wi * zi
+            e = wi * (zi - (a0 * q[0] + a1 * q[1] + a2 * q[2]))
+            s0 += wz * a0
+            s1 += wz * a1
+            s2 += wz * a2
+            d0 += e * a0
+            d1 += e * a1
+            d2 += e * a2
+            w0, w1, w2 = wi * a0, wi * a1, wi * a2
+            r00 += w0 * a0
+            r01 += w0 * a1
+            r02 += w0 * a2
+            r11 += w1 * a1
+            r12 += w1 * a2
+            r22 += w2 * a2
+            rx = rho[i, k] * xi
+            x00 += rx * (c0 * a0 + c0 * a0)
+            x01 += rx * (c0 * a1 + c1 * a0)
+            x02 += rx * (c0 * a2 + c2 * a0)
+            x11 += rx * (c1 * a1 + c1 * a1)
+            x12 += rx * (c1 * a2 + c2 * a1)
+            x22 += rx * (c2 * a2 + c2 * a2)
+            xx = xi * xi
+            y0, y1, y2 = xx * a0, xx * a1, xx * a2
+            v00 += y0 * a0
+            v01 += y0 * a1
+            v02 += y0 * a2
+            v11 += y1 * a1
+            v12 += y1 * a2
+            v22 += y2 * a2
+        S[0], S[1], S[2] = lam * S[0] + s0, lam * S[1] + s1, lam * S[2] + s2
+        D[0], D[1], D[2] = lam * D[0] + d0, lam * D[1] + d1, lam * D[2] + d2
+        prior = (1.0 - lam) * eps
+        R[0, 0] = lam * R[0, 0] + prior + r00
+        R[1, 1] = lam * R[1, 1] + prior + r11
+        R[2, 2] = lam * R[2, 2] + prior + r22
+        R[0, 1] = R[1, 0] = lam * R[0, 1] + r01
+        R[0, 2] = R[2, 0] = lam * R[0, 2] + r02
+        R[1, 2] = R[2, 1] = lam * R[1, 2] + r12
+        lam2 = lam * lam
+        VS[0, 0] = lam2 * VS[0, 0] + lam * x00 + v00
+        VS[1, 1] = lam2 * VS[1, 1] + lam * x11 + v11
+        VS[2, 2] = lam2 * VS[2, 2] + lam * x22 + v22
+        VS[0, 1] = VS[1, 0] = lam2 * VS[0, 1] + lam * x01 + v01
+        VS[0, 2] = VS[2, 0] = lam2 * VS[0, 2] + lam * x02 + v02
+        VS[1, 2] = VS[2, 1] = lam2 * VS[1, 2] + lam * x12 + v12
+        # the memories, then sum_i m_i and sum_i m_i m_i' (entries 00, 01, 02, 11, 12, 22)
+        ms0 = ms1 = ms2 = 0.0
+        o00 = o01 = o02 = o11 = o12 = o22 = 0.0
         for i in range(N):
             for j in range(3):
                 c[i, j] = lam * rho[i, k] * c[i, j] + x[i] * A[i, j]
                 m[i, j] = lam * m[i, j] + (mu[i, k] * w[i] * A[i, j] if use[i] else 0.0)
+            m0, m1, m2 = m[i, 0], m[i, 1], m[i, 2]
+            ms0 += m0
+            ms1 += m1
+            ms2 += m2
+            o00 += m0 * m0
+            o01 += m0 * m1
+            o02 += m0 * m2
+            o11 += m1 * m1
+            o12 += m1 * m2
+            o22 += m2 * m2
+        msum[0], msum[1], msum[2] = ms0, ms1, ms2
         L = _cholesky_inverse(R, Rinv)
         _cholesky_solve(L, S, q)
         # Cov q = R^-1 (V_S + M R_m M') R^-1, symmetrised; with R_m = (1 - r) I + r 1 1':
         # M R_m M' = (1 - r) sum_i m_i m_i' + r (sum_i m_i)(sum_i m_i)'
-        for a in range(3):
-            total = 0.0
-            for i in range(N):
-                total += m[i, a]
-            msum[a] = total
+        own = (o00, o01, o02, o01, o11, o12, o02, o12, o22)
         for a in range(3):
             for b in range(3):
-                own = 0.0
-                for i in range(N):
-                    own += m[i, a] * m[i, b]
-                inner[a, b] = VS[a, b] + ((1.0 - r_model) * own + r_model * msum[a] * msum[b])
+                inner[a, b] = VS[a, b] + ((1.0 - r_model) * own[3 * a + b]
+                                          + r_model * msum[a] * msum[b])
         _product(Rinv, inner, tmp)
         _product(tmp, Rinv, full)
         for a in range(3):
