@@ -37,3 +37,27 @@ def test_arrays_of_different_lengths_are_checked_one_by_one():
     out = checked_batches([a, b])
     assert out[0] is a
     assert out[1]["status"][5] == RotorStatus.INVALID_INPUT
+
+
+def test_each_bound_of_the_compiled_check_is_the_per_sample_rule():
+    """checked_batches' one pass (compiled) refuses a row exactly where checked() does:
+    every bound at, and just beyond, its limit, NaN and inf, read-only arrays too."""
+    from wind_vector_estimator.core.fusion.base import checked
+    from wind_vector_estimator.core.rotor.estimator import RotorEstimate
+
+    cases = {"inflow_velocity": (1e3, np.nextafter(1e3, 2e3), -1e3, math.inf),
+             "inflow_velocity_variance": (0.0, -1e-300, 1e6, np.nextafter(1e6, 2e6)),
+             "inflow_velocity_noise_variance": (0.0, -0.0, 1e6, math.nan),
+             "inflow_velocity_model_error": (-1e3, np.nextafter(-1e3, -2e3), 0.0, -math.inf),
+             "inflow_velocity_correlation": (np.nextafter(1.0, 0.0), 1.0, -1.0, 0.5),
+             "angular_velocity": (1e5, np.nextafter(1e5, 2e5), -1e5, math.nan)}
+    for field, values in cases.items():
+        for x in values:
+            stream = {k: v[:3].copy() for k, v in rotor_streams(3)[0].items()}
+            stream[field][1] = x
+            for v in stream.values():
+                v.flags.writeable = False
+            out = checked_batches([stream])[0]
+            one = checked(RotorEstimate(*(stream[k][1].item() for k in RotorEstimate._fields)))
+            assert (out is stream) == (one.status == stream["status"][1]), (field, x)
+            assert int(out["status"][1]) == one.status

@@ -117,3 +117,21 @@ def test_numbers_that_are_not_finite_give_no_nan():
     assert np.array_equal(f[2], good_f)
     for k in (1, 2, 3):
         assert np.array_equal(cov[k], UNOBSERVED_VARIANCE * np.eye(3))
+
+
+def test_read_only_and_strided_inputs_give_the_same_numbers():
+    """Read-only or non-contiguous arrays (e.g. a table's columns) go to the kernel as its
+    one array type, copied: the numbers of C arrays."""
+    model = DragModel(DragConfig(AREAS, 1.2))
+    rng = np.random.default_rng(4)
+    vel = rng.normal(0.0, 2.0, (20, 3))
+    S = np.array([np.diag(d).ravel() for d in rng.uniform(0.01, 1.0, (20, 3))])
+    f, cov = model.force(vel, S)
+    ro_vel, ro_S = vel.copy(), S.copy()
+    ro_vel.flags.writeable = ro_S.flags.writeable = False
+    f2, cov2 = model.force(ro_vel, ro_S)
+    wide = np.zeros((20, 6))
+    wide[:, ::2] = vel
+    f3, cov3 = model.force(wide[:, ::2], S)
+    assert np.array_equal(f, f2) and np.array_equal(cov, cov2)
+    assert np.array_equal(f, f3) and np.array_equal(cov, cov3)

@@ -16,6 +16,7 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
 from wind_vector_estimator.core.compiled.fusion_input import all_usable
 from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
@@ -102,8 +103,7 @@ def checked_batches(estimates: Sequence[dict[str, np.ndarray]]
 
 def _all_good(estimate: dict[str, np.ndarray]) -> bool:
     """Is :func:`_good` true for every row of ``estimate``'s arrays (of one length)?"""
-    columns = [np.ascontiguousarray(estimate[k], dtype=np.float64).reshape(-1)
-               for k in _CHECKED]
+    columns = [kernel_array(estimate[k]) for k in _CHECKED]
     if any(len(c) != len(columns[0]) for c in columns):
         return False
     return all_usable(*columns, MAX_INFLOW_VELOCITY, UNOBSERVED_VARIANCE, MAX_ANGULAR_VELOCITY)

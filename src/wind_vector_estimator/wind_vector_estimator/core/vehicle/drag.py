@@ -49,6 +49,7 @@ from typing import ClassVar
 import numpy as np
 
 from wind_vector_estimator.core import validation as v
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
 from wind_vector_estimator.core.compiled.drag import PAIR_ROWS, WORK_SHAPE, drag_kernel
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE
 from wind_vector_estimator.core.vehicle.covariance import capped
@@ -117,11 +118,14 @@ class DragModel:
         their covariances (M, 9) row-major or (M, 3, 3) [m^2/s^2] (compiled:
         :func:`..compiled.drag.drag_kernel`, the arithmetic of :func:`_force_numpy` row
         by row)."""
-        vel = np.array(velocity, dtype=float, order="C", ndmin=2)
+        vel = np.asarray(velocity, dtype=float)
+        if vel.ndim == 1:
+            vel = vel.reshape(1, -1)
         if vel.ndim != 2 or vel.shape[1] != 3:
             raise ValueError(f"velocity of shape {np.shape(velocity)}: give (M, 3) [m/s]")
-        return self._kernel(vel, np.array(velocity_covariance, dtype=float,
-                                          order="C").reshape(len(vel), 9))
+        # the kernel's array type (C, writeable): copies only when needed
+        return self._kernel(kernel_array(vel).reshape(len(vel), 3),
+                            kernel_array(velocity_covariance).reshape(len(vel), 9))
 
     def force_one(self, velocity, velocity_covariance) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`force` of one sample: (force (3,), covariance (3, 3))."""

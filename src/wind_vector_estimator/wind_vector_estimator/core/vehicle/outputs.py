@@ -19,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
 from wind_vector_estimator.core.compiled.drag import repeats
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
@@ -160,9 +161,11 @@ class VehicleOutputs:
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
         (the fields of WindSample as arrays)."""
-        vel = np.ascontiguousarray(wind["velocity"], dtype=float)
-        flat = np.ascontiguousarray(wind["velocity_covariance"], dtype=float).reshape(
-            len(vel), 9)
+        vel = np.asarray(wind["velocity"], dtype=float)
+        if vel.ndim != 2 or vel.shape[1] != 3:
+            raise ValueError(f"velocity of shape {vel.shape}: give (M, 3) [m/s]")
+        vel = kernel_array(vel).reshape(len(vel), 3)
+        flat = kernel_array(wind["velocity_covariance"]).reshape(len(vel), 9)
         # a row that repeats the one before (a held sample) reuses its result, as force_of
         fresh = np.empty(len(vel), dtype=bool)
         if repeats(vel, flat, fresh) == len(vel):
