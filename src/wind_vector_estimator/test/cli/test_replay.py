@@ -244,25 +244,48 @@ def test_a_binary_log_gives_the_numbers_of_its_csv_and_binary_output_its_csv(
         assert np.array_equal(binary[k].view(np.int64), text[k].view(np.int64)), k
 
 
-def test_the_wind_force_in_parts_on_threads_is_one_call():
-    from wind_vector_estimator.cli.replay import _in_parts
-    from wind_vector_estimator.core.vehicle.drag import DragConfig
-    from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
+VEHICLE = """\
+/**:
+  ros__parameters:
+    drag_areas: [0.02, 0.03, 0.05]
+    rotor1: {position: [0.2, 0.05, 0.0], spin: 1}
+    rotor2: {position: [-0.2, 0.05, 0.0], spin: -1}
+"""
 
-    rng = np.random.default_rng(2)
-    n = 2500
-    cov = rng.normal(size=(n, 3, 3)) * 0.3
-    cov = cov @ np.swapaxes(cov, 1, 2)
-    cov[::3] += 1e6 * np.diag([0.0, 0.0, 1.0])  # unobserved: the point set's branch
-    wind = {"status": np.zeros(n, np.uint8), "velocity": rng.normal(0.0, 4.0, (n, 3)),
-            "velocity_covariance": cov.reshape(n, 9)}
-    wind["velocity"][100:120] = wind["velocity"][99]  # held rows, repeated
-    wind["velocity_covariance"][100:120] = wind["velocity_covariance"][99]
-    vehicle = VehicleOutputs(None, DragConfig((0.02, 0.03, 0.05)))
-    whole = vehicle.force_batch(wind)
-    parts = _in_parts(vehicle.force_batch, wind, rows=700)
-    for a, b in zip(whole, parts, strict=True):
-        assert np.array_equal(a, b)
+
+@pytest.mark.parametrize("suffix", [".csv", ".arrow", ".parquet"])
+def test_any_chunk_size_gives_the_numbers_of_one_chunk(params, tmp_path, suffix):
+    """The log estimated and written in chunks (the estimators' states carried from one
+    to the next, the next chunk's rotors on threads while one is fused): every column bit
+    for bit that of the whole log at once, the wrench and wind force too, across a
+    restart and with bad cells."""
+    from wind_vector_estimator.cli.replay import CHUNK_ROWS
+    from wind_vector_estimator.io.tables import read_table, write_table
+
+    cols = write_log(tmp_path / "log.csv", n=2300, restart_at=1500)
+    cols["current_2"][700:705] = np.nan
+    write_table(tmp_path / f"log{suffix}", list(cols), list(cols.values()))
+    (tmp_path / "vehicle.yaml").write_text(VEHICLE)
+    files = [str(params), str(tmp_path / "vehicle.yaml")]
+    log = str(tmp_path / f"log{suffix}")
+    outputs = {}
+    for rows in (2300, 1, 7, 1000, CHUNK_ROWS):
+        summary = replay(files, log, str(tmp_path / f"est{rows}{suffix}"), chunk_rows=rows)
+        assert summary["rows"] == 2300
+        outputs[rows] = read_table(tmp_path / f"est{rows}{suffix}")
+    whole = outputs[2300]
+    assert {"propulsion_force_x", "wind_force_covariance_zz", "thrust_2"} <= set(whole)
+    assert (whole["status"] == 0).sum() > 1000
+    assert (whole["status_2"][700:705] == RotorStatus.INVALID_INPUT).all()
+    for rows, out in outputs.items():
+        assert list(out) == list(whole), rows
+        for k in whole:
+            if k.startswith("propulsion_") and k != "propulsion_status":
+                # the wrench's matrix product (BLAS) sums in an order that depends on the
+                # rows per call: the last bit may differ
+                assert np.allclose(out[k], whole[k], rtol=4e-16, atol=0.0), (rows, k)
+                continue
+            assert np.array_equal(out[k].view(np.int64), whole[k].view(np.int64)), (rows, k)
 
 
 def test_the_stored_propeller_fits_give_the_numbers_of_fresh_fits(params, tmp_path,

@@ -76,7 +76,7 @@ from pathlib import Path
 
 import numpy as np
 
-from wind_vector_estimator.cli.replay_world import world_columns
+from wind_vector_estimator.cli.replay_world import log_has_odometry, world_columns
 from wind_vector_estimator.config.build import (
     drag_config,
     pipeline_config,
@@ -94,7 +94,12 @@ from wind_vector_estimator.core.validation import ConfigError
 from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 from wind_vector_estimator.io.bag import is_bag, read_motor_bag, write_estimate_bag
 from wind_vector_estimator.io.motor_log import LogError, read_motor_log
-from wind_vector_estimator.io.tables import COVARIANCE_COLUMNS, COVARIANCE_INDEX, write_table
+from wind_vector_estimator.io.tables import (
+    COVARIANCE_COLUMNS,
+    COVARIANCE_INDEX,
+    TableWriter,
+    write_table,
+)
 from wind_vector_estimator.ros.runtime.components import stack_nodes
 
 #: The velocity covariance's upper triangle: column suffixes and row-major indices.
@@ -140,10 +145,18 @@ def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list
     return columns, _stamps(columns["time"]), sequence, {r: r for r in names}, bad, note
 
 
+#: Rows per chunk: the log is estimated and its estimates written chunk after chunk (the
+#: estimators carry their state from one chunk to the next: any chunk size gives the same
+#: numbers, tested), so memory stays bounded and the arrays stay in the CPU's caches.
+CHUNK_ROWS = 32_768
+
+
 def replay(params_files: list[str], input_path: str, output_path: str,
-           cq_table: str | None = None, namespace: str = "", odometry: str | None = None
-           ) -> dict[str, float]:
-    """Run the estimator over a log; returns a summary (rows, bad cells, status counts)."""
+           cq_table: str | None = None, namespace: str = "", odometry: str | None = None,
+           chunk_rows: int | None = None) -> dict[str, float]:
+    """Run the estimator over a log; returns a summary (rows, bad cells, status counts).
+    ``chunk_rows``: rows per chunk (default :data:`CHUNK_ROWS`; the numbers do not depend
+    on it)."""
     blocks = read_params_files(params_files)
     ns = "/" + namespace.strip("/") if namespace.strip("/") else ""
     fusion_values = merged(blocks, namespaced(ns, "fusion"))
@@ -154,46 +167,148 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     config = pipeline_config(fusion_values)
     need_angle = any(s.measurement == "angle" for s in setups)
     need_voltage = [i for i, s in enumerate(setups, start=1) if s.observer.drive.needs_voltage]
+    bag_out = is_bag(output_path)
+    if odometry is not None and bag_out:
+        raise LogError(f"--odometry: the wind over the ground is written to a CSV output "
+                       f"only, not to {output_path}")
     columns, stamps, sequence, frames, bad, note = read_input(
         input_path, names, need_angle, need_voltage, ns)
-    t = columns["time"]
-    def rotor(i: int) -> dict[str, np.ndarray]:
-        setup = setups[i - 1]
+    # the wind over the ground, into a CSV output: from --odometry, or a CSV log's odom_
+    # columns (a bag output carries the nodes' topics without it)
+    world = not bag_out and (odometry is not None or (
+        not is_bag(input_path) and log_has_odometry(input_path)))
+    run = _Run(names, setups, config, _Vehicle(fusion_values, config, names), columns,
+               stamps)
+    # Chunks are written as they come; a bag or the world wind (the odometry's merge
+    # over the whole log) needs the whole log's estimates first.
+    whole = bag_out or world
+    parts, writer, bad_odometry = [], None, 0
+    try:
+        for rows, rotor_out, wind, vehicle in run.chunks(max(1, int(chunk_rows or CHUNK_ROWS))):
+            if whole:
+                parts.append((rotor_out, wind, vehicle))
+                continue
+            head, tail = _table_columns(columns["time"][rows], names, rotor_out, wind,
+                                        vehicle)
+            if writer is None:
+                writer = TableWriter(output_path, [h for h, _ in head + tail],
+                                     integer=_integer_columns(head + tail))
+            writer.write([c for _, c in head + tail])
+    finally:
+        if writer is not None:
+            writer.close()
+    if whole:
+        rotor_out = {r: _joined([p[0][r] for p in parts]) for r in names}
+        wind = _joined([p[1] for p in parts])
+        vehicle = [np.concatenate(c) for c in zip(*(p[2][1] for p in parts), strict=True)]
+        vehicle = (parts[0][2][0], vehicle)
+        if bag_out:
+            twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
+            write_estimate_bag(output_path, stamps, {
+                r: {**rotor_out[r], "sequence": sequence[r], "frame_id": frames[r]}
+                for r in names}, wind, rig_values(fusion_values)["body_frame"], ns,
+                bool(twist))
+        else:
+            ground = world_columns(blocks, stamps, wind, input_path, odometry)
+            bad_odometry = ground[2]
+            if bad_odometry:
+                note.append(f"{bad_odometry} bad odometry rows skipped")
+            write_csv(output_path, columns["time"], names, rotor_out, wind, ground, vehicle)
+    return {"rows": len(stamps), "bad_cells": bad, "note": ", ".join(note),
+            **{f"wind_status_{k}": int(c) for k, c in enumerate(run.wind_statuses)},
+            "bad_odometry_rows": bad_odometry}
+
+
+class _Run:
+    """The estimators over a log's columns, chunk after chunk (:meth:`chunks`)."""
+
+    def __init__(self, names, setups, config, vehicle, columns, stamps):
+        self.names = names
+        self.estimators = [s.estimator() for s in setups]
+        self.thrusts = [ThrustModel(s.thrust) for s in setups]
+        self.pipeline = WindPipeline(config)
+        self.fused = config.rotors
+        self.vehicle = vehicle
+        self.columns, self.stamps = columns, stamps
+        self.wind_statuses = np.zeros(len(WindStatus), dtype=np.int64)
+
+    def rotor(self, i: int, rows: slice) -> dict[str, np.ndarray]:
+        """Rotor i's (0-based) estimates and loads of the log's ``rows``."""
+        c = self.columns
+        angle, voltage = c.get(f"angle_{i + 1}"), c.get(f"voltage_{i + 1}")
         # No angle column: no encoder angle (NaN), so "auto" uses the speed measurement.
-        out = setup.estimator().process_batch(
-            t, columns[f"current_{i}"], columns[f"omega_{i}"], columns.get(f"angle_{i}"),
-            columns.get(f"voltage_{i}"))
-        out.update(ThrustModel(setup.thrust).loads_batch(
+        out = self.estimators[i].process_batch(
+            c["time"][rows], c[f"current_{i + 1}"][rows], c[f"omega_{i + 1}"][rows],
+            None if angle is None else angle[rows], None if voltage is None else voltage[rows])
+        out.update(self.thrusts[i].loads_batch(
             out["angular_velocity"], out["advance_ratio"], out["inflow_velocity_variance"],
             out["status"]))
         return out
 
-    # The rotors are independent: one thread per core (numpy releases the GIL in the
-    # long array operations), the same numbers as one after the other.
-    with ThreadPoolExecutor(max(1, min(len(setups), os.cpu_count() or 1))) as pool:
-        rotor_out = dict(zip(names, pool.map(rotor, range(1, len(setups) + 1)), strict=True))
-    wind = WindPipeline(config).run_batch(stamps, [rotor_out[r] for r in config.rotors])
-    # the wind over the ground, into a CSV output: from --odometry, or a CSV log's odom_
-    # columns (a bag output carries the nodes' topics without it)
-    if odometry is not None and is_bag(output_path):
-        raise LogError(f"--odometry: the wind over the ground is written to a CSV output "
-                       f"only, not to {output_path}")
-    world = None if is_bag(output_path) or (odometry is None and is_bag(input_path)) else \
-        world_columns(blocks, stamps, wind, input_path, odometry)
-    if world is not None and world[2]:
-        note.append(f"{world[2]} bad odometry rows skipped")
-    if is_bag(output_path):
-        twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
-        write_estimate_bag(output_path, stamps, {
-            r: {**rotor_out[r], "sequence": sequence[r], "frame_id": frames[r]}
-            for r in names}, wind, rig_values(fusion_values)["body_frame"], ns, bool(twist))
-    else:
-        write_csv(output_path, t, names, rotor_out, wind, world,
-                  _vehicle_columns(fusion_values, config, names, rotor_out, wind))
-    statuses = np.bincount(wind["status"].astype(int), minlength=len(WindStatus))
-    return {"rows": len(t), "bad_cells": bad, "note": ", ".join(note),
-            **{f"wind_status_{k}": int(c) for k, c in enumerate(statuses)},
-            "bad_odometry_rows": world[2] if world is not None else 0}
+    def chunks(self, size: int):
+        """(rows (a slice), rotor estimates by name, wind, vehicle (header, columns)) of
+        each chunk of ``size`` rows in order (one empty chunk for an empty log). The rotors are
+        independent: they run on a thread per core (the kernels release the GIL), the
+        next chunk's while this one's wind is fused and written."""
+        n = len(self.stamps)
+        starts = list(range(0, n, size)) or [0]
+        rotors = range(len(self.estimators))
+        with ThreadPoolExecutor(max(1, min(len(rotors), os.cpu_count() or 1))) as pool:
+            def submit(a: int) -> list:
+                return [pool.submit(self.rotor, i, slice(a, a + size)) for i in rotors]
+
+            pending = submit(starts[0])
+            for k, a in enumerate(starts):
+                outs = [f.result() for f in pending]
+                if k + 1 < len(starts):
+                    pending = submit(starts[k + 1])
+                by_name = dict(zip(self.names, outs, strict=True))
+                rows = slice(a, a + size)
+                wind = self.pipeline.run_batch(self.stamps[rows],
+                                               [by_name[r] for r in self.fused])
+                self.wind_statuses += np.bincount(wind["status"].astype(np.int64),
+                                                  minlength=len(WindStatus))
+                yield rows, by_name, wind, self.vehicle.columns(by_name, wind)
+
+
+def _joined(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
+    """Dicts of arrays (the chunks of one stream) joined key by key."""
+    return parts[0] if len(parts) == 1 else {
+        k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+
+
+def _table_columns(t: np.ndarray, names: list[str], rotor_out: dict, wind: dict,
+                   vehicle=([], [])) -> tuple[list, list]:
+    """The estimate table's columns (name, array) before the world wind's place (time, the
+    rotors, the wind) and after it (the thrusts and ``vehicle`` (header, columns))."""
+    head = [("time", t)]
+    for i, name in enumerate(names, start=1):
+        r = rotor_out[name]
+        head += [(f"counter_torque_{i}", r["counter_torque"]),
+                 (f"inflow_velocity_{i}", r["inflow_velocity"]), (f"status_{i}", r["status"])]
+    cov = wind["velocity_covariance"]
+    velocity = wind["velocity"]
+    head += [("wind_speed", wind["speed"]), ("airflow_angle", wind["angle"]),
+             ("wind_speed_variance", wind["speed_variance"]),
+             ("airflow_angle_variance", wind["angle_variance"]), ("status", wind["status"]),
+             ("velocity_x", velocity[:, 0]), ("velocity_y", velocity[:, 1]),
+             ("velocity_z", velocity[:, 2]), ("azimuth", wind["azimuth"]),
+             ("elevation", wind["elevation"]), ("azimuth_variance", wind["azimuth_variance"]),
+             ("elevation_variance", wind["elevation_variance"]),
+             ("rotors_used", wind["rotors_used"]),
+             *((f"velocity_covariance_{c}", cov[:, k])
+               for c, k in zip(COVARIANCE_COLUMNS, COVARIANCE_INDEX, strict=True))]
+    tail = []
+    for i, name in enumerate(names, start=1):
+        tail += [(f"thrust_{i}", rotor_out[name]["thrust"]),
+                 (f"thrust_variance_{i}", rotor_out[name]["thrust_variance"])]
+    tail += list(zip(vehicle[0], vehicle[1], strict=True))
+    return head, tail
+
+
+def _integer_columns(columns: list) -> list[str]:
+    return [h for h, _ in columns if h.startswith("status") or h in (
+        "rotors_used", "world_status", "world_extrapolated", "propulsion_status")]
 
 
 def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind: dict,
@@ -201,65 +316,40 @@ def write_csv(path: str, t: np.ndarray, names: list[str], rotor_out: dict, wind:
     """The estimate table, CSV or binary by ``path``'s suffix (columns: the module
     docstring), with ``world`` (header, columns)
     appended when there is odometry, then the thrusts and ``vehicle`` (header, columns)."""
-    header = ["time"]
-    cols = [t]
-    for i, name in enumerate(names, start=1):
-        r = rotor_out[name]
-        header += [f"counter_torque_{i}", f"inflow_velocity_{i}", f"status_{i}"]
-        cols += [r["counter_torque"], r["inflow_velocity"], r["status"]]
-    header += ["wind_speed", "airflow_angle", "wind_speed_variance", "airflow_angle_variance",
-               "status", "velocity_x", "velocity_y", "velocity_z", "azimuth", "elevation",
-               "azimuth_variance", "elevation_variance", "rotors_used",
-               *(f"velocity_covariance_{c}" for c in COVARIANCE_COLUMNS)]
-    cov = wind["velocity_covariance"]
-    cols += [wind["speed"], wind["angle"], wind["speed_variance"], wind["angle_variance"],
-             wind["status"], *wind["velocity"].T, wind["azimuth"], wind["elevation"],
-             wind["azimuth_variance"], wind["elevation_variance"], wind["rotors_used"],
-             *(cov[:, k] for k in COVARIANCE_INDEX)]
+    head, tail = _table_columns(t, names, rotor_out, wind, vehicle)
     if world is not None:
-        header += world[0]
-        cols += world[1]
-    for i, name in enumerate(names, start=1):
-        header += [f"thrust_{i}", f"thrust_variance_{i}"]
-        cols += [rotor_out[name]["thrust"], rotor_out[name]["thrust_variance"]]
-    header += vehicle[0]
-    cols += vehicle[1]
-    write_table(path, header, cols, integer=[h for h in header if h.startswith("status")]
-                + ["rotors_used", "world_status", "world_extrapolated"]
-                + (["propulsion_status"] if "propulsion_status" in header else []))
+        head += list(zip(world[0], world[1], strict=True))
+    write_table(path, [h for h, _ in head + tail], [c for _, c in head + tail],
+                integer=_integer_columns(head + tail))
 
 
-def _vehicle_columns(fusion_values, config, names, rotor_out, wind):
-    """The propulsion wrench and wind force columns (none of what is not configured)."""
-    geometry = rotor_geometry(fusion_values, config.rotors) \
-        if set(config.rotors) == set(names) else None
-    vehicle = VehicleOutputs(geometry, drag_config(fusion_values))
-    header, cols = [], []
-    if geometry is not None:
-        status, w, var = vehicle.wrench_of_rotors(rotor_out, variances_only=True)
-        header += [f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]
-        header += ["propulsion_status"]
-        header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque") for c in "xyz"]
-        cols += [*w.T, status, *var.T]
-    if vehicle.drag is not None:
-        _, f, fcov = _in_parts(vehicle.force_batch, wind)
-        flat = fcov.reshape(len(f), 9)
-        header += [f"wind_force_{c}" for c in "xyz"]
-        header += [f"wind_force_covariance_{c}" for c in COVARIANCE_COLUMNS]
-        cols += [*f.T, *(flat[:, k] for k in COVARIANCE_INDEX)]
-    return header, cols
+class _Vehicle:
+    """The propulsion wrench and wind force columns of a chunk (none of what is not
+    configured)."""
 
+    def __init__(self, fusion_values, config, names):
+        geometry = rotor_geometry(fusion_values, config.rotors) \
+            if set(config.rotors) == set(names) else None
+        self.outputs = VehicleOutputs(geometry, drag_config(fusion_values))
+        self.wrench = geometry is not None
 
-def _in_parts(function, wind: dict[str, np.ndarray], rows: int = 20_000):
-    """``function`` (a row-by-row batch function of the wind arrays, returning a tuple of
-    arrays) over parts of ``wind`` on a thread per core, the parts' results joined: the
-    numbers of one call."""
-    n = len(wind["status"])
-    starts = list(range(0, n, rows)) or [0]
-    parts = [{k: v[a:a + rows] for k, v in wind.items()} for a in starts]
-    with ThreadPoolExecutor(max(1, min(len(parts), os.cpu_count() or 1))) as pool:
-        results = list(pool.map(function, parts))
-    return tuple(np.concatenate(r) for r in zip(*results, strict=True))
+    def columns(self, rotor_out, wind) -> tuple[list[str], list[np.ndarray]]:
+        vehicle = self.outputs
+        header, cols = [], []
+        if self.wrench:
+            status, w, var = vehicle.wrench_of_rotors(rotor_out, variances_only=True)
+            header += [f"propulsion_{q}_{c}" for q in ("force", "torque") for c in "xyz"]
+            header += ["propulsion_status"]
+            header += [f"propulsion_{q}_variance_{c}" for q in ("force", "torque")
+                       for c in "xyz"]
+            cols += [*w.T, status, *var.T]
+        if vehicle.drag is not None:
+            _, f, fcov = vehicle.force_batch(wind)
+            flat = fcov.reshape(len(f), 9)
+            header += [f"wind_force_{c}" for c in "xyz"]
+            header += [f"wind_force_covariance_{c}" for c in COVARIANCE_COLUMNS]
+            cols += [*f.T, *(flat[:, k] for k in COVARIANCE_INDEX)]
+        return header, cols
 
 
 def main(argv: list[str] | None = None) -> int:

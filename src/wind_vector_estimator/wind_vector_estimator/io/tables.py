@@ -50,31 +50,85 @@ def csv_modules():
 def write_table(path: str | Path, header: Sequence[str], columns: Sequence[np.ndarray],
                 integer: Sequence[str] = ()) -> None:
     """Columns as CSV (a header row, then one row per element); doubles in their
-    shortest exact form, ``integer`` columns (e.g. statuses) as integers."""
-    pa, pacsv = csv_modules()
-    names = list(header)
-    if len(names) != len(columns):
-        raise ValueError(f"{len(names)} names for {len(columns)} columns")
-    integer = set(integer)
-    arrays = []
-    for name, c in zip(names, columns, strict=True):
-        values = np.asarray(c)
-        if name in integer:
-            arrays.append(pa.array(values.astype(np.int64)))
+    shortest exact form, ``integer`` columns (e.g. statuses) as integers. A binary
+    table by the suffix (:func:`table_format`)."""
+    with TableWriter(path, header, integer) as writer:
+        writer.write(columns)
+
+
+class TableWriter:
+    """A table written in parts (a long log's estimates, chunk after chunk, in bounded
+    memory): the file of :func:`write_table` on every part's columns joined, the same
+    values (CSV: the same bytes; Arrow IPC: one record batch per part; Parquet: one row
+    group per part). Use as a context manager, or call :meth:`close`."""
+
+    def __init__(self, path: str | Path, header: Sequence[str], integer: Sequence[str] = ()):
+        self.pa, self._pacsv = csv_modules()
+        self.names = list(header)
+        self.kind = table_format(path)
+        if self.kind != "csv" and len(set(self.names)) != len(self.names):
+            raise ValueError(f"repeated column names in {self.names}")
+        integer = set(integer)
+        self._integer = [name in integer for name in self.names]
+        pa = self.pa
+        self.schema = pa.schema([(name, pa.int64() if i else pa.float64())
+                                 for name, i in zip(self.names, self._integer, strict=True)])
+        self._file = None
+        self._writer = None
+        if self.kind == "csv":
+            self._file = Path(path).open("wb")  # noqa: SIM115 (closed by close())
+            self._file.write((",".join(self.names) + "\n").encode())
+        elif self.kind == "arrow":
+            import pyarrow.ipc
+
+            self._writer = pyarrow.ipc.new_file(str(path), self.schema)
         else:
-            arrays.append(pa.array(values.astype(float, copy=False)))
-    kind = table_format(path)
-    if kind != "csv":
-        if len(set(names)) != len(names):
-            raise ValueError(f"repeated column names in {names}")
-        _write_binary(path, kind, pa.Table.from_arrays(arrays, names=names))
-        return
-    with Path(path).open("wb") as f:
-        f.write((",".join(names) + "\n").encode())
-        if arrays and len(arrays[0]):
-            table = pa.Table.from_arrays(arrays, names=[f"c{k}" for k in range(len(names))])
-            for part in _formatted(pacsv, table):
-                f.write(part)
+            import pyarrow.parquet
+
+            self._writer = pyarrow.parquet.ParquetWriter(
+                str(path), self.schema, compression="none", use_dictionary=False,
+                write_statistics=False)
+        self._empty = self.kind != "csv"  # a binary table gets its schema's empty batch
+
+    def write(self, columns: Sequence[np.ndarray]) -> None:
+        """The next rows: one array per column of the header, of equal lengths."""
+        pa = self.pa
+        if len(columns) != len(self.names):
+            raise ValueError(f"{len(self.names)} names for {len(columns)} columns")
+        arrays = [pa.array(np.asarray(c).astype(np.int64)) if i else
+                  pa.array(np.asarray(c).astype(float, copy=False))
+                  for c, i in zip(columns, self._integer, strict=True)]
+        rows = len(arrays[0]) if arrays else 0
+        if self.kind == "csv":
+            if rows:
+                table = pa.Table.from_arrays(arrays, names=[f"c{k}" for k in range(len(arrays))])
+                for part in _formatted(self._pacsv, table):
+                    self._file.write(part)
+            return
+        if rows or self._empty:
+            batch = pa.record_batch(arrays, schema=self.schema)
+            if self.kind == "arrow":
+                self._writer.write_batch(batch)
+            else:
+                self._writer.write_table(pa.Table.from_batches([batch]))
+            self._empty = False
+
+    def close(self) -> None:
+        """Finish the file (a binary table with no rows gets its header only)."""
+        if self._file is not None:
+            self._file.close()
+            self._file = None
+        if self._writer is not None:
+            if self._empty:
+                self.write([np.zeros(0)] * len(self.names))
+            self._writer.close()
+            self._writer = None
+
+    def __enter__(self) -> TableWriter:
+        return self
+
+    def __exit__(self, *exc) -> None:
+        self.close()
 
 
 #: Rows per part formatted in parallel (pyarrow's writer is single-threaded and releases
@@ -134,18 +188,6 @@ def read_table(path: str | Path) -> dict[str, np.ndarray]:
     with Path(path).open() as f:
         header = f.readline().rstrip("\r\n").split(",")
     return read_columns(path, header, header)[0]
-
-
-def _write_binary(path: str | Path, kind: str, table) -> None:
-    if kind == "arrow":
-        import pyarrow.feather
-
-        pyarrow.feather.write_feather(table, str(path), compression="uncompressed")
-    else:
-        import pyarrow.parquet
-
-        pyarrow.parquet.write_table(table, str(path), compression="none",
-                                    use_dictionary=False, write_statistics=False)
 
 
 def binary_header(path: str | Path) -> list[str]:
