@@ -182,21 +182,32 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     # Chunks are written as they come; a bag or the world wind (the odometry's merge
     # over the whole log) needs the whole log's estimates first.
     whole = bag_out or world
-    parts, writer, bad_odometry = [], None, 0
-    try:
-        for rows, rotor_out, wind, vehicle in run.chunks(max(1, int(chunk_rows or CHUNK_ROWS))):
-            if whole:
-                parts.append((rotor_out, wind, vehicle))
-                continue
-            head, tail = _table_columns(columns["time"][rows], names, rotor_out, wind,
-                                        vehicle)
-            if writer is None:
-                writer = TableWriter(output_path, [h for h, _ in head + tail],
-                                     integer=_integer_columns(head + tail))
-            writer.write([c for _, c in head + tail])
-    finally:
-        if writer is not None:
-            writer.close()
+    parts, bad_odometry = [], 0
+    writer, written = None, None
+    # the table is written on a thread of its own (pyarrow releases the GIL), one chunk
+    # at a time, while the next chunk is estimated
+    with ThreadPoolExecutor(1) as writing:
+        try:
+            for rows, rotor_out, wind, vehicle in run.chunks(
+                    max(1, int(chunk_rows or CHUNK_ROWS))):
+                if whole:
+                    parts.append((rotor_out, wind, vehicle))
+                    continue
+                head, tail = _table_columns(columns["time"][rows], names, rotor_out, wind,
+                                            vehicle)
+                if writer is None:
+                    writer = TableWriter(output_path, [h for h, _ in head + tail],
+                                         integer=_integer_columns(head + tail))
+                if written is not None:
+                    written.result()
+                written = writing.submit(writer.write, [c for _, c in head + tail])
+            if written is not None:
+                written.result()
+        finally:
+            if written is not None:
+                written.exception()  # waits for a write in flight (its error: result())
+            if writer is not None:
+                writer.close()
     if whole:
         rotor_out = {r: _joined([p[0][r] for p in parts]) for r in names}
         wind = _joined([p[1] for p in parts])
