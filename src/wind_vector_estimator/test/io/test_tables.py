@@ -125,3 +125,17 @@ def test_binary_nulls_read_as_nan_and_are_counted_and_text_is_refused(tmp_path):
 def test_repeated_names_are_refused_in_a_binary_table(tmp_path):
     with pytest.raises(ValueError, match="repeated"):
         write_table(tmp_path / "t.parquet", ["a", "a"], [np.zeros(2), np.ones(2)])
+
+
+@pytest.mark.parametrize("suffix", [".arrow", ".parquet"])
+def test_read_only_columns_are_the_values_of_the_copies(tmp_path, suffix):
+    """writable=False: pyarrow's own (read-only) buffers, of an Arrow file its map; the
+    same values as the writable copies."""
+    x = np.array([0.1, -0.0, np.inf, 1e-300, 5.0])
+    path = tmp_path / f"t{suffix}"
+    write_table(path, ["x", "status"], [x, np.arange(5)], integer=["status"])
+    views, _ = read_binary_columns(path, ["x", "status"], writable=False)
+    copies, _ = read_binary_columns(path, ["x", "status"])
+    for name in ("x", "status"):
+        assert np.array_equal(views[name].view(np.int64), copies[name].view(np.int64))
+        assert copies[name].flags.writeable and not views[name].flags.writeable

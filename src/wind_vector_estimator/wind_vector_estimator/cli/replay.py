@@ -137,7 +137,10 @@ def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list
         if bag.duplicates:
             note.append(f"{bag.duplicates} repeated samples dropped")
         return bag.columns, bag.stamps, bag.sequence, bag.frame_id, bag.missing, note
-    columns, bad = read_motor_log(Path(path), len(names), need_angle, need_voltage)
+    # read-only views of an Arrow log's map: the estimators copy what they use, a chunk
+    # at a time
+    columns, bad = read_motor_log(Path(path), len(names), need_angle, need_voltage,
+                                  writable=False)
     n = len(columns["time"])
     # as the simulator publishes them: sequence = row, frame = the rotor's name
     sequence = {r: np.arange(n, dtype=np.int64) for r in names}

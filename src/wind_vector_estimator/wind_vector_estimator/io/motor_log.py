@@ -49,23 +49,27 @@ def _open(path: Path):
 
 def read_motor_log(path: Path, n_rotors: int, need_angle: bool,
                    need_voltage: Iterable[int] = (), extra: Iterable[str] = (),
-                   need_extra: Iterable[str] = ()) -> tuple[dict[str, np.ndarray], int]:
+                   need_extra: Iterable[str] = (), writable: bool = True
+                   ) -> tuple[dict[str, np.ndarray], int]:
     """Columns as float arrays (bad cells as NaN) and the number of bad cells.
 
     ``need_voltage``: the rotors (1..N) whose ``voltage_i`` column is required; ``extra``:
-    further columns read when present, ``need_extra``: further columns required.
+    further columns read when present, ``need_extra``: further columns required;
+    ``writable`` false: the arrays may be read-only views of a memory-mapped Arrow file
+    (:func:`..tables.read_binary_columns`).
     """
     path = Path(path)
     if not path.is_file():
         raise LogError(f"input file not found: {path}")
     try:
-        return _read(path, n_rotors, need_angle, need_voltage, extra, need_extra)
+        return _read(path, n_rotors, need_angle, need_voltage, extra, need_extra,
+                     writable)
     except (OSError, EOFError, UnicodeDecodeError) as exc:
         raise LogError(f"{path}: cannot be read ({exc})") from None
 
 
 def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[int],
-          extra: Iterable[str], need_extra: Iterable[str]
+          extra: Iterable[str], need_extra: Iterable[str], writable: bool = True
           ) -> tuple[dict[str, np.ndarray], int]:
     need_extra = list(need_extra)
     optional = set(extra) | set(need_extra)
@@ -87,7 +91,7 @@ def _read(path: Path, n_rotors: int, need_angle: bool, need_voltage: Iterable[in
     index = {c: header.index(c) for c in wanted}
     if binary:
         try:
-            return read_binary_columns(path, wanted)
+            return read_binary_columns(path, wanted, writable)
         except TypeError as exc:
             raise LogError(f"{path}: {exc}") from None
     pa, _ = csv_modules()

@@ -202,10 +202,12 @@ def binary_header(path: str | Path) -> list[str]:
     return list(pyarrow.parquet.read_schema(str(path)).names)
 
 
-def read_binary_columns(path: str | Path, names: Sequence[str]
+def read_binary_columns(path: str | Path, names: Sequence[str], writable: bool = True
                         ) -> tuple[dict[str, np.ndarray], int]:
     """Columns ``names`` of a binary table as float arrays (nulls as NaN) and the number
-    of nulls. Raises ``TypeError`` naming a column that is not numeric."""
+    of nulls. Raises ``TypeError`` naming a column that is not numeric. ``writable``
+    false: pyarrow's read-only arrays, no copy (a float64 column of an Arrow IPC file
+    without nulls is a view of the memory-mapped file, read as it is used)."""
     pa, _ = csv_modules()
     names = list(names)
     if table_format(path) == "arrow":
@@ -228,5 +230,6 @@ def read_binary_columns(path: str | Path, names: Sequence[str]
         values = column.cast(pa.float64()) if kind != pa.float64() else column
         if column.null_count:
             values = values.fill_null(np.nan)
-        out[n] = np.array(values.to_numpy())  # a copy: writable, not the map
+        values = values.to_numpy()  # read-only, of the map where it can be
+        out[n] = np.array(values) if writable else values
     return out, empty
