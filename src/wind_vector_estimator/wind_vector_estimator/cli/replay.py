@@ -124,8 +124,8 @@ def namespaced(ns: str, name: str) -> str:
 
 def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list[int],
                namespace: str):
-    """(columns, stamps [ns], per-rotor sequence and frame, bad count, note) of a CSV log
-    or a bag."""
+    """(columns, stamps [ns], per-rotor sequence (None: the row) and frame, bad count,
+    note) of a CSV log or a bag."""
     if is_bag(path):
         bag = read_motor_bag(path, names, namespace)
         lacking = [names[i - 1] for i in need_voltage if f"voltage_{i}" not in bag.columns]
@@ -141,9 +141,9 @@ def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list
     # at a time
     columns, bad = read_motor_log(Path(path), len(names), need_angle, need_voltage,
                                   writable=False)
-    n = len(columns["time"])
-    # as the simulator publishes them: sequence = row, frame = the rotor's name
-    sequence = {r: np.arange(n, dtype=np.int64) for r in names}
+    # as the simulator publishes them: sequence = row (made for a bag output only, see
+    # replay()), frame = the rotor's name
+    sequence = None
     note = [f"{bad} non-numeric cells flagged"] if bad else []
     return columns, _stamps(columns["time"]), sequence, {r: r for r in names}, bad, note
 
@@ -219,7 +219,8 @@ def replay(params_files: list[str], input_path: str, output_path: str,
         if bag_out:
             twist = fusion_values.get("publish_twist", FUSION_NODE["publish_twist"].default)
             write_estimate_bag(output_path, stamps, {
-                r: {**rotor_out[r], "sequence": sequence[r], "frame_id": frames[r]}
+                r: {**rotor_out[r], "frame_id": frames[r], "sequence": sequence[r]
+                    if sequence is not None else np.arange(len(stamps), dtype=np.int64)}
                 for r in names}, wind, rig_values(fusion_values)["body_frame"], ns,
                 bool(twist))
         else:
