@@ -8,12 +8,15 @@ CSV and with Arrow IPC (``.arrow``, the binary columnar format) in and out.
 
 Logs: the simulator's log of a scenario (``propeller_sim.sample_log``: every column
 wind_stack writes, truth included), repeated end to end (time and encoder angle
-continued): 2 rotors ``config/paper.yaml`` (10 s, x 20 = 200 s, and x 60 = 600 s),
-8 rotors ``config/vehicles/octorotor.yaml`` + ``config/scenarios/octorotor_rotation.yaml``
-(64 s, the wind turning through every direction, x 3 = 192 s, and x 9 = 576 s). The long
-logs are run with Arrow in and out only (their CSV would be 0.2 and 0.6 GB): they show
-the rate once the fixed cost is spread. The fixed cost is the same command on the first
-100 samples (start-up, imports, set-up, that every run pays). Each figure is the best of
+continued): 2 rotors ``config/paper.yaml`` (10 s, x 20 = 200 s, x 60 = 600 s and
+x 360 = 1 h), 8 rotors ``config/vehicles/octorotor.yaml`` +
+``config/scenarios/octorotor_rotation.yaml`` (64 s, the wind turning through every
+direction, x 3 = 192 s, x 9 = 576 s and x 56 = 3584 s). The long logs (about 10 min and
+1 h: a flight, a day of flights) are run with Arrow in and out only (their CSV would be
+0.2 to 4 GB): they show the rate once the fixed cost is spread; the target column is
+issue 15's (1000x for 2 rotors, 300x for 8, whole process). The fixed cost is the same
+command on the first 100 samples (start-up, imports, set-up, that every run pays). Each
+figure is the best of
 ``--repeat`` runs; CPU is user + system time of the wind_replay process (the machine is
 shared: wall time includes waiting).
 
@@ -42,8 +45,10 @@ CASES = {
         [ROOT / "config" / "vehicles" / "octorotor.yaml",
          ROOT / "config" / "scenarios" / "octorotor_rotation.yaml"], 3),
 }
-#: LONG[rotors]: the repeats of the long log (Arrow only).
-LONG = {2: 60, 8: 9}
+#: LONG[rotors]: the repeats of the long logs (Arrow only): ~10 min and ~1 h.
+LONG = {2: (60, 360), 8: (9, 56)}
+#: TARGET[rotors]: issue 15's x real time of the whole process.
+TARGET = {2: 1000, 8: 300}
 #: wind_replay before this branch (commit fbaaa01: CSV only, scipy.signal imported, the
 #: vector fusion and the drag points per row of arrays), ``make bench`` on 2026-12-15:
 #: seconds for the 200 s (2 rotors) and 192 s (8 rotors) CSV logs, whole process wall,
@@ -107,7 +112,7 @@ def measure(rotors: int, work: Path, repeat: int, quick: bool) -> list[dict]:
     rows = []
     plan = [(1 if quick else repeats, fmt) for fmt in ("csv", "arrow")]
     if not quick:
-        plan.append((LONG[rotors], "arrow"))
+        plan += [(times, "arrow") for times in LONG[rotors]]
     for times, fmt in plan:
         cols = repeated(base, times, period)
         log, head = work / f"log_{rotors}.{fmt}", work / f"head_{rotors}.{fmt}"
@@ -195,8 +200,9 @@ def small_batches(rotors: int, files: list[Path], cols: dict[str, np.ndarray],
 def table(results: list[dict]) -> list[str]:
     lines = ["| rotors | params | format (in and out) | log | wind_replay (whole process) | "
              "x real time | rotor-samples/s | CPU x real time | fixed cost (0.1 s log) | "
+             "target (x real time) | "
              "before (CSV): wall, x real time (CPU), fixed cost |",
-             "|---|---|---|---|---|---|---|---|---|---|"]
+             "|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in results:
         if r["format"] == "small":
             continue
@@ -212,7 +218,8 @@ def table(results: list[dict]) -> list[str]:
             f"| {r['rotors']} | {r['label']} | {FORMATS[r['format']]} | {r['seconds']:.0f} s "
             f"at 1 kHz ({r['mb']:.0f} MB) | {r['wall_s']:.2f} s | {r['x']:.0f} | "
             f"{r['rotor_samples_per_s'] / 1e6:.2f} M | {r['x_cpu']:.0f} | "
-            f"{r['fixed_s']:.2f} s | {before} |")
+            f"{r['fixed_s']:.2f} s | {TARGET[r['rotors']]}: "
+            f"{'met' if r['x'] >= TARGET[r['rotors']] else 'not met'} | {before} |")
     small = [r for r in results if r["format"] == "small"]
     if small:
         lines += ["", "Batch paths on 10 samples per call (in process, the online nodes' batched "

@@ -110,8 +110,9 @@ def _stamps(t: np.ndarray) -> np.ndarray:
     number (flagged by the rotor estimators already) takes the previous row's stamp,
     so the fusion treats it as late and holds the last numbers."""
     good = np.isfinite(t)
-    idx = np.maximum.accumulate(np.where(good, np.arange(len(t)), -1)) if len(t) else \
-        np.zeros(0, int)
+    if good.all():  # the usual log: no fill
+        return np.rint(t * NS_PER_S).astype(np.int64)
+    idx = np.maximum.accumulate(np.where(good, np.arange(len(t)), -1))
     filled = np.where(idx >= 0, t[np.maximum(idx, 0)], 0.0)
     return np.rint(filled * NS_PER_S).astype(np.int64)
 
