@@ -153,22 +153,6 @@ def wrench_status_one(statuses: Sequence[int], available: Sequence[bool]) -> int
     return int(WrenchStatus.OK)
 
 
-#: Rows x columns x inner size of one BLAS product of :func:`_product` at most (below
-#: OpenBLAS's threshold for threads: on a shared machine its threads made the products
-#: of a 64 k-row chunk 5 to 10 times slower).
-_BLOCK = 1 << 17
-
-
-def _product(x: np.ndarray, B: np.ndarray) -> np.ndarray:
-    """x B (C array (M, K)) of x (M, N) and B (N, K), as ``np.dot`` over blocks of rows
-    (one row's numbers do not depend on the others': the same as one product)."""
-    out = np.empty((len(x), B.shape[1]))
-    rows = max(1, _BLOCK // max(1, B.size))
-    for a in range(0, len(x), rows):
-        np.dot(x[a:a + rows], B, out=out[a:a + rows])
-    return out
-
-
 class PropulsionWrench:
     """Eqs. W1-W3 over rows of the rotors' loads (one row per stamp)."""
 
@@ -195,11 +179,12 @@ class PropulsionWrench:
         rows (2N, M) (each row one rotor's column, contiguous)."""
         x = np.asarray(loads, dtype=float).T
         var = np.asarray(variances, dtype=float).T
-        w = _product(x, self._GT)
+        # np.dot of the (M, 2N) transposed rows: one BLAS product, the numbers of x @ G'
+        w = np.dot(x, self._GT)
         if variances_only:
-            return w, np.minimum(_product(var, self._G2T), UNOBSERVED_VARIANCE)
+            return w, np.minimum(np.dot(var, self._G2T), UNOBSERVED_VARIANCE)
         # G diag(var) G' = sum_k var_k g_k g_k': one product with the columns' outer products
-        cov = _product(var, self._outer).reshape(var.shape[:-1] + (6, 6))
+        cov = np.dot(var, self._outer).reshape(var.shape[:-1] + (6, 6))
         return w, capped(cov)
 
     def compute_one(self, thrust: Sequence[float], thrust_variance: Sequence[float],
