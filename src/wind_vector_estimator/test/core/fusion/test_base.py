@@ -3,8 +3,13 @@
 import math
 
 import numpy as np
+import pytest
 
-from wind_vector_estimator.core.fusion.base import checked_batch, checked_batches
+from wind_vector_estimator.core.fusion.base import (
+    COMPILED_CHECK_ROWS,
+    checked_batch,
+    checked_batches,
+)
 from wind_vector_estimator.core.status import RotorStatus
 from wind_vector_estimator.testing.fusion_streams import rotor_streams
 
@@ -39,9 +44,11 @@ def test_arrays_of_different_lengths_are_checked_one_by_one():
     assert out[1]["status"][5] == RotorStatus.INVALID_INPUT
 
 
-def test_each_bound_of_the_compiled_check_is_the_per_sample_rule():
-    """checked_batches' one pass (compiled) refuses a row exactly where checked() does:
-    every bound at, and just beyond, its limit, NaN and inf, read-only arrays too."""
+@pytest.mark.parametrize("rows", [3, COMPILED_CHECK_ROWS])
+def test_each_bound_of_the_batch_check_is_the_per_sample_rule(rows):
+    """checked_batches (short arrays: stacked array operations; long ones: one compiled
+    pass per rotor) refuses a row exactly where checked() does: every bound at, and just
+    beyond, its limit, NaN and inf, read-only arrays too."""
     from wind_vector_estimator.core.fusion.base import checked
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 
@@ -51,13 +58,16 @@ def test_each_bound_of_the_compiled_check_is_the_per_sample_rule():
              "inflow_velocity_model_error": (-1e3, np.nextafter(-1e3, -2e3), 0.0, -math.inf),
              "inflow_velocity_correlation": (np.nextafter(1.0, 0.0), 1.0, -1.0, 0.5),
              "angular_velocity": (1e5, np.nextafter(1e5, 2e5), -1e5, math.nan)}
+    base = rotor_streams(rows)
     for field, values in cases.items():
         for x in values:
-            stream = {k: v[:3].copy() for k, v in rotor_streams(3)[0].items()}
-            stream[field][1] = x
-            for v in stream.values():
+            streams = [{k: v.copy() for k, v in s.items()} for s in base]
+            streams[1][field][rows - 2] = x
+            for v in streams[1].values():
                 v.flags.writeable = False
-            out = checked_batches([stream])[0]
-            one = checked(RotorEstimate(*(stream[k][1].item() for k in RotorEstimate._fields)))
-            assert (out is stream) == (one.status == stream["status"][1]), (field, x)
-            assert int(out["status"][1]) == one.status
+            out = checked_batches(streams)
+            one = checked(RotorEstimate(*(streams[1][k][rows - 2].item()
+                                          for k in RotorEstimate._fields)))
+            usable = one.status == streams[1]["status"][rows - 2]
+            assert all(o is s for o, s in zip(out, streams, strict=True)) == usable, (field, x)
+            assert int(out[1]["status"][rows - 2]) == one.status

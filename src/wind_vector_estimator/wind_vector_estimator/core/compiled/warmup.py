@@ -57,14 +57,15 @@ def warm() -> None:
 def warm_fusion() -> None:
     """The vector fusion's recursion (:mod:`.vector`), one sample, and the check of its
     inputs' arrays (:mod:`.fusion_input`)."""
-    from wind_vector_estimator.core.fusion.base import checked_batches
+    from wind_vector_estimator.core.fusion.base import COMPILED_CHECK_ROWS, checked_batches
     from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 
     fusion = VectorFusion(VectorConfig(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)), ("a", "b")))
     estimate = RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0, 0.5)
     fusion.update([estimate] * 2)
-    checked_batches([{k: np.array([x, x]) for k, x in estimate._asdict().items()}])
+    rows = COMPILED_CHECK_ROWS   # long enough for the compiled check
+    checked_batches([{k: np.full(rows, x) for k, x in estimate._asdict().items()}])
 
 
 def warm_drag() -> None:

@@ -91,12 +91,27 @@ _CHECKED = ("inflow_velocity", "inflow_velocity_variance", "inflow_velocity_nois
             "inflow_velocity_model_error", "inflow_velocity_correlation", "angular_velocity")
 
 
+#: checked_batches checks arrays of at least this many rows compiled, rotor by rotor
+#: (shorter ones, e.g. a node's batch of 10 samples, with a few array operations over
+#: them all stacked: a compiled call per rotor costs more there).
+COMPILED_CHECK_ROWS = 512
+
+
 def checked_batches(estimates: Sequence[dict[str, np.ndarray]]
                     ) -> list[dict[str, np.ndarray]]:
     """:func:`checked_batch` of every rotor's arrays: the same arrays when every number is
-    usable (the usual case, one compiled pass over each rotor's,
-    :func:`..compiled.fusion_input.all_usable`), else each rotor's checked."""
-    if all(_all_good(e) for e in estimates):
+    usable (the usual case: one compiled pass over each rotor's long arrays,
+    :func:`..compiled.fusion_input.all_usable`, or one check over short ones stacked),
+    else each rotor's checked."""
+    if len(np.asarray(estimates[0]["status"])) >= COMPILED_CHECK_ROWS:
+        good = all(_all_good(e) for e in estimates)
+    else:
+        try:
+            good = bool(_good(*(np.array([e[k] for e in estimates], dtype=float)
+                                for k in _CHECKED)).all())
+        except ValueError:  # arrays of different lengths: each on its own
+            good = False
+    if good:
         return list(estimates)
     return [checked_batch(e) for e in estimates]
 

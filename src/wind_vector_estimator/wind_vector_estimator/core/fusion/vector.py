@@ -91,8 +91,9 @@ RANK_TOLERANCE = 1e-2
 #: The lag d enters the covariance where d' (2 Cov q)^-1 d exceeds this (chi-square of 3
 #: degrees of freedom: 14 is its 0.3 % tail).
 LAG_GATE = 14.0
-#: update_batch keeps its stacked inputs' memory for calls of up to this many samples.
-KEPT_ROWS = 1 << 17
+#: update_batch keeps its stacked inputs' memory for calls of this many samples and more,
+#: up to KEPT_ROWS.
+KEPT_MIN_ROWS, KEPT_ROWS = 1024, 1 << 17
 #: Least variance used as a weight [m^2/s^2].
 MIN_VARIANCE = 1e-8
 #: Added to 2 Cov q in the lag test, so that a noiseless run does not divide by 0.
@@ -401,9 +402,14 @@ class VectorFusion:
 
     def _stacked(self, estimates) -> dict[str, np.ndarray]:
         """The kernel's fields of the rotors' arrays as (N, n) C arrays (one row per rotor,
-        its samples), in buffers kept from call to call up to :data:`KEPT_ROWS` samples
-        (fresh memory costs a page fault per 4 kB)."""
+        its samples); for :data:`KEPT_MIN_ROWS` to :data:`KEPT_ROWS` samples in buffers
+        kept from call to call (fresh memory costs a page fault per 4 kB)."""
         n = len(np.asarray(estimates[0]["status"]))
+        if n < KEPT_MIN_ROWS:   # small: fresh arrays cost nothing more
+            rows = {name: np.array([f[name] for f in estimates], dtype=float)
+                    for name in _KERNEL_FIELDS[1:]}
+            rows["status"] = np.array([f["status"] for f in estimates], dtype=np.uint8)
+            return rows
         size = self.n * n
         if n <= KEPT_ROWS and len(self._status_buffer) < size:
             self._float_buffer = np.empty((len(_KERNEL_FIELDS) - 1) * size)
