@@ -55,24 +55,33 @@ def warm() -> None:
 
 
 def warm_fusion() -> None:
-    """The vector fusion's recursion (:mod:`.vector`), one and two samples."""
+    """The vector fusion's recursion (:mod:`.vector`), one sample, and the check of its
+    inputs' arrays (:mod:`.fusion_input`)."""
+    from wind_vector_estimator.core.fusion.base import COMPILED_CHECK_ROWS, checked_batches
     from wind_vector_estimator.core.fusion.vector import VectorConfig, VectorFusion
     from wind_vector_estimator.core.rotor.estimator import RotorEstimate
 
     fusion = VectorFusion(VectorConfig(((1.0, 0.0, 0.0), (0.0, 1.0, 0.0)), ("a", "b")))
-    fusion.update([RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0,
-                                 0.5)] * 2)
+    estimate = RotorEstimate(0, 0.01, 400.0, 3.0, 1e-3, 0.3, 0.005, -0.01, 1e-3, 0.0, 0.5)
+    fusion.update([estimate] * 2)
+    rows = COMPILED_CHECK_ROWS   # long enough for the compiled check
+    checked_batches([{k: np.full(rows, x) for k, x in estimate._asdict().items()}])
 
 
 def warm_drag() -> None:
     """The drag force (:mod:`.drag`): a batch with both branches (eqs. D2, D3), one
-    sample."""
+    sample, and a batch of wind samples with a held one (the check for repeated rows)."""
     from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
+    from wind_vector_estimator.core.vehicle.outputs import VehicleOutputs
 
-    drag = DragModel(DragConfig((0.02, 0.03, 0.05)))
+    config = DragConfig((0.02, 0.03, 0.05))
+    drag = DragModel(config)
     S = np.tile(0.01 * np.eye(3).ravel(), (2, 1))
     drag.force(np.array([[5.0, 0.0, 0.0], [0.1, 0.0, 0.0]]), S)
     drag.force_one((0.1, 0.0, 0.0), tuple(S[0]))
+    VehicleOutputs(None, config).force_batch({"status": np.zeros(2, np.uint8),
+                                              "velocity": np.ones((2, 3)),
+                                              "velocity_covariance": S})
 
 
 if __name__ == "__main__":

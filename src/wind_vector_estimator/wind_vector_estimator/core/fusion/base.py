@@ -16,6 +16,8 @@ from typing import NamedTuple, Protocol
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
+from wind_vector_estimator.core.compiled.fusion_input import all_usable
 from wind_vector_estimator.core.recursion import recursion
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus, WindStatus
 
@@ -89,17 +91,37 @@ _CHECKED = ("inflow_velocity", "inflow_velocity_variance", "inflow_velocity_nois
             "inflow_velocity_model_error", "inflow_velocity_correlation", "angular_velocity")
 
 
+#: checked_batches checks arrays of at least this many rows compiled, rotor by rotor
+#: (shorter ones, e.g. a node's batch of 10 samples, with a few array operations over
+#: them all stacked: a compiled call per rotor costs more there).
+COMPILED_CHECK_ROWS = 512
+
+
 def checked_batches(estimates: Sequence[dict[str, np.ndarray]]
                     ) -> list[dict[str, np.ndarray]]:
-    """:func:`checked_batch` of every rotor's arrays (of one length): one check over them
-    all stacked (the usual case: every number usable), each rotor's only if one is not."""
-    try:
-        good = _good(*(np.array([e[k] for e in estimates], dtype=float) for k in _CHECKED))
-    except ValueError:  # arrays of different lengths: each on its own
-        good = np.zeros(1, dtype=bool)
-    if good.all():
+    """:func:`checked_batch` of every rotor's arrays: the same arrays when every number is
+    usable (the usual case: one compiled pass over each rotor's long arrays,
+    :func:`..compiled.fusion_input.all_usable`, or one check over short ones stacked),
+    else each rotor's checked."""
+    if len(np.asarray(estimates[0]["status"])) >= COMPILED_CHECK_ROWS:
+        good = all(_all_good(e) for e in estimates)
+    else:
+        try:
+            good = bool(_good(*(np.array([e[k] for e in estimates], dtype=float)
+                                for k in _CHECKED)).all())
+        except ValueError:  # arrays of different lengths: each on its own
+            good = False
+    if good:
         return list(estimates)
     return [checked_batch(e) for e in estimates]
+
+
+def _all_good(estimate: dict[str, np.ndarray]) -> bool:
+    """Is :func:`_good` true for every row of ``estimate``'s arrays (of one length)?"""
+    columns = [kernel_array(estimate[k]) for k in _CHECKED]
+    if any(len(c) != len(columns[0]) for c in columns):
+        return False
+    return all_usable(*columns, MAX_INFLOW_VELOCITY, UNOBSERVED_VARIANCE, MAX_ANGULAR_VELOCITY)
 
 
 def checked_batch(estimate: dict[str, np.ndarray]) -> dict[str, np.ndarray]:

@@ -19,6 +19,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from wind_vector_estimator.core.compiled.coefficients import kernel_array
+from wind_vector_estimator.core.compiled.drag import repeats
 from wind_vector_estimator.core.status import UNOBSERVED_VARIANCE, RotorStatus
 from wind_vector_estimator.core.vehicle.drag import DragConfig, DragModel
 from wind_vector_estimator.core.vehicle.wrench import (
@@ -26,6 +28,7 @@ from wind_vector_estimator.core.vehicle.wrench import (
     RotorGeometry,
     WrenchStatus,
     wrench_status,
+    wrench_status_columns,
     wrench_status_one,
 )
 
@@ -144,24 +147,31 @@ class VehicleOutputs:
                          ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """:meth:`wrench_batch` of the rotors' estimate arrays (dicts by rotor name with
         the RotorEstimate and RotorLoads fields)."""
-        rows = {k: np.column_stack([rotors[r][k] for r in self.rotors]) for k in (
-            "status", "thrust", "thrust_variance", "counter_torque", "counter_torque_variance",
-            "thrust_available")}
-        return self.wrench_batch(rows["status"], rows["thrust"], rows["thrust_variance"],
-                                 rows["counter_torque"], rows["counter_torque_variance"],
-                                 rows["thrust_available"].astype(bool), variances_only)
+        by_rotor = [rotors[r] for r in self.rotors]
+        loads = np.array([r["thrust"] for r in by_rotor] + [r["counter_torque"]
+                                                            for r in by_rotor], dtype=float)
+        variances = np.array([r["thrust_variance"] for r in by_rotor]
+                             + [r["counter_torque_variance"] for r in by_rotor], dtype=float)
+        w, cov = self.wrench.compute_rows(loads, variances, variances_only)
+        status = wrench_status_columns([r["status"] for r in by_rotor],
+                                       [r["thrust_available"] for r in by_rotor])
+        return status, w, cov
 
     def force_batch(self, wind: dict[str, np.ndarray]
                     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """(status (M,), force (M, 3), covariance (M, 3, 3)) of a batch of wind samples
         (the fields of WindSample as arrays)."""
         vel = np.asarray(wind["velocity"], dtype=float)
-        flat = np.asarray(wind["velocity_covariance"], dtype=float).reshape(len(vel), 9)
+        if vel.ndim != 2 or vel.shape[1] != 3:
+            raise ValueError(f"velocity of shape {vel.shape}: give (M, 3) [m/s]")
+        vel = kernel_array(vel).reshape(len(vel), 3)
+        flat = kernel_array(wind["velocity_covariance"]).reshape(len(vel), 9)
         # a row that repeats the one before (a held sample) reuses its result, as force_of
-        fresh = np.ones(len(vel), dtype=bool)
-        fresh[1:] = ~((vel[1:] == vel[:-1]).all(axis=1) & (flat[1:] == flat[:-1]).all(axis=1))
-        f, cov = self.drag.force(vel[fresh], flat[fresh])
-        if not fresh.all():
+        fresh = np.empty(len(vel), dtype=bool)
+        if repeats(vel, flat, fresh) == len(vel):
+            f, cov = self.drag.force(vel, flat)
+        else:
+            f, cov = self.drag.force(vel[fresh], flat[fresh])
             source = np.cumsum(fresh) - 1
             f, cov = f[source], cov[source]
         return np.asarray(wind["status"]).astype(np.uint8), f, cov
