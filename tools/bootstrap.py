@@ -224,6 +224,7 @@ def warm_kernels(venv_python: Path, mode: str) -> None:
     env = build_env(mode)
     env["PYTHONPATH"] = os.pathsep.join(sites) + (os.pathsep + env["PYTHONPATH"]
                                                   if env.get("PYTHONPATH") else "")
+    drop_stale_kernels(sites)
     start = time.monotonic()
     run([str(venv_python), "-c",
          "from wind_vector_estimator.core.compiled.warmup import warm; warm(); "
@@ -233,6 +234,33 @@ def warm_kernels(venv_python: Path, mode: str) -> None:
     # machines) no process writes it, and each would compile ~75 modules (~0.1 s) at start
     every_site = [str(s) for s in sorted(INSTALL.glob("*/lib/python3*/site-packages"))]
     run([str(venv_python), "-m", "compileall", "-q", *every_site], env=env)
+
+
+#: The modules with numba kernels (relative to a site-packages directory).
+KERNEL_SOURCES = ("wind_vector_estimator/core/compiled", "propeller_sim/compiled_plant.py")
+KERNEL_STAMP = INSTALL / ".windvec-kernels"
+
+
+def drop_stale_kernels(sites: list[str]) -> None:
+    """Delete every cached numba kernel when any kernel module changed. numba checks only
+    the cached function's own source file, while a kernel carries the code of the
+    kernels it calls (inlined or linked in) from other modules: an edit of
+    coefficients.py would leave the estimator's and the simulator's cached kernels with
+    the old code."""
+    files = sorted(f for site in sites for src in KERNEL_SOURCES
+                   for f in ([Path(site) / src] if src.endswith(".py")
+                             else (Path(site) / src).glob("*.py")) if f.is_file())
+    stamp = digest(*(f.name.encode() + b"\0" + f.read_bytes() for f in files))
+    if read(KERNEL_STAMP).strip() == stamp:
+        return
+    dropped = 0
+    for site in sites:
+        for cached in Path(site).rglob("__pycache__/*.nb[ic]"):
+            cached.unlink()
+            dropped += 1
+    if dropped:
+        log(f"kernel sources changed: {dropped} cached numba files dropped")
+    KERNEL_STAMP.write_text(stamp + "\n")
 
 
 def main() -> None:
