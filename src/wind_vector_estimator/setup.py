@@ -24,7 +24,7 @@ setup(
             "observer_node = wind_vector_estimator.ros.nodes.observer:main",
             "fusion_node = wind_vector_estimator.ros.nodes.fusion:main",
             "wind_stack = wind_vector_estimator.cli.stack:main",
-            "wind_replay = wind_vector_estimator.cli.replay:main",
+            "wind_replay = wind_vector_estimator.cli.replay:entry",
             "wind_calibrate = wind_vector_estimator.cli.calibrate:main",
             "wind_player = wind_vector_estimator.ros.nodes.player:main",
             "wind_world_node = wind_vector_estimator.ros.nodes.wind_world:main",

@@ -307,3 +307,24 @@ def test_the_stored_propeller_fits_give_the_numbers_of_fresh_fits(params, tmp_pa
         outs.append((tmp_path / f"est{run}.csv").read_bytes())
     assert outs[0] == outs[1] == outs[2]
     assert len(list((cache / "curve-fits").glob("*.npz"))) == 1
+
+
+def test_the_executable_ends_with_mains_exit_code_and_a_complete_output(params, tmp_path):
+    """entry() (the wind_replay executable) skips the interpreter's teardown: the exit
+    code is main's, the output file complete, the messages printed."""
+    import subprocess
+    import sys
+
+    from wind_vector_estimator.io.tables import read_table
+
+    write_log(tmp_path / "log.csv", n=500)
+    run = [sys.executable, "-c", "from wind_vector_estimator.cli.replay import entry; entry()",
+           "--params-file", str(params), "--input"]
+    ok = subprocess.run([*run, str(tmp_path / "log.csv"), "--output", str(tmp_path / "e.arrow")],
+                        capture_output=True, text=True, timeout=120)
+    assert ok.returncode == 0, ok.stderr
+    assert "500 samples" in ok.stdout
+    assert len(read_table(tmp_path / "e.arrow")["time"]) == 500
+    bad = subprocess.run([*run, str(tmp_path / "none.csv"), "--output", str(tmp_path / "f.csv")],
+                         capture_output=True, text=True, timeout=120)
+    assert bad.returncode == 2 and "input file not found" in bad.stderr

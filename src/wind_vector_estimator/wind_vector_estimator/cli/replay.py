@@ -399,5 +399,16 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def entry() -> None:
+    """The ``wind_replay`` executable: :func:`main`, then the process ends without the
+    interpreter's teardown (0.1-0.2 s freeing numba's and LLVM's objects at every run);
+    by then the output is closed and the streams are flushed. An exception main does not
+    handle ends the process as usual (traceback, exit code 1)."""
+    code = main()
+    sys.stdout.flush()
+    sys.stderr.flush()
+    os._exit(code)
+
+
 if __name__ == "__main__":
-    sys.exit(main())
+    entry()
