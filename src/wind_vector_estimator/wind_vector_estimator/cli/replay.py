@@ -189,22 +189,23 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     parts, bad_odometry = [], 0
     writer, written = None, None
     # the table is written on a thread of its own (pyarrow releases the GIL), one chunk
-    # at a time, while the next chunk is estimated
+    # at a time, while the next chunk is estimated (the first chunk's header opens it)
     with ThreadPoolExecutor(1) as writing:
         try:
             for rows, rotor_out, wind, vehicle in run.chunks(
                     max(1, int(chunk_rows or CHUNK_ROWS))):
                 if whole:
-                    parts.append((rotor_out, wind, vehicle))
+                    parts.append((rotor_out, wind, vehicle.result()))
                     continue
-                head, tail = _table_columns(columns["time"][rows], names, rotor_out, wind,
-                                            vehicle)
-                if writer is None:
-                    writer = TableWriter(output_path, [h for h, _ in head + tail],
-                                         integer=_integer_columns(head + tail))
                 if written is not None:
                     written.result()
-                written = writing.submit(writer.write, [c for _, c in head + tail])
+                if writer is None:
+                    head, tail = _table_columns(columns["time"][rows], names, rotor_out,
+                                                wind, vehicle.result())
+                    writer = TableWriter(output_path, [h for h, _ in head + tail],
+                                         integer=_integer_columns(head + tail))
+                written = writing.submit(_write_chunk, writer, columns["time"][rows], names,
+                                         rotor_out, wind, vehicle)
             if written is not None:
                 written.result()
         finally:
@@ -262,10 +263,11 @@ class _Run:
         return out
 
     def chunks(self, size: int):
-        """(rows (a slice), rotor estimates by name, wind, vehicle (header, columns)) of
-        each chunk of ``size`` rows in order (one empty chunk for an empty log). The rotors are
-        independent: they run on a thread per core (the kernels release the GIL), the
-        next chunk's while this one's wind is fused and written."""
+        """(rows (a slice), rotor estimates by name, wind, vehicle (a future of
+        (header, columns))) of each chunk of ``size`` rows in order (one empty chunk for an
+        empty log). The rotors are independent: they run on a thread per core (the
+        kernels release the GIL), the next chunk's while this one's wind is fused; the
+        vehicle outputs of a chunk (row by row) go to the same threads."""
         n = len(self.stamps)
         starts = list(range(0, n, size)) or [0]
         rotors = range(len(self.estimators))
@@ -284,7 +286,15 @@ class _Run:
                                                [by_name[r] for r in self.fused])
                 self.wind_statuses += np.bincount(wind["status"].astype(np.int64),
                                                   minlength=len(WindStatus))
-                yield rows, by_name, wind, self.vehicle.columns(by_name, wind)
+                yield rows, by_name, wind, pool.submit(self.vehicle.columns, by_name, wind)
+
+
+def _write_chunk(writer: TableWriter, t: np.ndarray, names: list[str], rotor_out: dict,
+                 wind: dict, vehicle) -> None:
+    """A chunk's table columns into ``writer``, once its vehicle outputs (a future) are
+    done."""
+    head, tail = _table_columns(t, names, rotor_out, wind, vehicle.result())
+    writer.write([c for _, c in head + tail])
 
 
 def _joined(parts: list[dict[str, np.ndarray]]) -> dict[str, np.ndarray]:
