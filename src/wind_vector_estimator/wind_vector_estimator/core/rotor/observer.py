@@ -52,7 +52,6 @@ from wind_vector_estimator.core import validation as v
 from wind_vector_estimator.core.compiled.coefficients import kernel_array
 from wind_vector_estimator.core.compiled.observer import observer_kernel
 from wind_vector_estimator.core.rotor.drive import CURRENT_DRIVE, DriveConfig, DriveTorque
-from wind_vector_estimator.core.rotor.small_linalg import discrete_lyapunov, matrix_exponential
 
 MEASUREMENTS = ("speed", "angle")
 
@@ -209,6 +208,8 @@ class ObserverModel:
 
     @classmethod
     def from_config(cls, config: ObserverConfig) -> ObserverModel:
+        from scipy.linalg import expm  # here: a node without observers skips scipy.linalg (0.1 s)
+
         m, T = config.motor, config.sample_period
         J = m.inertia
         a = -m.viscous_friction / J
@@ -224,7 +225,7 @@ class ObserverModel:
         aug = np.zeros((n + 1, n + 1))
         aug[:n, :n] = A * T
         aug[:n, n] = B * T
-        E = matrix_exponential(aug)
+        E = expm(aug)
         Ad, Bd = E[:n, :n], E[:n, n]
         if config.measurement == "angle":
             Ad[:, 0] = 0.0  # theta integrates: exactly e_1 (shift invariance in theta)
@@ -276,6 +277,8 @@ class ObserverModel:
         Lyapunov equation gives Sigma of the (augmented) state; C(0) = G Sigma G' + D D'
         var_a, C(m) = G Phi^(m-1) N, so X = lambda G (I - lambda Phi)^-1 N.
         """
+        from scipy.linalg import solve_discrete_lyapunov
+
         cfg = self.config
         T, J = cfg.sample_period, cfg.motor.inertia
         n = len(self.M_scaled)
@@ -297,9 +300,9 @@ class ObserverModel:
             Phi, G_a, D_a, G = F, L.copy(), M.copy(), IMC
             G_i, G_w = input_noise, -L
         D_w = -M
-        Sigma = discrete_lyapunov(Phi, var_a * np.outer(G_a, G_a)
-                                  + var_i * np.outer(G_i, G_i)
-                                  + var_w * np.outer(G_w, G_w))
+        Sigma = solve_discrete_lyapunov(Phi, var_a * np.outer(G_a, G_a)
+                                        + var_i * np.outer(G_i, G_i)
+                                        + var_w * np.outer(G_w, G_w))
         rows = slice(n - 2, n)  # (omega, Q) of the state
         G2, Da2, Dw2 = G[rows], D_a[rows], D_w[rows]
         C0 = G2 @ Sigma @ G2.T + var_a * np.outer(Da2, Da2) + var_w * np.outer(Dw2, Dw2)
