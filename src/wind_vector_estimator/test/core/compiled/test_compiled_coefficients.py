@@ -42,6 +42,17 @@ def points(cq, n, seed):
     return np.concatenate([c, c_on, c_bad]), np.concatenate([rpm, on, rpm_bad])
 
 
+def compiled_and_numpy_inflow(model, w, q):
+    """(numpy inflow, compiled inflow) of the samples, asserted equal bit for bit."""
+    got = model.inflow_batch(w, q)
+    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
+        want = model.inflow_numpy(w, q)
+    for name, a, b in zip(want._fields, want, got, strict=True):
+        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
+                              equal_nan=True), name
+    return want, got
+
+
 @pytest.mark.parametrize("which", ["apce", "hand_written", "one_d"])
 def test_compiled_inverse_is_the_numpy_inverse(apce_9x75, which):
     cq = {"apce": apce_9x75[0], "hand_written": hand_written_two_speed(),
@@ -88,12 +99,7 @@ def test_compiled_inflow_is_the_numpy_inflow(apce_9x75, which):
     q = rng.uniform(-0.01, 0.08, n)
     w[:6] = [np.nan, np.inf, 30.0, 29.999, 0.0, -1.0]
     q[6:9] = NON_FINITE
-    got = model.inflow_batch(w, q)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        want = model.inflow_numpy(w, q)
-    for name, a, b in zip(want._fields, want, got, strict=True):
-        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
-                              equal_nan=True), name
+    want, got = compiled_and_numpy_inflow(model, w, q)
     assert len(set(got.status.tolist())) >= 3
 
 
@@ -129,12 +135,7 @@ def test_compiled_inflow_on_a_slowly_varying_odd_length_input(apce_9x75):
     q = 0.02 + 0.012 * np.sin(0.7 * phase) + 1e-5 * np.random.default_rng(5).normal(size=n)
     w[100:103] = [10.0, np.nan, 400.0]
     q[200] = np.nan
-    got = model.inflow_batch(w, q)
-    with np.errstate(invalid="ignore", divide="ignore", over="ignore"):
-        want = model.inflow_numpy(w, q)
-    for name, a, b in zip(want._fields, want, got, strict=True):
-        assert np.array_equal(np.asarray(a, dtype=float), np.asarray(b, dtype=float),
-                              equal_nan=True), name
+    want, got = compiled_and_numpy_inflow(model, w, q)
     assert got.status.dtype == want.status.dtype
     assert {RotorStatus.OK, RotorStatus.STALLED} <= set(got.status.tolist())
 
