@@ -71,7 +71,7 @@ from __future__ import annotations
 import argparse
 import os
 import sys
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import Future, ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -101,8 +101,6 @@ from wind_vector_estimator.io.tables import (
     write_table,
 )
 from wind_vector_estimator.ros.runtime.components import stack_nodes
-
-#: The velocity covariance's upper triangle: column suffixes and row-major indices.
 
 
 def _stamps(t: np.ndarray) -> np.ndarray:
@@ -142,11 +140,10 @@ def read_input(path: str, names: list[str], need_angle: bool, need_voltage: list
     # at a time
     columns, bad = read_motor_log(Path(path), len(names), need_angle, need_voltage,
                                   writable=False)
-    # as the simulator publishes them: sequence = row (made for a bag output only, see
-    # replay()), frame = the rotor's name
-    sequence = None
+    # as the simulator publishes them: sequence = row (None: made for a bag output only,
+    # in replay()), frame = the rotor's name
     note = [f"{bad} non-numeric cells flagged"] if bad else []
-    return columns, _stamps(columns["time"]), sequence, {r: r for r in names}, bad, note
+    return columns, _stamps(columns["time"]), None, {r: r for r in names}, bad, note
 
 
 #: Rows per chunk: the log is estimated and its estimates written chunk after chunk (the
@@ -181,8 +178,9 @@ def replay(params_files: list[str], input_path: str, output_path: str,
     # columns (a bag output carries the nodes' topics without it)
     world = not bag_out and (odometry is not None or (
         not is_bag(input_path) and log_has_odometry(input_path)))
-    run = _Run(names, setups, config, _Vehicle(fusion_values, config, names), columns,
-               stamps)
+    # (a bag carries no wrench or wind force columns)
+    run = _Run(names, setups, config, None if bag_out else _Vehicle(fusion_values, config,
+                                                                     names), columns, stamps)
     # Chunks are written as they come; a bag or the world wind (the odometry's merge
     # over the whole log) needs the whole log's estimates first.
     whole = bag_out or world
@@ -267,7 +265,8 @@ class _Run:
         (header, columns))) of each chunk of ``size`` rows in order (one empty chunk for an
         empty log). The rotors are independent: they run on a thread per core (the
         kernels release the GIL), the next chunk's while this one's wind is fused; the
-        vehicle outputs of a chunk (row by row) go to the same threads."""
+        vehicle outputs of a chunk (row by row; none without ``vehicle``) go to the same
+        threads."""
         n = len(self.stamps)
         starts = list(range(0, n, size)) or [0]
         rotors = range(len(self.estimators))
@@ -286,7 +285,12 @@ class _Run:
                                                [by_name[r] for r in self.fused])
                 self.wind_statuses += np.bincount(wind["status"].astype(np.int64),
                                                   minlength=len(WindStatus))
-                yield rows, by_name, wind, pool.submit(self.vehicle.columns, by_name, wind)
+                if self.vehicle is None:
+                    vehicle = Future()
+                    vehicle.set_result(([], []))
+                else:
+                    vehicle = pool.submit(self.vehicle.columns, by_name, wind)
+                yield rows, by_name, wind, vehicle
 
 
 def _write_chunk(writer: TableWriter, t: np.ndarray, names: list[str], rotor_out: dict,
