@@ -385,8 +385,8 @@ def _inflow_start(w, constants, levels):
 def _inflow_finish(n, dyn, c, rpm, i, t, J, outcome, constants, levels, cubic, cubic_off,
                    smooth, smooth_off, measured, measured_off, own, pair, smoothed, data_gap,
                    hints):
-    """The inflow after the inversion (J, outcome) of c at (i, t): the 9-tuple of
-    :func:`inflow_one`."""
+    """The inflow after the inversion (J, outcome) of c at (i, t): (status, V_p, variance,
+    J, c, slope, noise variance, model error, correlation)."""
     D = constants[2]
     c_ww, c_wq, c_qq, std_cq, rho = (constants[3], constants[4], constants[5], constants[6],
                                      constants[7])
@@ -426,36 +426,19 @@ def _inflow_finish(n, dyn, c, rpm, i, t, J, outcome, constants, levels, cubic, c
     return status, nD * J, _min(noise + mu * mu, unobserved), J, c, slope, noise, mu, rho
 
 
-@numba.njit(**NO_REFCOUNT_JIT)
-def inflow_one(w, q, constants, levels, cubic, cubic_off, smooth, smooth_off, guess,
-               guess_off, measured, measured_off, own, pair, own_value, pair_value, smoothed,
-               data_gap, max_iterations, tolerance, edge_tolerance, hints):
-    """InflowModel.inflow of one sample (omega_hat ``w``, Q_hat ``q``): (status, V_p,
-    variance, J, c, slope, noise variance, model error, correlation).
-
-    ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
-    saturation_slope, slope floor, saturation confidence, unobserved variance."""
-    unobserved = constants[11]
-    if not w >= constants[0]:  # also NaN
-        return _STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0
-    n, dyn, rpm, i, t = _inflow_start(w, constants, levels)
-    c = q / dyn
-    J, outcome = _invert_one(c, i, t, cubic, cubic_off, guess, guess_off, own, pair,
-                             own_value, pair_value, max_iterations, tolerance, edge_tolerance,
-                             hints)
-    return _inflow_finish(n, dyn, c, rpm, i, t, J, outcome, constants, levels, cubic,
-                          cubic_off, smooth, smooth_off, measured, measured_off, own, pair,
-                          smoothed, data_gap, hints)
-
-
 @numba.njit(**INLINE_JIT)
 def inflow_pair(wa, qa, wb, qb, constants, levels, cubic, cubic_off, smooth, smooth_off,
                 guess, guess_off, measured, measured_off, own, pair, own_value, pair_value,
                 smoothed, data_gap, max_iterations, tolerance, edge_tolerance, hints):
-    """:func:`inflow_one` of two samples a and b, interleaved: the same operations on
-    each (so the same numbers), with the two Newton iterations in lockstep, so that the
-    processor overlaps the two chains of dependent divisions (the inflow of one sample
-    is one such chain). Returns (inflow of a, inflow of b)."""
+    """InflowModel.inflow of two samples a and b (omega_hat ``wa``, Q_hat ``qa``, and
+    ``wb``, ``qb``), interleaved: the same operations on each (so the same numbers), with
+    the two Newton iterations in lockstep, so that the processor overlaps the two chains
+    of dependent divisions (the inflow of one sample is one such chain). Returns (inflow
+    of a, inflow of b), each (status, V_p, variance, J, c, slope, noise variance, model
+    error, correlation); a sample below min_speed (or NaN) is STALLED.
+
+    ``constants``: min_speed, rho D^5, D, C_ww, C_wq, C_qq, sigma_CQ, correlation,
+    saturation_slope, slope floor, saturation confidence, unobserved variance."""
     min_speed, unobserved = constants[0], constants[11]
     stalled = (_STALLED, 0.0, unobserved, 0.0, 0.0, 0.0, unobserved, 0.0, 0.0)
     ok_a, ok_b = wa >= min_speed, wb >= min_speed  # False also for NaN

@@ -97,14 +97,13 @@ class RotorGeometry:
 
 
 def wrench_status(statuses: np.ndarray, available: np.ndarray) -> np.ndarray:
-    """WrenchStatus per row of the rotors' statuses and thrust availability (M, N)."""
+    """WrenchStatus per row of the rotors' statuses and thrust availability (M, N):
+    :func:`wrench_status_columns` of their columns."""
     statuses = np.asarray(statuses)
-    ok = np.all(statuses == RotorStatus.OK, axis=-1)
-    unusable = np.any(np.isin(statuses, [int(s) for s in ROTOR_UNUSABLE]), axis=-1)
-    missing = ~np.all(np.asarray(available, dtype=bool), axis=-1)
-    return np.select([missing, unusable, ~ok], [WrenchStatus.UNAVAILABLE, WrenchStatus.INVALID,
-                                               WrenchStatus.DEGRADED],
-                     WrenchStatus.OK).astype(np.uint8)
+    available = np.broadcast_to(np.asarray(available, dtype=bool), statuses.shape)
+    rows = statuses.reshape(-1, statuses.shape[-1])
+    have = available.reshape(rows.shape)
+    return wrench_status_columns(list(rows.T), list(have.T)).reshape(statuses.shape[:-1])
 
 
 #: WrenchStatus of one rotor's status (0-255) alone, ordered so that the worst rotor's
